@@ -1,0 +1,104 @@
+# Intruder drag in a granular bed: shapes -> bed -> YADE runs -> analysis -> figures.
+# PROFILE selects configs/<PROFILE>.yaml; results go to results/<PROFILE>/.
+# RUN_PREFIX wraps every YADE run (e.g. RUN_PREFIX="srun -c 16" on a cluster).
+
+PROFILE    ?= quick
+RUN_PREFIX ?=
+YADE       ?= yade
+PYBOOT     ?= python3
+VENV       := .venv
+PY         := $(VENV)/bin/python
+R          := results/$(PROFILE)
+CONFIG     := $(R)/config.json
+SUB        := $(MAKE) --no-print-directory PROFILE=$(PROFILE)
+
+.DEFAULT_GOAL := help
+.DELETE_ON_ERROR:
+.SECONDARY:
+.PHONY: help setup config shapes figure2 bed runs figure3 figures validate test test-fast benchmark clean
+
+## help: list the targets (default)
+help:
+	@echo "Targets (PROFILE=$(PROFILE); results in $(R)/):"
+	@awk '/^## /{sub(/^## /,"  "); print}' $(MAKEFILE_LIST)
+
+## setup: install yade + liggghts (apt, when missing) and the pinned .venv
+setup: $(VENV)/.installed
+	@command -v $(YADE) >/dev/null && command -v liggghts >/dev/null || { \
+	  echo "installing Debian's yade and liggghts with apt-get"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq yade liggghts >/dev/null; }
+	@command -v $(YADE) >/dev/null || { echo "error: yade is not installed and apt-get failed" >&2; exit 1; }
+
+$(VENV)/.installed: requirements.txt
+	$(PYBOOT) -m venv $(VENV)
+	$(VENV)/bin/pip install -q --upgrade pip
+	$(VENV)/bin/pip install -q -r requirements.txt
+	touch $@
+
+## config: validate the profile and write its effective config (JSON)
+config: setup
+	@$(SUB) $(CONFIG)
+
+$(CONFIG): configs/*.yaml analysis/config.py
+	$(PY) -m analysis.config --profile $(PROFILE) --out $@
+
+# ---- everything below needs the venv and a valid config (entered via the verbs above) ----
+ifneq ($(wildcard $(PY)),)
+SHAPES := $(shell $(PY) -m analysis.config --profile $(PROFILE) --print shapes 2>/dev/null)
+RUNS   := $(shell $(PY) -m analysis.config --profile $(PROFILE) --print runs 2>/dev/null)
+endif
+STLS      := $(SHAPES:%=$(R)/shapes/%.stl)
+RUN_METAS := $(RUNS:%=$(R)/runs/%/meta.json)
+BED       := $(R)/bed/bed.txt
+THREADS    = $(shell $(PY) -c "import json;print(json.load(open('$(CONFIG)'))['drag']['threads'])")
+
+## shapes: build the profile's intruder grid (STL + JSON sidecars)
+shapes: config
+	@$(SUB) _shapes
+_shapes: $(STLS)
+$(R)/shapes/%.stl: $(CONFIG) $(wildcard shapegen/*.py)
+	$(PY) -m shapegen --config $(CONFIG) --name $* --out $(R)/shapes
+
+## figure2: picture of the shape grid
+figure2: config
+	@$(SUB) $(R)/figures/figure2.png
+$(R)/figures/figure2.png: $(STLS) analysis/figure2.py
+	$(PY) -m analysis.figure2 --config $(CONFIG) --shapes $(R)/shapes --out $@
+
+## bed: pour, compress and fix the profile's bed (YADE)
+bed: config
+	@$(SUB) $(BED)
+$(BED): $(CONFIG) yade_scripts/bed.py yade_scripts/common.py
+	$(RUN_PREFIX) $(YADE) -j$(THREADS) -n -x yade_scripts/bed.py $(CONFIG) $(R)/bed
+
+## runs: every (shape, velocity) drag run of the profile (make -j N runs N at once)
+runs: config
+	@$(SUB) _runs
+_runs: $(RUN_METAS)
+$(R)/runs/%/meta.json: $(BED) $(CONFIG) yade_scripts/drag.py yade_scripts/common.py yade_scripts/intruder_contact.py | _shapes
+	$(RUN_PREFIX) $(YADE) -j$(THREADS) -n -x yade_scripts/drag.py $(CONFIG) $(BED) $(R)/shapes/$(word 1,$(subst /, ,$*)).stl $(patsubst v%,%,$(word 2,$(subst /, ,$*))) $(R)/runs/$*
+
+## figure3: F_d histories and mean drag against velocity (the headline result)
+figure3: config
+	@$(SUB) $(R)/figures/figure3.png
+	@echo "figure 3 written to $(R)/figures/figure3.png (and .pdf, table figure3.csv)"
+$(R)/figures/figure3.png: $(RUN_METAS) $(wildcard analysis/*.py)
+	$(PY) -m analysis.figures --config $(CONFIG) --results $(R) --only figure3
+
+## figures: figures 2 to 5, their tables and results/<profile>/summary.md
+figures: config
+	@$(SUB) $(R)/summary.md
+$(R)/summary.md: $(RUN_METAS) $(R)/figures/figure2.png $(wildcard analysis/*.py)
+	$(PY) -m analysis.figures --config $(CONFIG) --results $(R)
+
+## test: the test suite (installs everything first; uses the ci profile)
+test: setup
+	$(PY) -m pytest -q tests
+
+## test-fast: only the tests that need no YADE run
+test-fast: setup
+	$(PY) -m pytest -q -m "not yade" tests
+
+## clean: remove results/$(PROFILE)
+clean:
+	rm -rf $(R)

@@ -1,0 +1,288 @@
+"""Load, inherit and validate run profiles (configs/<name>.yaml).
+
+A profile is YAML. `inherits: <name>` deep-merges it over its parent, so a
+smaller profile states only what it changes. `resolve()` returns the effective
+config as a plain dict with derived values under `derived`; `main()` writes it
+as JSON, which is the only form the YADE processes read.
+
+Every key is declared in SCHEMA; unknown keys, wrong types and out-of-range
+values raise ConfigError naming the key, the value and the allowed range.
+"""
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+import math
+import os
+import sys
+
+import yaml
+
+CONFIG_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "configs")
+
+
+class ConfigError(ValueError):
+    """A profile value outside what the project accepts."""
+
+
+# --- schema: key path -> (kind, lo, hi, note) ------------------------------------
+# kind: "float", "int", "bool", "str:<a>|<b>", "floats", "floats3", "dt".
+# lo/hi are inclusive bounds (None = open); "pos" means > 0.
+POS = "pos"
+SCHEMA = {
+    "profile": ("name", None, None, "profile name"),
+    "inherits": ("name", None, None, "parent profile"),
+    "material.young": ("float", POS, 1e12, "Young's modulus E (Pa)"),
+    "material.density": ("float", POS, 2e4, "particle density (kg/m^3)"),
+    "material.friction": ("float", 0.0, 2.0, "sliding friction mu_s"),
+    "material.rolling_friction": ("float", 0.0, 1.0, "rolling friction mu_r"),
+    "material.restitution": ("float", 0.05, 1.0, "restitution e"),
+    "material.ks_over_kn": ("float", POS, 1.0, "tangential / normal stiffness"),
+    "material.rolling_stiffness": ("str:epsd", None, None, "rolling stiffness rule"),
+    "gravity": ("float", 0.0, 100.0, "gravity (m/s^2)"),
+    "bed.d_p": ("float", POS, 1.0, "mean particle diameter (m)"),
+    "bed.psd_halfwidth": ("float", 0.0, 0.5, "relative half-width of the uniform size spread"),
+    "bed.size_dp": ("floats3", POS, 1000.0, "bed Lx, Ly, Lz in d_p"),
+    "bed.phi": ("float", 0.52, 0.64, "solid fraction: random sphere packings reach about 0.52 (loose, frictional) to 0.64 (random close)"),
+    "bed.phi_tolerance": ("float", POS, 0.05, "accepted |phi - target|"),
+    "bed.pressure": ("float", POS, 1e6, "compression stress (Pa)"),
+    "bed.pressure_tolerance": ("float", POS, 0.5, "relative stress tolerance"),
+    "bed.fixed_layer_dp": ("float", 0.5, 10.0, "fixed layer thickness in d_p"),
+    "bed.margin_dp": ("float", 0.0, 100.0, "free bed beyond the intruder on each side, in d_p"),
+    "bed.seed": ("int", 0, None, "seed of the pour"),
+    "bed.prep_friction": ("float", 0.0, 2.0, "friction during compaction"),
+    "bed.prep_young": ("float", POS, 1e12, "Young's modulus during compaction (Pa)"),
+    "bed.unbalanced_max": ("float", POS, 1.0, "unbalanced-force threshold"),
+    "bed.max_prep_steps": ("int", 1, None, "step limit of the preparation"),
+    "intruder.diameter_dp": ("float", POS, 100.0, "equal-volume intruder diameter D in d_p"),
+    "intruder.mesh_dp": ("float", 0.01, 1.0, "mesh edge length in d_p"),
+    "intruder.harmonic_degree": ("int", 2, 60, "maximum harmonic degree N"),
+    "intruder.grid.sphere": ("bool", None, None, "include the sphere"),
+    "intruder.grid.df": ("floats", 2.0, 3.0, "fractal dimensions D_f (open interval)"),
+    "intruder.grid.rr": ("floats", 0.0, 1.0, "relative roughness R_r"),
+    "intruder.grid.seeds": ("ints", 0, None, "shape seeds"),
+    "drag.velocities": ("floats", POS, 100.0, "intruder velocities (m/s)"),
+    "drag.dt": ("dt", POS, 1e-3, "time step (s) or 'auto'"),
+    "drag.dt_fraction": ("float", POS, 0.3, "dt / sqrt(m_min/kn_max) when dt is auto"),
+    "drag.law": ("str:cohfrict|mindlin", None, None, "bed contact law"),
+    "drag.intruder_contact": ("str:single|facets", None, None, "intruder contact"),
+    "drag.travel_D": ("float", POS, 100.0, "travel in D"),
+    "drag.window_D": ("floats2", 0.0, 100.0, "steady window [start, end] in D"),
+    "drag.record_interval_D": ("float", POS, 1.0, "force.csv interval in D"),
+    "drag.threads": ("int", 1, 1024, "YADE threads per run"),
+    "drag.vtk_at_D": ("floats", 0.0, 100.0, "VTK snapshots, displacement in D"),
+}
+# Stability: dt must not exceed this fraction of sqrt(m_min / kn_max).
+DT_STABLE_FRACTION = 0.3
+
+
+def _flatten(d, prefix=""):
+    out = {}
+    for k, v in d.items():
+        key = prefix + str(k)
+        if isinstance(v, dict):
+            out.update(_flatten(v, key + "."))
+        else:
+            out[key] = v
+    return out
+
+
+def _merge(base, over):
+    out = copy.deepcopy(base)
+    for k, v in over.items():
+        if isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = _merge(out[k], v)
+        else:
+            out[k] = copy.deepcopy(v)
+    return out
+
+
+def _range_text(lo, hi, kind):
+    lo_t = "> 0" if lo == POS else (f">= {lo}" if lo is not None else "")
+    hi_t = f"<= {hi}" if hi is not None else ""
+    return " and ".join(t for t in (lo_t, hi_t) if t) or "any"
+
+
+def _check_number(key, v, lo, hi, note, integer=False):
+    ok_type = isinstance(v, int) if integer else isinstance(v, (int, float))
+    if isinstance(v, bool) or not ok_type or (not integer and not math.isfinite(v)):
+        raise ConfigError(f"{key} = {v!r}: expected {'an integer' if integer else 'a finite number'} ({note})")
+    bad = (lo == POS and v <= 0) or (lo not in (None, POS) and v < lo) or (hi is not None and v > hi)
+    if bad:
+        raise ConfigError(f"{key} = {v!r} is out of range: allowed {_range_text(lo, hi, '')} ({note})")
+
+
+def _check(key, v, spec):
+    kind, lo, hi, note = spec
+    if kind == "name":
+        if not isinstance(v, str) or not v.replace("_", "").replace("-", "").isalnum():
+            raise ConfigError(f"{key} = {v!r}: expected a profile name of letters, digits, '-' or '_'")
+    elif kind == "float":
+        _check_number(key, v, lo, hi, note)
+    elif kind == "int":
+        _check_number(key, v, lo, hi, note, integer=True)
+    elif kind == "bool":
+        if not isinstance(v, bool):
+            raise ConfigError(f"{key} = {v!r}: expected true or false ({note})")
+    elif kind.startswith("str:"):
+        allowed = kind[4:].split("|")
+        if v not in allowed:
+            raise ConfigError(f"{key} = {v!r}: allowed values are {', '.join(allowed)} ({note})")
+    elif kind in ("floats", "ints", "floats2", "floats3"):
+        n = {"floats2": 2, "floats3": 3}.get(kind)
+        if not isinstance(v, list) or (n and len(v) != n) or (kind in ("ints",) and not v):
+            raise ConfigError(f"{key} = {v!r}: expected a list{f' of {n}' if n else ''} ({note})")
+        for i, x in enumerate(v):
+            _check_number(f"{key}[{i}]", x, lo, hi, note, integer=(kind == "ints"))
+    elif kind == "dt":
+        if v != "auto":
+            _check_number(key, v, lo, hi, note)
+    else:  # pragma: no cover - schema typo
+        raise AssertionError(kind)
+
+
+def load_raw(name, config_dir=None, _seen=()):
+    """Read profile `name` with its inheritance chain merged (no validation)."""
+    config_dir = config_dir or CONFIG_DIR
+    path = os.path.join(config_dir, f"{name}.yaml")
+    if not os.path.isfile(path):
+        have = sorted(f[:-5] for f in os.listdir(config_dir) if f.endswith(".yaml"))
+        raise ConfigError(f"profile {name!r} not found in {config_dir} (have: {', '.join(have)})")
+    if name in _seen:
+        raise ConfigError(f"inherits: cycle through profile {name!r}")
+    with open(path) as fh:
+        data = yaml.safe_load(fh) or {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: expected a mapping at top level")
+    parent = data.get("inherits")
+    if parent is not None:
+        data = _merge(load_raw(parent, config_dir, _seen + (name,)), data)
+    return data
+
+
+def validate(cfg):
+    """Check types, ranges and cross-key rules; raise ConfigError on the first problem."""
+    flat = _flatten(cfg)
+    for key, v in flat.items():
+        if key not in SCHEMA:
+            raise ConfigError(f"unknown key {key!r} (known keys: see SCHEMA in analysis/config.py)")
+        _check(key, v, SCHEMA[key])
+    required = [k for k in SCHEMA if k != "inherits"]
+    for key in required:
+        if key not in flat:
+            raise ConfigError(f"missing key {key!r} ({SCHEMA[key][3]})")
+    for i, df in enumerate(flat["intruder.grid.df"]):
+        if not 2.0 < df < 3.0:
+            raise ConfigError(f"intruder.grid.df[{i}] = {df!r}: D_f must lie in the open interval (2, 3)")
+    w0, w1 = flat["drag.window_D"]
+    travel = flat["drag.travel_D"]
+    if not 0 <= w0 < w1 <= travel:
+        raise ConfigError(f"drag.window_D = {[w0, w1]!r}: need 0 <= start < end <= drag.travel_D = {travel}")
+    D = flat["intruder.diameter_dp"]
+    margin = flat["bed.margin_dp"]
+    fixed = flat["bed.fixed_layer_dp"]
+    need = D + 2 * margin
+    for axis, L in zip("xyz", flat["bed.size_dp"]):
+        free = L - (2 * fixed if axis == "z" else 0.0)
+        if free < need:
+            raise ConfigError(
+                f"bed.size_dp {axis} = {L!r} d_p leaves {free:g} d_p of free bed; the intruder needs "
+                f"at least D + 2*margin = {need:g} d_p (allowed: {axis} >= {need + (2 * fixed if axis == 'z' else 0):g})")
+    return cfg
+
+
+def derived(cfg):
+    """Values computed from the primaries (SI), stored under cfg['derived']."""
+    m, b, i, d = cfg["material"], cfg["bed"], cfg["intruder"], cfg["drag"]
+    d_p = b["d_p"]
+    r_min = 0.5 * d_p * (1 - b["psd_halfwidth"])
+    r_max = 0.5 * d_p * (1 + b["psd_halfwidth"])
+    D = i["diameter_dp"] * d_p
+    m_min = m["density"] * 4.0 / 3.0 * math.pi * r_min ** 3
+    # Largest linear stiffness in the scene: a sphere against the intruder,
+    # kn = 2 E r R / (r + R) (CohFrictMat's rule with the intruder's radius R = D/2).
+    kn_max = 2 * m["young"] * r_max * (D / 2) / (r_max + D / 2)
+    t_c = math.sqrt(m_min / kn_max)
+    dt = d["dt_fraction"] * t_c if d["dt"] == "auto" else float(d["dt"])
+    if dt > DT_STABLE_FRACTION * t_c:
+        raise ConfigError(
+            f"drag.dt = {dt:.3g} s is above the stability limit {DT_STABLE_FRACTION} * sqrt(m_min/kn_max) = "
+            f"{DT_STABLE_FRACTION * t_c:.3g} s for material.young = {m['young']:g} Pa (allowed: dt <= {DT_STABLE_FRACTION * t_c:.3g})")
+    Lx, Ly, Lz = (s * d_p for s in b["size_dp"])
+    return {
+        "D": D, "R_eq": D / 2, "mesh_edge": i["mesh_dp"] * d_p, "r_min": r_min, "r_max": r_max,
+        "m_min": m_min, "kn_max": kn_max, "t_c": t_c, "dt": dt, "cell": [Lx, Ly, Lz],
+        "travel": d["travel_D"] * D, "window": [w * D for w in d["window_D"]],
+        "record_interval": d["record_interval_D"] * D,
+        "n_particles_estimate": int(round(b["phi"] * Lx * Ly * Lz / (math.pi / 6 * d_p ** 3))),
+        "shapes": shape_names(cfg),
+    }
+
+
+def shape_names(cfg):
+    """Names of the profile's study grid, e.g. 'sphere', 'df2.6_rr0.2_s1'."""
+    g = cfg["intruder"]["grid"]
+    names = ["sphere"] if g["sphere"] else []
+    for df in g["df"]:
+        for rr in g["rr"]:
+            if rr == 0:
+                continue
+            for s in g["seeds"]:
+                names.append(f"df{df:g}_rr{rr:g}_s{s}")
+    return names
+
+
+def parse_shape_name(name):
+    """Inverse of shape_names(): returns (D_f, R_r, seed); the sphere is (None, 0.0, 0)."""
+    if name == "sphere":
+        return None, 0.0, 0
+    try:
+        a, b, c = name.split("_")
+        return float(a[2:]), float(b[2:]), int(c[1:])
+    except (ValueError, IndexError):
+        raise ConfigError(f"shape name {name!r}: expected 'sphere' or 'df<Df>_rr<Rr>_s<seed>'") from None
+
+
+def velocity_tag(v):
+    return f"v{v:g}"
+
+
+def resolve(name, config_dir=None):
+    cfg = validate(load_raw(name, config_dir))
+    cfg.pop("inherits", None)
+    cfg["derived"] = derived(cfg)
+    return cfg
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--profile", required=True)
+    ap.add_argument("--out", help="write the effective config as JSON here")
+    ap.add_argument("--config-dir", default=None, help="profile folder (default: configs/)")
+    ap.add_argument("--print", dest="what", choices=["shapes", "velocities", "runs", "json"], default=None)
+    a = ap.parse_args(argv)
+    try:
+        cfg = resolve(a.profile, a.config_dir)
+    except ConfigError as e:
+        print(f"config error in profile {a.profile!r}: {e}", file=sys.stderr)
+        return 2
+    if a.out:
+        tmp = a.out + ".tmp"
+        os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
+        with open(tmp, "w") as fh:
+            json.dump(cfg, fh, indent=1, sort_keys=True)
+        os.replace(tmp, a.out)
+    if a.what == "shapes":
+        print(" ".join(cfg["derived"]["shapes"]))
+    elif a.what == "velocities":
+        print(" ".join(velocity_tag(v) for v in cfg["drag"]["velocities"]))
+    elif a.what == "runs":
+        print(" ".join(f"{s}/{velocity_tag(v)}" for s in cfg["derived"]["shapes"] for v in cfg["drag"]["velocities"]))
+    elif a.what == "json":
+        json.dump(cfg, sys.stdout, indent=1, sort_keys=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,53 @@
+# The paper's own study: Table 1 exactly, plus the few values the paper does not
+# state (marked "project choice"). Every smaller profile inherits from this file
+# and overrides only what it changes. Units: SI (m, s, kg, Pa, N).
+profile: paper
+
+material:
+  young: 1.0e+10            # Table 1, E (Pa)
+  density: 2460.0          # Table 1, rho (kg/m^3)
+  friction: 0.5            # Table 1, mu_s
+  rolling_friction: 0.01   # Table 1, mu_r
+  restitution: 0.9         # Table 1, e (only laws with a dashpot can carry it)
+  ks_over_kn: 0.2857142857 # project choice: kt = 2/7 kn (LAMMPS/LIGGGHTS default ratio)
+  rolling_stiffness: epsd  # project choice: kr = 2.25 kn mu_r^2 R*^2 (EPSD, Ai et al. 2011)
+
+gravity: 9.81              # Table 1, g (m/s^2), along -z
+
+bed:
+  d_p: 0.004               # Table 1, mean particle diameter (m)
+  psd_halfwidth: 0.05      # Section 2.1, d_p +- 5 % (uniform)
+  size_dp: [60, 50, 30]    # Section 2.1, final bed Lx x Ly x Lz in d_p
+  phi: 0.59                # Table 1, solid fraction of the free interior
+  phi_tolerance: 0.01      # project choice: accepted |phi - target|
+  pressure: 1000.0         # Section 2.1, compression stress along z (Pa)
+  pressure_tolerance: 0.05 # project choice: relative |sigma_zz - p| / p at steady state
+  fixed_layer_dp: 2.0      # Section 2.1 "two layers", thickness in d_p, top and bottom
+  margin_dp: 2.0           # project choice: bed must exceed D by this on each side
+  seed: 1                  # project choice: seed of the pour
+  prep_friction: 0.1       # project choice: friction while compacting (reaches phi 0.59)
+  prep_young: 1.0e+8        # project choice: soft stiffness of the compaction stage (Pa)
+  unbalanced_max: 0.02     # project choice: steady state when YADE unbalancedForce < this
+  max_prep_steps: 3000000  # project choice: refuse to go on after this many steps
+
+intruder:
+  diameter_dp: 5.0         # Table 1, D = 5 d_p (equal-volume sphere)
+  mesh_dp: 0.1             # Table 1, mesh edge 0.1 d_p
+  harmonic_degree: 30      # project choice (shapes.md): N
+  grid:                    # shapes.md study grid
+    sphere: true
+    df: [2.2, 2.4, 2.6]
+    rr: [0.05, 0.10, 0.20]
+    seeds: [1]
+
+drag:
+  velocities: [0.01, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0, 2.0, 3.0, 5.0, 7.0, 10.0]  # Table 1 (m/s)
+  dt: 1.0e-7               # Section 2.2 (s); "auto" = dt_fraction * sqrt(m_min / kn_max)
+  dt_fraction: 0.1         # used only when dt is "auto"
+  law: cohfrict            # cohfrict (CohFrictMat, no dashpot) | mindlin (Hertz-Mindlin, en)
+  intruder_contact: single # single (one contact per sphere, true surface) | facets (raw YADE facets)
+  travel_D: 3.0            # project choice: travel in units of D
+  window_D: [1.0, 3.0]     # project choice: steady-state window, displacement in units of D
+  record_interval_D: 0.01  # project choice: averaging interval of force.csv rows, in D
+  threads: 16              # YADE OpenMP threads per run
+  vtk_at_D: []             # displacements (in D) at which to write VTK; empty = none

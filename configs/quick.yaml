@@ -1,0 +1,26 @@
+# Default profile: a faithful, smaller version for a laptop (about an hour of
+# `make figure3` on two cores). A first guess, to be chosen later from the
+# measured speed-against-error front. Only the keys that differ from paper.
+profile: quick
+inherits: paper
+
+material:
+  young: 1.0e+8             # 100x softer: dt 10x larger (error measured by benchmark)
+
+bed:
+  size_dp: [24, 16, 18]
+
+intruder:
+  mesh_dp: 0.2             # 4x fewer facets
+  grid:
+    sphere: true
+    df: [2.6]
+    rr: [0.10, 0.20]
+    seeds: [1]
+
+drag:
+  velocities: [0.1, 0.3, 1.0, 2.0, 3.0, 5.0]
+  dt: auto
+  travel_D: 1.5
+  window_D: [0.5, 1.5]
+  threads: 1

@@ -1,0 +1,38 @@
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "yade: runs YADE (Debian's python3), slower")
+    config.addinivalue_line("markers", "liggghts: runs LIGGGHTS")
+
+
+@pytest.fixture(scope="session")
+def root():
+    return ROOT
+
+
+@pytest.fixture(scope="session")
+def ci_config(tmp_path_factory):
+    """Effective config of the ci profile, as the YADE scripts read it."""
+    from analysis.config import resolve
+    cfg = resolve("ci")
+    path = tmp_path_factory.mktemp("cfg") / "config.json"
+    path.write_text(json.dumps(cfg))
+    return cfg, str(path)
+
+
+def run_yade(args, timeout=1800, threads=1, check=True):
+    """Run a headless YADE script; returns CompletedProcess (stdout+stderr text)."""
+    cmd = ["yade", f"-j{threads}", "-n", "-x"] + [str(a) for a in args]
+    p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+    if check and p.returncode != 0:
+        raise AssertionError(f"{' '.join(cmd)} failed ({p.returncode}):\n{p.stdout[-3000:]}\n{p.stderr[-3000:]}")
+    return p

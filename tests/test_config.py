@@ -1,0 +1,99 @@
+"""Profiles: paper is Table 1 exactly; children override only what they change; bad values are refused."""
+import copy
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+from analysis import config as C
+
+
+def test_paper_is_table1():
+    cfg = C.resolve("paper")
+    m, b, i, d = cfg["material"], cfg["bed"], cfg["intruder"], cfg["drag"]
+    assert (m["young"], m["friction"], m["rolling_friction"], m["restitution"], m["density"]) == (1e10, 0.5, 0.01, 0.9, 2460)
+    assert cfg["gravity"] == 9.81
+    assert (b["d_p"], b["psd_halfwidth"], b["size_dp"], b["phi"], b["pressure"]) == (0.004, 0.05, [60, 50, 30], 0.59, 1000.0)
+    assert (i["diameter_dp"], i["mesh_dp"]) == (5.0, 0.1)
+    assert d["dt"] == 1e-7 and cfg["derived"]["dt"] == 1e-7
+    assert d["velocities"] == [0.01, 0.1, 0.2, 0.3, 0.5, 0.7, 1, 2, 3, 5, 7, 10]
+
+
+@pytest.mark.parametrize("name", ["quick", "ci"])
+def test_children_override_only_what_they_state(name, root):
+    with open(f"{root}/configs/{name}.yaml") as fh:
+        own = yaml.safe_load(fh)
+    parent = C.resolve(own["inherits"])
+    child = C.resolve(name)
+    flat_p, flat_c, flat_own = C._flatten(parent), C._flatten(child), C._flatten(own)
+    changed = {k for k in flat_c if not k.startswith("derived.") and flat_c[k] != flat_p.get(k)}
+    assert changed <= set(flat_own), changed - set(flat_own)
+
+
+def _write(tmp_path, over):
+    base = C.load_raw("paper")
+    cfg = C._merge(base, over)
+    cfg["profile"] = "bad"
+    (tmp_path / "bad.yaml").write_text(yaml.safe_dump(cfg))
+    return tmp_path
+
+
+@pytest.mark.parametrize("over, words", [
+    ({"bed": {"phi": 0.7}}, ["bed.phi", "0.7", "0.64"]),
+    ({"bed": {"phi": 0.4}}, ["bed.phi", "0.4", "0.52"]),
+    ({"drag": {"velocities": [1.0, -2.0]}}, ["drag.velocities[1]", "-2.0", "> 0"]),
+    ({"drag": {"velocities": [0.0]}}, ["drag.velocities[0]", "> 0"]),
+    ({"bed": {"size_dp": [8, 50, 30]}}, ["bed.size_dp x", "8", ">= 9"]),
+    ({"bed": {"size_dp": [60, 50, 12]}}, ["bed.size_dp z", "12", ">= 13"]),
+    ({"bed": {"d_p": -0.004}}, ["bed.d_p", "-0.004", "> 0"]),
+    ({"material": {"young": "1.0e10"}}, ["material.young", "'1.0e10'", "number"]),
+    ({"material": {"yuong": 1e10}}, ["unknown key", "material.yuong"]),
+    ({"drag": {"law": "hertz"}}, ["drag.law", "hertz", "cohfrict, mindlin"]),
+    ({"drag": {"dt": 1e-5}}, ["drag.dt", "stability limit"]),
+    ({"drag": {"window_D": [2.0, 4.0]}}, ["drag.window_D", "travel_D"]),
+    ({"intruder": {"grid": {"df": [3.0]}}}, ["intruder.grid.df[0]", "(2, 3)"]),
+])
+def test_bad_values_are_refused_by_name(tmp_path, over, words):
+    d = _write(tmp_path, over)
+    with pytest.raises(C.ConfigError) as e:
+        C.validate(C.load_raw("bad", str(d))) and C.derived(C.load_raw("bad", str(d)))
+    for w in words:
+        assert w in str(e.value), (w, str(e.value))
+
+
+def test_cli_exits_nonzero_and_writes_nothing(tmp_path, root):
+    d = _write(tmp_path, {"bed": {"phi": 0.75}})
+    out = tmp_path / "out" / "config.json"
+    p = subprocess.run([sys.executable, "-m", "analysis.config", "--profile", "bad", "--config-dir", str(d),
+                        "--out", str(out)], cwd=root, capture_output=True, text=True)
+    assert p.returncode == 2
+    assert "bed.phi" in p.stderr and "0.75" in p.stderr
+    assert not out.exists()
+
+
+def test_make_refuses_bad_profile(tmp_path, root):
+    """The Makefile's config step stops before any work with the loader's message."""
+    cfg = C._merge(C.load_raw("ci"), {"drag": {"velocities": [-1.0]}})
+    cfg["profile"] = "zz_badtest"
+    path = f"{root}/configs/zz_badtest.yaml"
+    with open(path, "w") as fh:
+        yaml.safe_dump(cfg, fh)
+    try:
+        p = subprocess.run(["make", "--no-print-directory", "PROFILE=zz_badtest", "config"], cwd=root,
+                           capture_output=True, text=True)
+    finally:
+        import os, shutil
+        os.remove(path)
+        shutil.rmtree(f"{root}/results/zz_badtest", ignore_errors=True)
+    assert p.returncode != 0
+    assert "drag.velocities[0]" in p.stderr and "-1.0" in p.stderr
+
+
+def test_shape_names_round_trip():
+    cfg = C.resolve("paper")
+    names = cfg["derived"]["shapes"]
+    assert names[0] == "sphere" and len(names) == 10
+    for n in names[1:]:
+        df, rr, s = C.parse_shape_name(n)
+        assert f"df{df:g}_rr{rr:g}_s{s}" == n
