@@ -54,6 +54,10 @@ SCHEMA = {
     "bed.prep_friction": ("float", 0.0, 2.0, "friction during compaction"),
     "bed.prep_young": ("float", POS, 1e12, "Young's modulus during compaction (Pa)"),
     "bed.unbalanced_max": ("float", POS, 1.0, "unbalanced-force threshold"),
+    "bed.kinetic_max": ("float", POS, 1.0, "kinetic energy / (N m g d_p) threshold"),
+    "bed.prep_dt_fraction": ("float", POS, 0.3, "preparation dt / sqrt(m_min/kn)"),
+    "bed.prep_damping": ("float", 0.0, 0.99, "Cundall damping during preparation"),
+    "bed.overlap_max": ("float", POS, 0.1, "largest accepted sphere overlap / d_p"),
     "bed.max_prep_steps": ("int", 1, None, "step limit of the preparation"),
     "intruder.diameter_dp": ("float", POS, 100.0, "equal-volume intruder diameter D in d_p"),
     "intruder.mesh_dp": ("float", 0.01, 1.0, "mesh edge length in d_p"),
@@ -71,6 +75,10 @@ SCHEMA = {
     "drag.window_D": ("floats2", 0.0, 100.0, "steady window [start, end] in D"),
     "drag.record_interval_D": ("float", POS, 1.0, "force.csv interval in D"),
     "drag.threads": ("int", 1, 1024, "YADE threads per run"),
+    "drag.settle_steps": ("int", 0, None, "steps with the intruder at rest before it is driven"),
+    "drag.settle_damping": ("float", 0.0, 0.99, "Cundall damping of the settle phase only"),
+    "drag.skin_dp": ("float", POS, 2.0, "neighbour-list skin of the intruder contact, in d_p"),
+    "drag.start_x_dp": ("float", 0.0, None, "start position of the intruder centroid along x, in d_p"),
     "drag.vtk_at_D": ("floats", 0.0, 100.0, "VTK snapshots, displacement in D"),
 }
 # Stability: dt must not exceed this fraction of sqrt(m_min / kn_max).

@@ -28,6 +28,10 @@ bed:
   prep_friction: 0.1       # project choice: friction while compacting (reaches phi 0.59)
   prep_young: 1.0e+8        # project choice: soft stiffness of the compaction stage (Pa)
   unbalanced_max: 0.02     # project choice: steady state when YADE unbalancedForce < this
+  kinetic_max: 1.0e-4      # project choice: ... and kinetic energy < this * N m g d_p
+  prep_dt_fraction: 0.2    # project choice: preparation dt = this * sqrt(m_min / kn)
+  prep_damping: 0.4        # project choice: Cundall damping of the preparation only
+  overlap_max: 0.01        # project choice: refuse a bed with an overlap above this * d_p
   max_prep_steps: 3000000  # project choice: refuse to go on after this many steps
 
 intruder:
@@ -50,4 +54,8 @@ drag:
   window_D: [1.0, 3.0]     # project choice: steady-state window, displacement in units of D
   record_interval_D: 0.01  # project choice: averaging interval of force.csv rows, in D
   threads: 16              # YADE OpenMP threads per run
+  settle_steps: 2000       # project choice: let the cavity relax before driving
+  settle_damping: 0.5      # project choice: Cundall damping of the settle phase (0 while driven)
+  skin_dp: 0.05            # project choice: intruder-contact neighbour skin (cost only, not physics)
+  start_x_dp: 5.0          # project choice: initial x of the intruder centroid
   vtk_at_D: []             # displacements (in D) at which to write VTK; empty = none

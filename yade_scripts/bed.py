@@ -1,0 +1,290 @@
+"""The shared granular bed: pour, compress at p along z, fix top and bottom layers, save.
+
+Headless:  yade -jN -n -x yade_scripts/bed.py CONFIG.json OUT_DIR
+Console:   yade yade_scripts/bed.py CONFIG.json OUT_DIR   (scene built; call prepare() to run)
+
+Stages (docs/bed.md):
+  1. pour    a seeded cloud of d_p +- psd spheres over a facet floor, in a cell periodic
+             in x and y (and in z, made tall enough not to matter), under gravity;
+  2. compact a facet plate servo-controlled to sigma_zz = p, at the preparation
+             friction and stiffness, until the steady state (stress, unbalanced force,
+             kinetic energy all within the profile's thresholds);
+  3. stiffen if material.young > bed.prep_young: double E (every contact rescaled, dt
+             scaled by 1/sqrt 2) until reached, then set the final friction and settle again;
+  4. fix     spheres within bed.fixed_layer_dp of the floor and of the plate are fixed;
+             the file gets positions, radii and the fixed flag (yade_scripts/bedfile.py).
+Outputs: OUT_DIR/bed.txt, OUT_DIR/bed_summary.json (profiles of phi and sigma_zz).
+"""
+import math
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))  # YADE execs the script: __file__ is not ours
+import numpy as np  # Debian's numpy (YADE's own)
+import yade
+from yade import pack, utils, wrapper
+from yade.minieigenHP import Vector3
+
+import bedfile
+from common import O, Progress, bed_law, bed_material, critical_time, headless, load_config, provenance, write_json_atomic
+
+TILES = 4  # floor/plate facet tiles per side: a facet's bound must stay under half the cell
+
+
+def _tiles(Lx, Ly, z, mat):
+    fs = []
+    for i in range(TILES):
+        for j in range(TILES):
+            x0, x1 = Lx * i / TILES, Lx * (i + 1) / TILES
+            y0, y1 = Ly * j / TILES, Ly * (j + 1) / TILES
+            a, b, c, d = Vector3(x0, y0, z), Vector3(x1, y0, z), Vector3(x1, y1, z), Vector3(x0, y1, z)
+            fs += [utils.facet([a, b, c], fixed=True, material=mat), utils.facet([a, c, d], fixed=True, material=mat)]
+    return fs
+
+
+def n_spheres(cfg):
+    """Sphere count that fills the final bed at the target phi (uniform diameters d_p(1 +- w))."""
+    b = cfg["bed"]
+    w = b["psd_halfwidth"]
+    Lx, Ly, Lz = cfg["derived"]["cell"]
+    mean_d3 = b["d_p"] ** 3 * (1 + w * w)  # <d^3> for d uniform in d_p [1-w, 1+w]
+    return int(round(b["phi"] * Lx * Ly * Lz / (math.pi / 6 * mean_d3)))
+
+
+def build_scene(cfg):
+    """Pour stage scene. Returns a dict of handles used by prepare()."""
+    b, d = cfg["bed"], cfg["derived"]
+    Lx, Ly, H = d["cell"]
+    d_p, r_max = b["d_p"], d["r_max"]
+    O.reset()
+    O.periodic = True
+    cloud_phi = 0.20  # makeCloud gives up (1000 tries) near 0.28: stay below
+    N = n_spheres(cfg)
+    H0 = H * b["phi"] / cloud_phi
+    z_floor = 2 * r_max
+    O.cell.setBox(Lx, Ly, z_floor + H0 + 4 * d_p + H)  # tall: no contact through the z period
+    mat = O.materials.append(bed_material(cfg, young=b["prep_young"], friction=b["prep_friction"]))
+    sp = pack.SpherePack()
+    sp.makeCloud((0, 0, z_floor + r_max), (Lx, Ly, z_floor + H0 + r_max), rMean=0.5 * d_p,
+                 rRelFuzz=b["psd_halfwidth"], num=N, periodic=True, seed=b["seed"])  # no overlap across x, y
+    if len(sp) != N:
+        sys.exit(f"error: the pour placed {len(sp)} of {N} spheres; bed.phi = {b['phi']} needs a taller cloud")
+    sphere_ids = [O.bodies.append(utils.sphere(c, r, material=mat)) for c, r in sp]
+    floor = O.bodies.append(_tiles(Lx, Ly, z_floor, mat))
+    plate = O.bodies.append(_tiles(Lx, Ly, z_floor + H0 + 4 * r_max, mat))  # clear of the cloud
+    O.engines = [
+        wrapper.ForceResetter(),
+        wrapper.InsertionSortCollider([wrapper.Bo1_Sphere_Aabb(), wrapper.Bo1_Facet_Aabb()], label="collider"),
+        wrapper.InteractionLoop(
+            [wrapper.Ig2_Sphere_Sphere_ScGeom6D(), wrapper.Ig2_Facet_Sphere_ScGeom6D()],
+            [wrapper.Ip2_CohFrictMat_CohFrictMat_CohFrictPhys()], [bed_law()]),
+        wrapper.NewtonIntegrator(damping=b["prep_damping"], gravity=(0, 0, -cfg["gravity"]), label="newton"),
+    ]
+    O.dt = b["prep_dt_fraction"] * critical_time(cfg, b["prep_young"])
+    return {"spheres": sphere_ids, "floor": floor, "plate": plate, "z_floor": z_floor, "young": b["prep_young"],
+            "mat": mat, "N": N}
+
+
+# ---------------------------------------------------------------------------- measurements
+def plate_z(h):
+    return O.bodies[h["plate"][0]].state.pos[2]
+
+
+def plate_stress(h, cfg):
+    Lx, Ly, _ = cfg["derived"]["cell"]
+    return sum(O.forces.f(i)[2] for i in h["plate"]) / (Lx * Ly)
+
+
+def move_plate(h, z):
+    for i in h["plate"]:
+        p = O.bodies[i].state.pos
+        O.bodies[i].state.pos = Vector3(p[0], p[1], z)
+
+
+def set_plate_velocity(h, vz):
+    for i in h["plate"]:
+        O.bodies[i].state.vel = Vector3(0, 0, vz)
+
+
+def state_arrays(h):
+    P = np.array([tuple(O.bodies[i].state.pos) for i in h["spheres"]])
+    R = np.array([O.bodies[i].shape.radius for i in h["spheres"]])
+    return P, R
+
+
+def slab_volume(zc, r, a, b):
+    """Volume of spheres (centres zc, radii r) inside the slab a < z < b (exact)."""
+    lo = np.clip(a - zc, -r, r)
+    hi = np.clip(b - zc, -r, r)
+    return np.pi * (r * r * (hi - lo) - (hi ** 3 - lo ** 3) / 3.0)
+
+
+def kinetic_relative(h, cfg):
+    d_p, rho = cfg["bed"]["d_p"], cfg["material"]["density"]
+    m = rho * math.pi / 6 * d_p ** 3
+    return utils.kineticEnergy() / (h["N"] * m * max(cfg["gravity"], 1e-9) * d_p)
+
+
+def profiles(h, cfg, z0, z1):
+    """phi(z) and sigma_zz(z) in slabs of one d_p between z0 and z1; coordination; max overlap."""
+    Lx, Ly, _ = cfg["derived"]["cell"]
+    d_p = cfg["bed"]["d_p"]
+    P, R = state_arrays(h)
+    nsl = max(1, int(round((z1 - z0) / d_p)))
+    edges = np.linspace(z0, z1, nsl + 1)
+    phi = [float(slab_volume(P[:, 2], R, a, b).sum() / (Lx * Ly * (b - a))) for a, b in zip(edges[:-1], edges[1:])]
+    sig = np.zeros(nsl)
+    ncont = np.zeros(len(h["spheres"]))
+    first = h["spheres"][0]
+    max_ov = 0.0
+    for i in O.interactions:
+        if not i.isReal or i.id1 >= first + len(h["spheres"]) or i.id2 >= first + len(h["spheres"]):
+            continue  # facet contacts: not sphere-sphere
+        f = i.phys.normalForce + i.phys.shearForce
+        if i.phys.normalForce.norm() <= 0:
+            continue
+        ncont[i.id1 - first] += 1
+        ncont[i.id2 - first] += 1
+        max_ov = max(max_ov, i.geom.penetrationDepth)
+        zc = i.geom.contactPoint[2]
+        k = int((zc - z0) / d_p)
+        if 0 <= k < nsl:
+            # Love-Weber: sigma_zz = (1/V) sum f_z l_z over contacts in the slab, l = branch vector
+            l = O.cell.shearPt(O.bodies[i.id2].state.pos) - O.bodies[i.id1].state.pos + O.cell.hSize * i.cellDist
+            sig[k] += abs(f[2] * l[2]) / (Lx * Ly * d_p)
+    return edges, phi, sig.tolist(), ncont, max_ov
+
+
+# ---------------------------------------------------------------------------- stages
+def servo_run(h, cfg, label, max_steps, chunk=50):
+    """Run with the plate servo until the steady state; returns (steps, converged)."""
+    b = cfg["bed"]
+    p = b["pressure"]
+    Lx, Ly, H = cfg["derived"]["cell"]
+    v_max = 0.1  # m/s: plate speed cap (approach and servo)
+    prog = Progress(f"bed {label}")
+    steps = 0
+    # servo gain: the plate velocity that changes sigma by (p - sigma) in ~2000 steps,
+    # with the bed modulus estimated as kn / d_p
+    kn = h["young"] * 0.5 * b["d_p"]
+    gain = H * p / (kn / b["d_p"] * 2000 * O.dt)
+    ok_count = 0
+    loaded = h.get("loaded", False)  # once the plate has carried load, only the servo moves it
+    hits = 0
+    while steps < max_steps:
+        O.run(chunk, True)
+        steps += chunk
+        sig = plate_stress(h, cfg)
+        err = (sig - p) / p
+        hits = hits + 1 if sig > 0.5 * p else 0
+        loaded = loaded or hits >= 3  # one bouncing sphere must not count as load
+        if not loaded:
+            # no load yet: bring the plate down to just above the highest sphere (saves the
+            # long approach), then let it close in at v_max
+            tops = np.array([O.bodies[i].state.pos[2] + O.bodies[i].shape.radius for i in h["spheres"]])
+            top = float(np.percentile(tops, 99.5))  # a stray sphere must not hold the plate up
+            if plate_z(h) > top + 0.2 * b["d_p"]:
+                move_plate(h, top + 0.1 * b["d_p"])
+            vz = -v_max if sig <= 0 else 0.0
+        else:
+            vz = float(np.clip(gain * err, -v_max, v_max))
+        set_plate_velocity(h, vz)
+        height = plate_z(h) - h["z_floor"]
+        phi_bulk = sum(4 / 3 * math.pi * O.bodies[i].shape.radius ** 3 for i in h["spheres"][:200]) \
+            * len(h["spheres"]) / 200 / (Lx * Ly * height)
+        unb = utils.unbalancedForce()
+        ke = kinetic_relative(h, cfg)
+        steady = abs(err) < b["pressure_tolerance"] and unb < b["unbalanced_max"] and ke < b["kinetic_max"]
+        ok_count = ok_count + 1 if steady else 0
+        prog(steps / max_steps, f"sigma_zz {sig:8.1f} Pa  phi~{phi_bulk:.3f}  height {height / b['d_p']:5.2f} d_p  "
+             f"unbalanced {unb:.3g}  KE {ke:.2g}  (step limit {max_steps})", force=ok_count >= 10)
+        h["loaded"] = loaded
+        if ok_count >= 10:  # steady over 10 consecutive checks
+            set_plate_velocity(h, 0.0)
+            return steps, True
+    set_plate_velocity(h, 0.0)
+    return steps, False
+
+
+def stiffen(h, cfg):
+    """Double E until material.young, rescaling every contact, then settle (once per doubling)."""
+    target = cfg["material"]["young"]
+    while h["young"] < target * (1 - 1e-12):
+        f = min(2.0, target / h["young"])
+        for i in O.interactions:
+            if i.isReal:
+                i.phys.kn *= f
+                i.phys.ks *= f
+                i.phys.kr *= f
+        O.materials[h["mat"]].young *= f
+        h["young"] *= f
+        O.dt /= math.sqrt(f)
+        print(f"[bed stiffen] E = {h['young']:.3g} Pa, dt = {O.dt:.3g} s", flush=True)
+        servo_run(h, cfg, "stiffen", 20000)
+
+
+def set_friction(h, mu):
+    O.materials[h["mat"]].frictionAngle = math.atan(mu)
+    for i in O.interactions:
+        if i.isReal:
+            i.phys.tangensOfFrictionAngle = mu
+
+
+def prepare(cfg, h, out_dir):
+    b = cfg["bed"]
+    t0 = time.time()
+    os.makedirs(out_dir, exist_ok=True)
+    steps_c, ok = servo_run(h, cfg, "compact", b["max_prep_steps"])
+    if not ok:
+        sys.exit(f"error: compaction did not reach the steady state in bed.max_prep_steps = {b['max_prep_steps']} steps")
+    stiffen(h, cfg)
+    set_friction(h, cfg["material"]["friction"])
+    steps_s, ok = servo_run(h, cfg, "settle", b["max_prep_steps"])
+    if not ok:
+        sys.exit(f"error: the bed did not settle at the final friction in {b['max_prep_steps']} steps")
+    z0, z1 = h["z_floor"], plate_z(h)
+    fixed_t = b["fixed_layer_dp"] * b["d_p"]
+    P, R = state_arrays(h)
+    fixed = (P[:, 2] < z0 + fixed_t) | (P[:, 2] > z1 - fixed_t)
+    edges, phi, sig, ncont, max_ov = profiles(h, cfg, z0, z1)
+    Lx, Ly, _ = cfg["derived"]["cell"]
+    interior = slab_volume(P[:, 2], R, z0 + fixed_t, z1 - fixed_t).sum() / (Lx * Ly * (z1 - z0 - 2 * fixed_t))
+    summary = {
+        "profile": cfg["profile"], "particles": int(len(R)), "fixed": int(fixed.sum()),
+        "cell": [Lx, Ly, z0, z1], "height_dp": (z1 - z0) / b["d_p"],
+        "phi_interior": float(interior), "phi_target": b["phi"],
+        "sigma_zz_plate": plate_stress(h, cfg), "pressure_target": b["pressure"],
+        "unbalanced": utils.unbalancedForce(), "kinetic_relative": kinetic_relative(h, cfg),
+        "coordination_free": float(ncont[~fixed].mean()), "max_overlap_dp": max_ov / b["d_p"],
+        "z_edges": edges.tolist(), "phi_profile": phi, "sigma_zz_profile": sig,
+        "steps": {"compact": steps_c, "settle": steps_s, "total": O.iter}, "dt_final": O.dt,
+        "young_final": h["young"], "wall_time_s": time.time() - t0, "provenance": provenance(),
+    }
+    problems = []
+    if abs(interior - b["phi"]) > b["phi_tolerance"]:
+        problems.append(f"interior phi = {interior:.4f}, target bed.phi = {b['phi']} +- {b['phi_tolerance']} "
+                        f"(change bed.prep_friction = {b['prep_friction']} to move it)")
+    if max_ov / b["d_p"] > b["overlap_max"]:
+        problems.append(f"max overlap {max_ov / b['d_p']:.3g} d_p > bed.overlap_max = {b['overlap_max']}")
+    summary["problems"] = problems
+    write_json_atomic(os.path.join(out_dir, "bed_summary.json"), summary)
+    if problems:
+        sys.exit("error: bed rejected: " + "; ".join(problems))
+    spheres = [(x % Lx, y % Ly, z, r, f) for (x, y, z), r, f in zip(P, R, fixed)]
+    bedfile.write_bed(os.path.join(out_dir, "bed.txt"), (Lx, Ly, z0, z1), spheres, cfg["profile"])
+    print(f"[bed] wrote {out_dir}/bed.txt: {len(R)} spheres ({int(fixed.sum())} fixed), phi_interior {interior:.4f}, "
+          f"sigma_zz {summary['sigma_zz_plate']:.1f} Pa, {O.iter} steps, {summary['wall_time_s']:.0f} s", flush=True)
+    return summary
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 3:
+        sys.exit("usage: yade [-jN] [-n -x] yade_scripts/bed.py CONFIG.json OUT_DIR")
+    CFG = load_config(sys.argv[1])
+    OUT = sys.argv[2]
+    HANDLES = build_scene(CFG)
+    if headless():
+        prepare(CFG, HANDLES, OUT)
+    else:
+        print("bed scene built (pour stage). Run everything with: prepare(CFG, HANDLES, OUT)")

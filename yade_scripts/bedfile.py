@@ -1,0 +1,78 @@
+"""The solver-neutral bed file (stdlib only: read by YADE, LIGGGHTS deck generation and analysis).
+
+Format, plain text, SI units:
+
+    # intruder-drag bed file, version 1
+    # profile <name>
+    cell <Lx> <Ly> <z_bottom> <z_top>      periodic in x and y; the bed spans z_bottom..z_top
+    columns x y z radius fixed
+    <x> <y> <z> <r> <0|1>                  one line per sphere, x in [0, Lx), y in [0, Ly)
+    ...
+    end <count> <sha1 of the sphere lines>
+
+Floats are written with repr(), so a write/read round trip is exact. A file
+without a matching `end` line (truncated, edited) is refused by read_bed().
+write_bed() writes to a temporary name, reads it back, then renames.
+"""
+import hashlib
+import os
+
+VERSION = 1
+
+
+class BedFileError(ValueError):
+    """A bed file that is missing, truncated or malformed."""
+
+
+def _lines(spheres):
+    return ["%r %r %r %r %d" % (float(x), float(y), float(z), float(r), int(bool(f))) for x, y, z, r, f in spheres]
+
+
+def write_bed(path, cell, spheres, profile="?"):
+    """cell = (Lx, Ly, z_bottom, z_top); spheres = iterable of (x, y, z, r, fixed)."""
+    body = _lines(spheres)
+    digest = hashlib.sha1("\n".join(body).encode()).hexdigest()
+    tmp = path + ".tmp"
+    with open(tmp, "w") as fh:
+        fh.write(f"# intruder-drag bed file, version {VERSION}\n# profile {profile}\n")
+        fh.write("cell %r %r %r %r\n" % tuple(float(c) for c in cell))
+        fh.write("columns x y z radius fixed\n")
+        fh.write("\n".join(body) + "\n")
+        fh.write(f"end {len(body)} {digest}\n")
+    read_bed(tmp)  # refuse to publish a file we cannot read back
+    os.replace(tmp, path)
+
+
+def read_bed(path):
+    """Return (cell, spheres) with spheres a list of (x, y, z, r, fixed)."""
+    if not os.path.isfile(path):
+        raise BedFileError(f"bed file {path!r} does not exist (build it with `make bed`)")
+    with open(path) as fh:
+        lines = fh.read().splitlines()
+    try:
+        head = [l for l in lines[:4]]
+        if not head[0].startswith("# intruder-drag bed file"):
+            raise BedFileError("missing header line")
+        cell = tuple(float(v) for v in head[2].split()[1:5])
+        if not head[2].startswith("cell") or len(cell) != 4 or head[3].split() != ["columns", "x", "y", "z", "radius", "fixed"]:
+            raise BedFileError("malformed cell/columns lines")
+        end = lines[-1].split()
+        if len(end) != 3 or end[0] != "end":
+            raise BedFileError("no 'end' line: the file is truncated")
+        body = lines[4:-1]
+        if int(end[1]) != len(body):
+            raise BedFileError(f"'end' says {end[1]} spheres, the file holds {len(body)}")
+        if hashlib.sha1("\n".join(body).encode()).hexdigest() != end[2]:
+            raise BedFileError("checksum mismatch: the sphere lines were altered")
+        spheres = []
+        for l in body:
+            x, y, z, r, f = l.split()
+            spheres.append((float(x), float(y), float(z), float(r), f == "1"))
+    except BedFileError as e:
+        raise BedFileError(f"bed file {path!r} is not valid: {e}") from None
+    except (IndexError, ValueError) as e:
+        raise BedFileError(f"bed file {path!r} is not valid: {e}") from None
+    Lx, Ly, z0, z1 = cell
+    if not (Lx > 0 and Ly > 0 and z1 > z0):
+        raise BedFileError(f"bed file {path!r}: bad cell {cell}")
+    return cell, spheres

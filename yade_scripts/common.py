@@ -1,0 +1,104 @@
+"""Shared pieces of the YADE scenes: config, materials, provenance, progress, atomic files.
+
+Runs inside YADE (Debian's python3 + numpy 1.24); stdlib and yade only.
+"""
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+
+import yade
+from yade import wrapper
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+O = yade.Omega()
+
+
+def load_config(path):
+    """The effective config JSON written by `python -m analysis.config` (never the YAML)."""
+    if not os.path.isfile(path):
+        sys.exit(f"error: config {path!r} does not exist (make writes it: make config PROFILE=...)")
+    with open(path) as fh:
+        return json.load(fh)
+
+
+def headless():
+    """True when run as `yade -n -x script.py` (run and exit); False in the console."""
+    from yade import runtime
+    return bool(runtime.opts.exitAfter)
+
+
+def provenance():
+    """YADE version, numpy version and path, git commit of the project."""
+    import numpy
+    try:
+        commit = subprocess.run(["git", "-C", ROOT, "rev-parse", "HEAD"], capture_output=True, text=True).stdout.strip()
+        dirty = bool(subprocess.run(["git", "-C", ROOT, "status", "--porcelain", "--untracked-files=no"],
+                                    capture_output=True, text=True).stdout.strip())
+    except OSError:
+        commit, dirty = "unknown", None
+    return {"yade": yade.config.version, "python": sys.version.split()[0], "numpy": numpy.__version__,
+            "numpy_path": os.path.dirname(numpy.__file__), "git_commit": commit, "git_dirty": dirty,
+            "threads": O.numThreads, "host": os.uname().nodename}
+
+
+def write_json_atomic(path, data):
+    tmp = path + ".tmp"
+    with open(tmp, "w") as fh:
+        json.dump(data, fh, indent=1, sort_keys=True)
+    os.replace(tmp, path)
+
+
+def rolling_alpha(cfg, r1, r2):
+    """CohFrictMat's alphaKr giving the EPSD rolling stiffness kr = 2.25 kn mu_r^2 R*^2.
+
+    YADE: kr = alphaKr * ks * R1 * R2 with ks = (ks/kn) kn, so
+    alphaKr = 2.25 mu_r^2 (R*)^2 / (R1 R2 ks/kn), R* = R1 R2 / (R1 + R2).
+    """
+    m = cfg["material"]
+    rstar = r1 * r2 / (r1 + r2)
+    return 2.25 * m["rolling_friction"] ** 2 * rstar ** 2 / (r1 * r2 * m["ks_over_kn"])
+
+
+def bed_material(cfg, young=None, friction=None):
+    """CohFrictMat carrying Table 1 through its rolling parameters (see docs/contact-law.md).
+
+    young/friction override E and mu_s (used by the bed preparation stages).
+    CohFrictMat's `poisson` is the ratio ks/kn, not Poisson's ratio.
+    """
+    m = cfg["material"]
+    r = 0.5 * cfg["bed"]["d_p"]
+    return wrapper.CohFrictMat(
+        young=m["young"] if young is None else young, poisson=m["ks_over_kn"], density=m["density"],
+        frictionAngle=math.atan(m["friction"] if friction is None else friction),
+        isCohesive=False, momentRotationLaw=True, etaRoll=m["rolling_friction"],
+        alphaKr=rolling_alpha(cfg, r, r), alphaKtw=0.0, label="bed")
+
+
+def bed_law():
+    return wrapper.Law2_ScGeom6D_CohFrictPhys_CohesionMoment(
+        always_use_moment_law=True, useIncrementalForm=True, label="law")
+
+
+def critical_time(cfg, young):
+    """sqrt(m_min / kn_max) of a sphere-sphere contact at Young's modulus `young`."""
+    d = cfg["derived"]
+    return math.sqrt(d["m_min"] / (young * d["r_max"]))
+
+
+class Progress:
+    """Console progress lines: at most one every `every` seconds of wall time."""
+
+    def __init__(self, label, every=10.0):
+        self.label, self.every, self.t0, self.last = label, every, time.time(), 0.0
+
+    def __call__(self, fraction, text, force=False):
+        now = time.time()
+        if not force and now - self.last < self.every:
+            return
+        self.last = now
+        el = now - self.t0
+        eta = el * (1 - fraction) / fraction if fraction > 1e-9 else float("nan")
+        print(f"[{self.label}] {100 * fraction:5.1f} %  {text}  elapsed {el:6.0f} s  ETA {eta:6.0f} s", flush=True)

@@ -1,0 +1,298 @@
+"""One drag run: a rigid intruder pushed along +x at constant velocity through the shared bed.
+
+Headless:  yade -jN -n -x yade_scripts/drag.py CONFIG.json BED.txt SHAPE.stl VELOCITY OUT_DIR [options]
+Console:   yade yade_scripts/drag.py CONFIG.json BED.txt SHAPE.stl VELOCITY OUT_DIR
+           (scene built and ready to step: O.step(), O.run(); RUN.finish() writes the results)
+Options:   --contact single|facets|sphere   override drag.intruder_contact (facets = raw YADE
+                                            facets, sphere = one YADE sphere body of radius D/2)
+           --x0-dp X                        start x of the centroid in d_p (drag.start_x_dp)
+           --shift-dp S                     shift the bed along x by S d_p (periodic; tests)
+
+The intruder contact is yade_scripts/intruder_contact.py (one contact per sphere
+against the true surface). A zero-stiffness "proxy" sphere of radius
+R_max + r_max + skin moves with the intruder so YADE's collider lists the spheres
+near it; it exerts no force. Results (docs/runs.md): OUT_DIR/force.csv (window
+averages over every step of each record interval) and OUT_DIR/meta.json, both
+written under temporary names and renamed; meta.json last, so its presence
+means the run is complete.
+"""
+import argparse
+import json
+import math
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))  # YADE execs the script: __file__ is not ours
+import numpy as np  # Debian's numpy (YADE's own)
+from yade import utils, wrapper
+from yade.minieigenHP import Vector3
+
+import bedfile
+from common import O, Progress, bed_law, bed_material, headless, load_config, provenance, rolling_alpha, write_json_atomic
+from intruder_contact import SurfaceContact, overlapping, read_ascii_stl
+
+V_MAX = 100.0  # m/s: allowed velocity range is (0, V_MAX]
+FACET_SUM_EVERY = 10  # raw-facet mode: Python sum over thousands of facets, every 10th step only
+COLUMNS = ["t", "x", "F_d", "Fx", "Fy", "Fz", "Tx", "Ty", "Tz", "contacts", "KE_bed", "steps"]
+
+
+def parse(argv):
+    ap = argparse.ArgumentParser(prog="drag.py")
+    ap.add_argument("config"); ap.add_argument("bed"); ap.add_argument("stl")
+    ap.add_argument("velocity"); ap.add_argument("out")
+    ap.add_argument("--contact", choices=["single", "facets", "sphere"])
+    ap.add_argument("--x0-dp", type=float)
+    ap.add_argument("--shift-dp", type=float, default=0.0)
+    a = ap.parse_args(argv)
+    try:
+        a.velocity = float(a.velocity)
+    except ValueError:
+        sys.exit(f"error: velocity {a.velocity!r} is not a number (allowed: 0 < v <= {V_MAX} m/s)")
+    if not (math.isfinite(a.velocity) and 0 < a.velocity <= V_MAX):
+        sys.exit(f"error: velocity {a.velocity!r} m/s is out of range (allowed: 0 < v <= {V_MAX} m/s)")
+    if not os.path.isfile(a.stl):
+        sys.exit(f"error: intruder STL {a.stl!r} does not exist (build it with `make shapes`)")
+    return a
+
+
+class DragRun:
+    """Scene and bookkeeping of one run. build() makes the scene; run() drives it to the end."""
+
+    def __init__(self, cfg, args):
+        self.cfg, self.a = cfg, args
+        self.contact = args.contact or cfg["drag"]["intruder_contact"]
+        self.v = args.velocity
+        d = cfg["derived"]
+        self.D, self.dt = d["D"], d["dt"]
+        self.travel, self.window = d["travel"], d["window"]
+        self.interval = d["record_interval"]
+        self.out = args.out
+
+    # ------------------------------------------------------------------------- scene
+    def build(self):
+        cfg, a = self.cfg, self.a
+        d_p = cfg["bed"]["d_p"]
+        try:
+            (Lx, Ly, z0, z1), spheres = bedfile.read_bed(a.bed)
+        except bedfile.BedFileError as e:
+            sys.exit(f"error: {e}")
+        self.cell = (Lx, Ly)
+        tris = read_ascii_stl(a.stl)
+        sidecar = os.path.splitext(a.stl)[0] + ".json"
+        self.shape_info = json.load(open(sidecar)) if os.path.isfile(sidecar) else None
+        x0 = (a.x0_dp if a.x0_dp is not None else cfg["drag"]["start_x_dp"]) * d_p
+        self.x0 = np.array([x0, 0.5 * Ly, 0.5 * (z0 + z1)])
+        pos = np.array([s[:3] for s in spheres]).reshape(-1, 3)
+        pos[:, 0] = (pos[:, 0] + a.shift_dp * d_p) % Lx
+        rad = np.array([s[3] for s in spheres])
+        fixed = np.array([s[4] for s in spheres], bool)
+        # remove the spheres the intruder overlaps (before the first step: no erase in a live periodic scene)
+        rel = pos - self.x0
+        rel[:, :2] -= np.array([Lx, Ly]) * np.round(rel[:, :2] / np.array([Lx, Ly]))
+        gone = overlapping(tris, rel, rad)
+        self.removed = int(gone.sum())
+        if np.any(gone & fixed):
+            sys.exit(f"error: the intruder overlaps {int((gone & fixed).sum())} fixed spheres: the bed is too thin for it")
+        O.reset()
+        O.periodic = True
+        O.cell.setBox(Lx, Ly, z1 + 4 * d_p)
+        mat = O.materials.append(bed_material(cfg))
+        keep = np.nonzero(~gone)[0]
+        self.sphere_ids = []
+        for k in keep:
+            b = utils.sphere(tuple(pos[k]), float(rad[k]), material=mat, fixed=bool(fixed[k]))
+            self.sphere_ids.append(O.bodies.append(b))
+        self.free_ids = [i for i, k in zip(self.sphere_ids, keep) if not fixed[k]]
+        self.radius = {i: float(rad[k]) for i, k in zip(self.sphere_ids, keep)}
+        r_bound = float(np.linalg.norm(tris.reshape(-1, 3), axis=1).max())
+        self.skin = cfg["drag"]["skin_dp"] * d_p
+        R_eq = cfg["derived"]["R_eq"]
+        m = cfg["material"]
+        # proxy: lists the spheres near the intruder through YADE's collider; E = 0 so it exerts nothing
+        if self.contact == "sphere":
+            pm = bed_material(cfg)
+            pm.alphaKr = rolling_alpha(cfg, 0.5 * d_p, R_eq)  # EPSD kr for the sphere-intruder pair
+            proxy_r = R_eq
+        else:
+            pm = wrapper.CohFrictMat(young=0.0, poisson=0.0, density=m["density"], frictionAngle=0.0,
+                                     isCohesive=False, momentRotationLaw=False, label="proxy")
+            proxy_r = r_bound + cfg["derived"]["r_max"] + self.skin
+        pmat = O.materials.append(pm)
+        self.proxy = O.bodies.append(utils.sphere(tuple(self.x0), proxy_r, material=pmat, fixed=True, wire=True))
+        self.facets = []
+        if self.contact == "facets" or not headless():
+            # facet bodies: the contact surface in "facets" mode, the picture otherwise
+            fs = [utils.facet([Vector3(*(self.x0 + v)) for v in t], fixed=True, material=mat) for t in tris]
+            for f in fs:
+                f.groupMask = 2
+                if self.contact != "facets":
+                    f.bounded = False  # display only: no collision, no cost in the collider
+            self.facets = list(O.bodies.append(fs))
+        self.law = {"young": m["young"], "ks_over_kn": m["ks_over_kn"], "friction": m["friction"],
+                    "rolling_friction": m["rolling_friction"], "R_eq": R_eq, "density": m["density"],
+                    "beta": 0.0}
+        self.surface = SurfaceContact(tris, {i: self.radius[i] for i in self.free_ids}, self.law, self.cell, self.skin) \
+            if self.contact == "single" else None
+        O.engines = [
+            wrapper.ForceResetter(),
+            wrapper.InsertionSortCollider([wrapper.Bo1_Sphere_Aabb(), wrapper.Bo1_Facet_Aabb()],
+                                          avoidSelfInteractionMask=2, allowBiggerThanPeriod=True,  # the proxy can span half the cell
+                                          label="collider"),
+            wrapper.InteractionLoop(
+                [wrapper.Ig2_Sphere_Sphere_ScGeom6D(), wrapper.Ig2_Facet_Sphere_ScGeom6D()],
+                [wrapper.Ip2_CohFrictMat_CohFrictMat_CohFrictPhys()], [bed_law()]),
+            wrapper.PyRunner(iterPeriod=1, command="RUN.step()", label="intruder"),
+            wrapper.NewtonIntegrator(damping=cfg["drag"]["settle_damping"], gravity=(0, 0, -cfg["gravity"]),
+                                     label="newton"),
+        ]
+        O.dt = self.dt
+        self.phase = "settle"
+        self.t_drive = None
+        self.acc = np.zeros(9); self.acc_n = 0; self.acc_c = 0; self.acc_ke = 0.0
+        self.rows = []
+        self.next_record = self.interval
+        self.wall0 = None
+        self.steps_driven = 0
+        return self
+
+    # ------------------------------------------------------------------------- per step
+    def intruder_x(self):
+        return self.x0 + (np.array([self.v * (O.time - self.t_drive), 0, 0]) if self.t_drive is not None else 0.0)
+
+    def set_velocity(self, v):
+        for i in [self.proxy] + self.facets:
+            O.bodies[i].state.vel = Vector3(v, 0, 0)
+
+    def near_ids(self):
+        return [i.id2 if i.id1 == self.proxy else i.id1 for i in O.bodies[self.proxy].intrs()
+                if (i.id2 if i.id1 == self.proxy else i.id1) in self.surface.radius_of]
+
+    def step(self):
+        """Called by the PyRunner after the InteractionLoop: intruder forces, bookkeeping."""
+        xi = self.intruder_x()
+        vi = np.array([self.v if self.phase == "drive" else 0.0, 0, 0])
+        if self.contact == "single":
+            F, T, nc = self._single_contact(xi, vi)
+        elif self.contact == "sphere":
+            F = np.array(O.forces.f(self.proxy)); T = np.array(O.forces.t(self.proxy))
+            nc = sum(1 for i in O.bodies[self.proxy].intrs() if i.isReal and i.phys.normalForce.norm() > 0)
+        else:
+            if O.iter % FACET_SUM_EVERY:
+                return
+            F = np.zeros(3); T = np.zeros(3); nc = 0
+            for f in self.facets:
+                F += np.array(O.forces.f(f))
+            nc = sum(len(O.bodies[f].intrs()) for f in self.facets[::1]) if self.phase == "drive" and self.acc_n == 0 else 0
+        if self.phase != "drive":
+            return
+        self.acc[:3] += F; self.acc[3:6] += T; self.acc_n += 1; self.acc_c += nc
+        self.acc_ke += utils.kineticEnergy()
+        x = self.v * (O.time - self.t_drive)
+        if x >= self.next_record - 1e-12:
+            n = self.acc_n
+            Fm, Tm = self.acc[:3] / n, self.acc[3:6] / n
+            self.rows.append([O.time - self.t_drive, x, -Fm[0], *Fm, *Tm, self.acc_c / n, self.acc_ke / n, n])
+            self.csv.write(",".join("%.9g" % v for v in self.rows[-1]) + "\n"); self.csv.flush()
+            self.acc[:] = 0; self.acc_n = 0; self.acc_c = 0; self.acc_ke = 0.0
+            self.next_record += self.interval
+            self.progress(min(x / self.travel, 1.0), f"x {x / self.D:5.2f} D  F_d {-Fm[0]:9.4g} N  contacts {self.rows[-1][9]:5.1f}")
+            if x >= self.travel - 1e-12:
+                O.pause()
+
+    def _single_contact(self, xi, vi):
+        sc = self.surface
+        if not hasattr(self, "_near"):
+            self._near = None
+        if self._near is None or sc.needs_rebuild(self._rel):
+            ids = self.near_ids()
+            pos = np.array([tuple(O.bodies[i].state.pos) for i in ids]).reshape(-1, 3)
+            sc.rebuild(ids, pos, xi)
+            self._near = sc.near.tolist()
+        bodies = [O.bodies[i] for i in self._near]
+        pos = np.array([tuple(b.state.pos) for b in bodies]).reshape(-1, 3)
+        self._rel = sc.minimum_image(pos - xi)
+        active = np.nonzero(sc.pair_count > 0)[0]
+        vel = np.zeros_like(self._rel); w = np.zeros_like(self._rel)
+        for k in active:
+            st = bodies[k].state
+            vel[k] = tuple(st.vel); w[k] = tuple(st.angVel)
+        idx, Fk, Tk, Fint, Tint = sc.forces(self._rel, vel, w, vi, O.dt)
+        for j, k in enumerate(idx):
+            i = self._near[k]
+            O.forces.addF(i, Vector3(*Fk[j])); O.forces.addT(i, Vector3(*Tk[j]))
+        return Fint, Tint, len(idx)
+
+    # ------------------------------------------------------------------------- phases
+    def start_drive(self):
+        O.engines[-1].damping = 0.0  # no numerical damping while the intruder is driven
+        self.phase = "drive"
+        self.t_drive = O.time
+        self.set_velocity(self.v)
+        os.makedirs(self.out, exist_ok=True)
+        self.csv = open(os.path.join(self.out, "force.csv.part"), "w")
+        self.csv.write(",".join(COLUMNS) + "\n")
+        self.progress = Progress(f"drag v={self.v:g}")
+        self.wall0 = time.time()
+        self.iter0 = O.iter
+
+    def run(self):
+        t0 = time.time()
+        settle = self.cfg["drag"]["settle_steps"]
+        if settle:
+            print(f"[drag] settling {settle} steps with the intruder at rest ({self.removed} spheres removed)", flush=True)
+            O.run(settle, True)
+        self.start_drive()
+        steps = int(math.ceil(self.travel / (self.v * O.dt))) + 10
+        O.run(steps, True)
+        self.finish(time.time() - t0)
+
+    def finish(self, wall=None):
+        self.csv.close()
+        rows = np.array(self.rows)
+        if not len(rows) or rows[-1, 1] < self.travel * (1 - 1e-9):
+            sys.exit(f"error: the run stopped at x = {rows[-1, 1] if len(rows) else 0:.4g} m of {self.travel:.4g} m")
+        from common import ROOT  # noqa: F401  (provenance uses it)
+        Fbar, se, nb = steady_mean(rows[:, 1], rows[:, 2], rows[:, 11], self.window)
+        particle_steps = len(self.sphere_ids) * (O.iter - self.iter0)
+        drive_wall = time.time() - self.wall0
+        meta = {
+            "config": self.cfg, "shape": self.shape_info, "stl": self.a.stl, "bed": self.a.bed,
+            "velocity": self.v, "contact": self.contact, "provenance": provenance(),
+            "particles": len(self.sphere_ids), "free": len(self.free_ids), "removed": self.removed,
+            "dt": O.dt, "steps_driven": O.iter - self.iter0, "steps_total": O.iter,
+            "wall_time_s": wall, "drive_wall_time_s": drive_wall,
+            "us_per_particle_step": 1e6 * drive_wall / max(particle_steps, 1),
+            "F_d_mean": Fbar, "F_d_stderr": se, "F_d_blocks": nb, "window": self.window, "travel": self.travel,
+            "intruder_contact": None if self.surface is None else {
+                "rebuilds": self.surface.rebuilds, "missed": self.surface.missed,
+                "multi_patch_contact_steps": self.surface.multi_patch,
+                "max_overlap": self.surface.max_overlap},
+        }
+        os.replace(os.path.join(self.out, "force.csv.part"), os.path.join(self.out, "force.csv"))
+        write_json_atomic(os.path.join(self.out, "meta.json"), meta)
+        print(f"[drag] v = {self.v:g} m/s: F_d = {Fbar:.5g} +- {se:.2g} N over x in {self.window}; "
+              f"{meta['steps_driven']} steps, {drive_wall:.0f} s, {meta['us_per_particle_step']:.3g} us/particle-step", flush=True)
+        return meta
+
+
+def steady_mean(x, F, weights, window, blocks=5):
+    """Mean F over rows with x in the window (weighted by steps per row) and its block standard error."""
+    m = (x > window[0]) & (x <= window[1] + 1e-12)
+    if m.sum() < blocks:
+        return float("nan"), float("nan"), 0
+    xs, Fs, ws = x[m], F[m], weights[m]
+    mean = float(np.sum(Fs * ws) / np.sum(ws))
+    parts = np.array_split(np.arange(len(xs)), blocks)
+    bm = np.array([np.sum(Fs[p] * ws[p]) / np.sum(ws[p]) for p in parts])
+    return mean, float(bm.std(ddof=1) / math.sqrt(blocks)), blocks
+
+
+if __name__ == "__main__":
+    ARGS = parse(sys.argv[1:])
+    CFG = load_config(ARGS.config)
+    RUN = DragRun(CFG, ARGS).build()
+    if headless():
+        RUN.run()
+    else:
+        print("drag scene built. Step with O.step() / O.run(); RUN.start_drive() starts the push, RUN.finish() writes results.")
