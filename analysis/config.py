@@ -69,7 +69,7 @@ SCHEMA = {
     "drag.velocities": ("floats", POS, 100.0, "intruder velocities (m/s)"),
     "drag.dt": ("dt", POS, 1e-3, "time step (s) or 'auto'"),
     "drag.dt_fraction": ("float", POS, 0.3, "dt / sqrt(m_min/kn_max) when dt is auto"),
-    "drag.law": ("str:cohfrict|mindlin", None, None, "bed contact law"),
+    "drag.law": ("str:cohfrict", None, None, "contact law (a Hertz-Mindlin law with a dashpot is planned, issue 5)"),
     "drag.intruder_contact": ("str:single|facets", None, None, "intruder contact"),
     "drag.travel_D": ("float", POS, 100.0, "travel in D"),
     "drag.window_D": ("floats2", 0.0, 100.0, "steady window [start, end] in D"),

@@ -48,7 +48,7 @@ drag:
   velocities: [0.01, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0, 2.0, 3.0, 5.0, 7.0, 10.0]  # Table 1 (m/s)
   dt: 1.0e-7               # Section 2.2 (s); "auto" = dt_fraction * sqrt(m_min / kn_max)
   dt_fraction: 0.1         # used only when dt is "auto"
-  law: cohfrict            # cohfrict (CohFrictMat, no dashpot) | mindlin (Hertz-Mindlin, en)
+  law: cohfrict            # cohfrict: CohFrictMat rolling law, no dashpot (docs/contact-law.md)
   intruder_contact: single # single (one contact per sphere, true surface) | facets (raw YADE facets)
   travel_D: 3.0            # project choice: travel in units of D
   window_D: [1.0, 3.0]     # project choice: steady-state window, displacement in units of D

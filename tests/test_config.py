@@ -49,7 +49,7 @@ def _write(tmp_path, over):
     ({"bed": {"d_p": -0.004}}, ["bed.d_p", "-0.004", "> 0"]),
     ({"material": {"young": "1.0e10"}}, ["material.young", "'1.0e10'", "number"]),
     ({"material": {"yuong": 1e10}}, ["unknown key", "material.yuong"]),
-    ({"drag": {"law": "hertz"}}, ["drag.law", "hertz", "cohfrict, mindlin"]),
+    ({"drag": {"law": "hertz"}}, ["drag.law", "hertz", "cohfrict"]),
     ({"drag": {"dt": 1e-5}}, ["drag.dt", "stability limit"]),
     ({"drag": {"window_D": [2.0, 4.0]}}, ["drag.window_D", "travel_D"]),
     ({"intruder": {"grid": {"df": [3.0]}}}, ["intruder.grid.df[0]", "(2, 3)"]),

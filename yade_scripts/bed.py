@@ -162,7 +162,7 @@ def servo_run(h, cfg, label, max_steps, chunk=50):
     b = cfg["bed"]
     p = b["pressure"]
     Lx, Ly, H = cfg["derived"]["cell"]
-    v_max = 0.1  # m/s: plate speed cap (approach and servo)
+    v_max, v_approach = 0.1, 0.02  # m/s: servo speed cap; closing speed while sigma < p/2
     prog = Progress(f"bed {label}")
     steps = 0
     # servo gain: the plate velocity that changes sigma by (p - sigma) in ~2000 steps,
@@ -170,25 +170,13 @@ def servo_run(h, cfg, label, max_steps, chunk=50):
     kn = h["young"] * 0.5 * b["d_p"]
     gain = H * p / (kn / b["d_p"] * 2000 * O.dt)
     ok_count = 0
-    loaded = h.get("loaded", False)  # once the plate has carried load, only the servo moves it
-    hits = 0
     while steps < max_steps:
         O.run(chunk, True)
         steps += chunk
         sig = plate_stress(h, cfg)
         err = (sig - p) / p
-        hits = hits + 1 if sig > 0.5 * p else 0
-        loaded = loaded or hits >= 3  # one bouncing sphere must not count as load
-        if not loaded:
-            # no load yet: bring the plate down to just above the highest sphere (saves the
-            # long approach), then let it close in at v_max
-            tops = np.array([O.bodies[i].state.pos[2] + O.bodies[i].shape.radius for i in h["spheres"]])
-            top = float(np.percentile(tops, 99.5))  # a stray sphere must not hold the plate up
-            if plate_z(h) > top + 0.2 * b["d_p"]:
-                move_plate(h, top + 0.1 * b["d_p"])
-            vz = -v_max if sig <= 0 else 0.0
-        else:
-            vz = float(np.clip(gain * err, -v_max, v_max))
+        # far below the target: close in at a fixed speed; near it: proportional servo
+        vz = -v_approach if sig < 0.5 * p else float(np.clip(gain * err, -v_max, v_max))
         set_plate_velocity(h, vz)
         height = plate_z(h) - h["z_floor"]
         phi_bulk = sum(4 / 3 * math.pi * O.bodies[i].shape.radius ** 3 for i in h["spheres"][:200]) \
@@ -199,12 +187,28 @@ def servo_run(h, cfg, label, max_steps, chunk=50):
         ok_count = ok_count + 1 if steady else 0
         prog(steps / max_steps, f"sigma_zz {sig:8.1f} Pa  phi~{phi_bulk:.3f}  height {height / b['d_p']:5.2f} d_p  "
              f"unbalanced {unb:.3g}  KE {ke:.2g}  (step limit {max_steps})", force=ok_count >= 10)
-        h["loaded"] = loaded
         if ok_count >= 10:  # steady over 10 consecutive checks
             set_plate_velocity(h, 0.0)
             return steps, True
     set_plate_velocity(h, 0.0)
     return steps, False
+
+
+def pour(h, cfg, max_steps, chunk=200):
+    """Let the cloud settle under gravity without the plate, then bring the plate down onto it."""
+    b = cfg["bed"]
+    prog = Progress("bed pour")
+    steps = 0
+    while steps < max_steps:
+        O.run(chunk, True)
+        steps += chunk
+        ke = kinetic_relative(h, cfg)
+        prog(steps / max_steps, f"KE {ke:.3g} (settled below {100 * b['kinetic_max']:.3g})")
+        if steps > 20 * chunk and ke < 100 * b["kinetic_max"]:
+            break
+    tops = np.array([O.bodies[i].state.pos[2] + O.bodies[i].shape.radius for i in h["spheres"]])
+    move_plate(h, float(tops.max()) + 0.05 * b["d_p"])
+    return steps
 
 
 def stiffen(h, cfg):
@@ -235,6 +239,7 @@ def prepare(cfg, h, out_dir):
     b = cfg["bed"]
     t0 = time.time()
     os.makedirs(out_dir, exist_ok=True)
+    steps_p = pour(h, cfg, b["max_prep_steps"])
     steps_c, ok = servo_run(h, cfg, "compact", b["max_prep_steps"])
     if not ok:
         sys.exit(f"error: compaction did not reach the steady state in bed.max_prep_steps = {b['max_prep_steps']} steps")
@@ -258,7 +263,7 @@ def prepare(cfg, h, out_dir):
         "unbalanced": utils.unbalancedForce(), "kinetic_relative": kinetic_relative(h, cfg),
         "coordination_free": float(ncont[~fixed].mean()), "max_overlap_dp": max_ov / b["d_p"],
         "z_edges": edges.tolist(), "phi_profile": phi, "sigma_zz_profile": sig,
-        "steps": {"compact": steps_c, "settle": steps_s, "total": O.iter}, "dt_final": O.dt,
+        "steps": {"pour": steps_p, "compact": steps_c, "settle": steps_s, "total": O.iter}, "dt_final": O.dt,
         "young_final": h["young"], "wall_time_s": time.time() - t0, "provenance": provenance(),
     }
     problems = []

@@ -29,8 +29,11 @@ from yade import utils, wrapper
 from yade.minieigenHP import Vector3
 
 import bedfile
-from common import O, Progress, bed_law, bed_material, headless, load_config, provenance, rolling_alpha, write_json_atomic
+from common import O, ROOT, Progress, bed_law, bed_material, headless, load_config, provenance, rolling_alpha, write_json_atomic
 from intruder_contact import SurfaceContact, overlapping, read_ascii_stl
+
+sys.path.insert(0, ROOT)
+from analysis.steady import steady_mean  # numpy-only module shared with the analysis
 
 V_MAX = 100.0  # m/s: allowed velocity range is (0, V_MAX]
 FACET_SUM_EVERY = 10  # raw-facet mode: Python sum over thousands of facets, every 10th step only
@@ -142,10 +145,13 @@ class DragRun:
             wrapper.InteractionLoop(
                 [wrapper.Ig2_Sphere_Sphere_ScGeom6D(), wrapper.Ig2_Facet_Sphere_ScGeom6D()],
                 [wrapper.Ip2_CohFrictMat_CohFrictMat_CohFrictPhys()], [bed_law()]),
-            wrapper.PyRunner(iterPeriod=1, command="RUN.step()", label="intruder"),
+            wrapper.PyRunner(iterPeriod=1, initRun=True, command="_drag_run.step()", label="intruder"),
             wrapper.NewtonIntegrator(damping=cfg["drag"]["settle_damping"], gravity=(0, 0, -cfg["gravity"]),
                                      label="newton"),
         ]
+        # PyRunner executes a string in YADE's global namespace: that is the one place this run is named
+        import builtins
+        builtins._drag_run = self
         O.dt = self.dt
         self.phase = "settle"
         self.t_drive = None
@@ -184,6 +190,7 @@ class DragRun:
             for f in self.facets:
                 F += np.array(O.forces.f(f))
             nc = sum(len(O.bodies[f].intrs()) for f in self.facets[::1]) if self.phase == "drive" and self.acc_n == 0 else 0
+        self._last_F = F
         if self.phase != "drive":
             return
         self.acc[:3] += F; self.acc[3:6] += T; self.acc_n += 1; self.acc_c += nc
@@ -252,7 +259,6 @@ class DragRun:
         rows = np.array(self.rows)
         if not len(rows) or rows[-1, 1] < self.travel * (1 - 1e-9):
             sys.exit(f"error: the run stopped at x = {rows[-1, 1] if len(rows) else 0:.4g} m of {self.travel:.4g} m")
-        from common import ROOT  # noqa: F401  (provenance uses it)
         Fbar, se, nb = steady_mean(rows[:, 1], rows[:, 2], rows[:, 11], self.window)
         particle_steps = len(self.sphere_ids) * (O.iter - self.iter0)
         drive_wall = time.time() - self.wall0
@@ -274,18 +280,6 @@ class DragRun:
         print(f"[drag] v = {self.v:g} m/s: F_d = {Fbar:.5g} +- {se:.2g} N over x in {self.window}; "
               f"{meta['steps_driven']} steps, {drive_wall:.0f} s, {meta['us_per_particle_step']:.3g} us/particle-step", flush=True)
         return meta
-
-
-def steady_mean(x, F, weights, window, blocks=5):
-    """Mean F over rows with x in the window (weighted by steps per row) and its block standard error."""
-    m = (x > window[0]) & (x <= window[1] + 1e-12)
-    if m.sum() < blocks:
-        return float("nan"), float("nan"), 0
-    xs, Fs, ws = x[m], F[m], weights[m]
-    mean = float(np.sum(Fs * ws) / np.sum(ws))
-    parts = np.array_split(np.arange(len(xs)), blocks)
-    bm = np.array([np.sum(Fs[p] * ws[p]) / np.sum(ws[p]) for p in parts])
-    return mean, float(bm.std(ddof=1) / math.sqrt(blocks)), blocks
 
 
 if __name__ == "__main__":

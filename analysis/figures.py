@@ -1,0 +1,249 @@
+"""Figures 3, 4 and 5 of the paper, their tables (CSV) and results/<profile>/summary.md.
+
+python -m analysis.figures --config results/<p>/config.json --results results/<p> [--only figure3]
+"""
+import argparse
+import json
+import math
+import os
+import sys
+
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from . import fits, results
+
+MARKERS = {None: "o", 2.2: "s", 2.4: "^", 2.6: "D"}
+EXAMPLE = (2.6, 0.2)  # the paper's worked example shape
+
+
+def colour(rr, rrs):
+    if rr == 0:
+        return "black"
+    cmap = plt.get_cmap("viridis")
+    rrs = sorted(x for x in rrs if x > 0)
+    return cmap(0.15 + 0.7 * (rrs.index(rr) / max(len(rrs) - 1, 1)))
+
+
+def save(fig, out_base):
+    os.makedirs(os.path.dirname(out_base), exist_ok=True)
+    for ext in ("pdf", "png"):  # png last: it is the make target
+        tmp = f"{out_base}.tmp.{ext}"
+        fig.savefig(tmp, dpi=150, bbox_inches="tight")
+        os.replace(tmp, f"{out_base}.{ext}")
+    plt.close(fig)
+
+
+def missing_note(ax, missing):
+    if missing:
+        txt = f"missing runs ({len(missing)}): " + ", ".join(missing[:6]) + (" ..." if len(missing) > 6 else "")
+        ax.text(0.01, 0.01, txt, transform=ax.transAxes, fontsize=6, color="red", va="bottom")
+
+
+def fit_table(table):
+    out = []
+    for shape, g in table.groupby("shape", sort=False):
+        f = fits.fit_shape(g["v"].values, g["F_d"].values, g["F_d_se"].values)
+        out.append(dict(shape=shape, D_f=g["D_f"].iloc[0], R_r=g["R_r"].iloc[0], n_velocities=len(g),
+                        **{k: v for k, v in f.items() if not isinstance(v, list)},
+                        linear_range=f.get("linear_range"), quadratic_range=f.get("quadratic_range")))
+    return pd.DataFrame(out)
+
+
+def figure3(cfg, table, hist, missing, out_dir, ftab):
+    D = cfg["derived"]["D"]
+    window = cfg["drag"]["window_D"]
+    fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.8))
+    vs_a = [v for v in (0.1, 1.0, 3.0) if v in cfg["drag"]["velocities"]]
+    example = next((s for s, g in table.groupby("shape") if (g["D_f"].iloc[0], g["R_r"].iloc[0]) == EXAMPLE), None)
+    styles = ["-", "--", ":"]
+    for k, v in enumerate(vs_a):
+        for shape, c in (("sphere", "black"), (example, "purple")):
+            h = hist.get((shape, v))
+            if h is None:
+                continue
+            a.plot(h["x"] / D, h["F_d"], styles[k % 3], color=c, lw=1,
+                   label=f"{'sphere' if shape == 'sphere' else 'D_f=2.6, R_r=0.2'}, {v:g} m/s")
+    a.axvspan(window[0], window[1], color="green", alpha=0.15, label="averaging window")
+    a.set_xlabel("intruder displacement / D"); a.set_ylabel("F_d (N)"); a.set_title("(a) drag history")
+    a.legend(fontsize=7)
+    rrs = sorted(table["R_r"].unique())
+    for shape, g in table.groupby("shape", sort=False):
+        df, rr = g["D_f"].iloc[0], g["R_r"].iloc[0]
+        b.errorbar(g["v"], g["F_d"], yerr=g["F_d_se"], fmt=MARKERS.get(df, "o"), color=colour(rr, rrs), ms=5,
+                   capsize=2, label=shape)
+    for shape, c in (("sphere", "black"), (example, "purple")):
+        if shape is None or shape not in set(ftab["shape"]):
+            continue
+        f = ftab[ftab["shape"] == shape].iloc[0]
+        if f["alpha1"] is None or (isinstance(f["alpha1"], float) and math.isnan(f["alpha1"])):
+            continue
+        vv = np.linspace(f["v0"], table["v"].max(), 200)
+        b.plot(vv, f["F0"] + f["alpha1"] * vv, "--", color=c, lw=1)
+        b.plot(vv, f["F0"] + f["alpha2"] * vv ** 2, ":", color=c, lw=1.2)
+    b.set_xlabel("v (m/s)"); b.set_ylabel("mean F_d (N)"); b.set_title("(b) mean drag, Eq. 2 (--) and Eq. 3 (:)")
+    b.legend(fontsize=6, ncol=2)
+    ins = b.inset_axes([0.12, 0.5, 0.35, 0.35])
+    sub = table[(table["v"] >= 0.1) & (table["v"] <= 2.0)]
+    for shape, g in sub.groupby("shape", sort=False):
+        ins.errorbar(g["v"], g["F_d"], yerr=g["F_d_se"], fmt=MARKERS.get(g["D_f"].iloc[0], "o"),
+                     color=colour(g["R_r"].iloc[0], rrs), ms=3)
+    for shape, c in (("sphere", "black"), (example, "purple")):
+        if shape is None or shape not in set(ftab["shape"]):
+            continue
+        f = ftab[ftab["shape"] == shape].iloc[0]
+        if f["alpha1"] is None or (isinstance(f["alpha1"], float) and math.isnan(f["alpha1"])):
+            continue
+        vv = np.linspace(0.1, 2.0, 100)
+        ins.plot(vv, f["F0"] + f["alpha1"] * vv, "--", color=c, lw=0.8)
+        ins.plot(vv, f["F0"] + f["alpha2"] * vv ** 2, ":", color=c, lw=0.8)
+    ins.set_xlim(0.05, 2.05); ins.tick_params(labelsize=6)
+    missing_note(b, missing)
+    fig.suptitle(f"Figure 3 - profile {cfg['profile']}", fontsize=9)
+    save(fig, os.path.join(out_dir, "figure3"))
+    table.to_csv(os.path.join(out_dir, "figure3.csv"), index=False)
+
+
+def figure4(cfg, ftab, missing, out_dir):
+    fig, axs = plt.subplots(1, 2, figsize=(10, 4))
+    rough = ftab[ftab["R_r"] > 0]
+    sph = ftab[ftab["R_r"] == 0]
+    for ax, key, lab in ((axs[0], "alpha1", "alpha_1 (N s/m)"), (axs[1], "alpha2", "alpha_2 (N s^2/m^2)")):
+        for df, g in rough.groupby("D_f"):
+            g = g.dropna(subset=[key]).sort_values("R_r")
+            x = np.concatenate([[0.0], g["R_r"].values]) if len(sph) else g["R_r"].values
+            y = np.concatenate([sph[key].values[:1], g[key].values]) if len(sph) else g[key].values
+            e = np.concatenate([sph[key + "_sigma"].values[:1], g[key + "_sigma"].values]) if len(sph) else g[key + "_sigma"].values
+            ax.errorbar(x, y, yerr=e, fmt=MARKERS.get(df, "o"), label=f"D_f = {df:g}", capsize=2)
+            if len(x) >= 2 and np.all(np.isfinite(y)):
+                p = np.polyfit(x, y, 1)
+                xx = np.linspace(0, max(x), 20)
+                ax.plot(xx, np.polyval(p, xx), "--", lw=0.8)
+        ax.set_xlabel("R_r"); ax.set_ylabel(lab); ax.legend(fontsize=7)
+    missing_note(axs[0], missing)
+    fig.suptitle(f"Figure 4 - profile {cfg['profile']} (R_r = 0 is the sphere)", fontsize=9)
+    save(fig, os.path.join(out_dir, "figure4"))
+    ftab.to_csv(os.path.join(out_dir, "figure4.csv"), index=False)
+
+
+def cd_table(cfg, table):
+    rho, phi, g = cfg["material"]["density"], cfg["bed"]["phi"], cfg["gravity"]
+    R = cfg["derived"]["R_eq"]
+    t = table.copy()
+    t["C_d"] = fits.drag_coefficient(t["F_d"], t["v"], t["A_p"].astype(float), rho, phi)
+    t["Fr"] = fits.froude(t["v"], g, R)
+    return t
+
+
+def figure5(cfg, table, missing, out_dir):
+    t = cd_table(cfg, table)
+    rrs = sorted(t["R_r"].unique())
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    for shape, g in t.groupby("shape", sort=False):
+        ax.loglog(g["Fr"], g["C_d"], MARKERS.get(g["D_f"].iloc[0], "o"), color=colour(g["R_r"].iloc[0], rrs), label=shape)
+    ax.set_xlabel("Fr = 2 v / sqrt(g R)"); ax.set_ylabel("C_d = F_d / (0.5 rho phi v^2 A_p)")
+    ins = ax.inset_axes([0.55, 0.55, 0.4, 0.4])
+    sub = t[(t["Fr"] >= 10) & (t["Fr"] <= 100)]
+    for shape, g in sub.groupby("shape", sort=False):
+        ins.plot(g["Fr"], g["C_d"], MARKERS.get(g["D_f"].iloc[0], "o"), color=colour(g["R_r"].iloc[0], rrs), ms=3)
+    ins.set_xscale("log"); ins.set_xlim(10, 100); ins.tick_params(labelsize=6)
+    ax.legend(fontsize=6, loc="lower left")
+    missing_note(ax, missing)
+    fig.suptitle(f"Figure 5 - profile {cfg['profile']}", fontsize=9)
+    save(fig, os.path.join(out_dir, "figure5"))
+    t.to_csv(os.path.join(out_dir, "figure5.csv"), index=False)
+    return t
+
+
+def summary(cfg, table, ftab, cdt, missing, path):
+    """The paper's claims, each checked in numbers on this profile."""
+    L = [f"# Summary - profile `{cfg['profile']}`", ""]
+    L.append(f"Runs: {len(table)} finished, {len(missing)} missing" + (f" ({', '.join(missing)})" if missing else "") + ".")
+    L.append(f"F_0 is taken at the profile's lowest velocity, {min(cfg['drag']['velocities']):g} m/s (the paper: 0.01 m/s).")
+    L.append("")
+    L.append("| claim (paper) | this profile | agrees? |")
+    L.append("|---|---|---|")
+
+    def yn(b):
+        return "n/a" if b is None else ("yes" if b else "**no**")
+    splits = ftab["v_split"].dropna()
+    trans = None if splits.empty else bool(np.all((splits >= 0.5) & (splits <= 2.0)))
+    L.append(f"| linear then quadratic, transition near 1 m/s | automatic split at v = {', '.join(f'{s:g}' for s in splits)} m/s | {yn(trans)} (0.5-2 m/s) |")
+    r2 = pd.concat([ftab["R2_lin"], ftab["R2_quad"]]).dropna()
+    L.append(f"| R^2 > 0.98 in all fits | min R^2 = {r2.min():.3f} over {len(r2)} fits | {yn(None if r2.empty else bool(r2.min() > 0.98))} |" if not r2.empty else "| R^2 > 0.98 | no fits | n/a |")
+    rough = ftab[ftab["R_r"] > 0].dropna(subset=["alpha1", "alpha2"])
+    for key in ("alpha1", "alpha2"):
+        slopes = []
+        for df, g in rough.groupby("D_f"):
+            s = ftab[ftab["R_r"] == 0]
+            x = np.concatenate([[0.0], g["R_r"]]) if len(s) else g["R_r"].values
+            y = np.concatenate([s[key].values[:1], g[key]]) if len(s) else g[key].values
+            if len(x) >= 2:
+                slopes.append(np.polyfit(x, y, 1)[0])
+        ok = None if not slopes else bool(all(s > 0 for s in slopes))
+        L.append(f"| {key} rises with R_r | slopes d{key}/dR_r per D_f: {', '.join(f'{s:.3g}' for s in slopes) or 'n/a'} | {yn(ok)} |")
+    lo = cdt[cdt["Fr"] < 10].sort_values("Fr")
+    hi = cdt[cdt["Fr"] >= 10]
+    fall = None
+    if len(lo) >= 2:
+        fall = bool(all(g.sort_values("Fr")["C_d"].is_monotonic_decreasing for _, g in lo.groupby("shape") if len(g) >= 2))
+    L.append(f"| C_d falls at low Fr | C_d decreasing below Fr = 10 for every shape: {fall} | {yn(fall)} |")
+    if len(hi) >= 2:
+        spread_hi = hi.groupby("shape")["C_d"].mean()
+        L.append(f"| C_d levels above Fr ~ 10 | C_d range above Fr 10: {hi['C_d'].min():.3g} to {hi['C_d'].max():.3g} | see Figure 5 |")
+    else:
+        L.append("| C_d levels above Fr ~ 10 | too few points above Fr = 10 | n/a |")
+    if len(table["shape"].unique()) >= 2 and len(lo) and len(hi):
+        rel_lo = lo.groupby("v")["C_d"].agg(lambda c: c.std() / c.mean()).mean()
+        rel_hi = hi.groupby("v")["C_d"].agg(lambda c: c.std() / c.mean()).mean()
+        L.append(f"| shape effect larger in the inertial regime | relative spread of C_d across shapes: {rel_lo:.3g} (Fr < 10) vs {rel_hi:.3g} (Fr >= 10) | {yn(bool(rel_hi > rel_lo))} |")
+    L.append("")
+    L.append("Fits (Eq. 2 / Eq. 3, weighted, F_0 fixed):")
+    L.append("")
+    L.append(ftab[["shape", "F0", "v_split", "alpha1", "alpha1_sigma", "R2_lin", "alpha2", "alpha2_sigma", "R2_quad"]]
+             .to_markdown(index=False) if hasattr(ftab, "to_markdown") and _has_tabulate() else ftab.to_string(index=False))
+    tmp = path + ".tmp"
+    with open(tmp, "w") as fh:
+        fh.write("\n".join(L) + "\n")
+    os.replace(tmp, path)
+
+
+def _has_tabulate():
+    try:
+        import tabulate  # noqa: F401
+        return True
+    except ImportError:
+        return False
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--config", required=True); ap.add_argument("--results", required=True)
+    ap.add_argument("--only", choices=["figure3", "figure4", "figure5"])
+    a = ap.parse_args(argv)
+    with open(a.config) as fh:
+        cfg = json.load(fh)
+    table, hist, missing = results.load(cfg, a.results)
+    if table.empty:
+        print(f"error: no finished runs under {a.results}/runs (missing: {len(missing)})", file=sys.stderr)
+        return 2
+    out = os.path.join(a.results, "figures")
+    ftab = fit_table(table)
+    if a.only in (None, "figure3"):
+        figure3(cfg, table, hist, missing, out, ftab)
+    if a.only in (None, "figure4"):
+        figure4(cfg, ftab, missing, out)
+    if a.only in (None, "figure5"):
+        cdt = figure5(cfg, table, missing, out)
+    if a.only is None:
+        summary(cfg, table, ftab, cdt, missing, os.path.join(a.results, "summary.md"))
+    if missing:
+        print(f"warning: {len(missing)} runs missing: {', '.join(missing)}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,73 @@
+"""Fits of the paper's Eq. 2 and Eq. 3 to the mean drag of one shape.
+
+    Eq. 2 (linear regime):     F_d = F_0 + alpha_1 v
+    Eq. 3 (quadratic regime):  F_d = F_0 + alpha_2 v^2
+
+F_0 is the mean drag at the lowest velocity of the profile (0.01 m/s in the
+paper profile, as in the paper), not a fitted value. Each fit is a weighted
+least-squares fit of its one prefactor, with weights 1/se_i^2 from the runs'
+block standard errors; the error of F_0, common to every point of the fit, is
+added to the prefactor's variance: sigma^2 = 1/S_xx + se_0^2 (S_x / S_xx)^2. The split between the two ranges is chosen
+automatically: the velocity v_s (one of the measured ones) minimising the sum
+of the two fits' weighted residuals, with v <= v_s for Eq. 2 and v >= v_s for
+Eq. 3, each range holding at least two points besides F_0. A profile may fix
+it instead (not needed so far).
+"""
+import math
+
+import numpy as np
+
+
+def fit_prefactor(v, F, se, F0, se0, power):
+    """Weighted fit of alpha in F = F0 + alpha v^power: (alpha, sigma_alpha, R^2, chi2)."""
+    v, F, se = (np.asarray(a, float) for a in (v, F, se))
+    x = v ** power
+    w = 1.0 / np.where(se > 0, se ** 2, np.nan)
+    if not np.all(np.isfinite(w)):
+        w = np.ones_like(x)  # no error estimate: unweighted
+    sxx, sx = float(np.sum(w * x * x)), float(np.sum(w * x))
+    alpha = float(np.sum(w * x * (F - F0)) / sxx)
+    sigma = math.sqrt(1.0 / sxx + (se0 * sx / sxx) ** 2)
+    pred = F0 + alpha * x
+    ss_res = float(np.sum((F - pred) ** 2))
+    ss_tot = float(np.sum((F - F.mean()) ** 2))
+    r2 = 1.0 - ss_res / ss_tot if ss_tot > 0 else float("nan")
+    chi2 = float(np.sum(w * (F - pred) ** 2))
+    return alpha, sigma, r2, chi2
+
+
+def fit_shape(v, F, se):
+    """Both fits for one shape. v ascending; the first point is F_0.
+
+    Returns a dict with F0, v_split, alpha1, alpha2 (+ sigma, R^2, ranges), or
+    None entries when there are too few velocities.
+    """
+    order = np.argsort(v)
+    v, F, se = (np.asarray(a, float)[order] for a in (v, F, se))
+    F0, se0 = float(F[0]), float(se[0])
+    out = {"F0": F0, "F0_se": se0, "v0": float(v[0]), "v_split": None,
+           "alpha1": None, "alpha1_sigma": None, "R2_lin": None, "alpha2": None, "alpha2_sigma": None, "R2_quad": None}
+    best = None
+    for s in range(2, len(v) - 1):  # linear range v[1..s], quadratic v[s..]; >= 2 points each
+        lin = fit_prefactor(v[1:s + 1], F[1:s + 1], se[1:s + 1], F0, se0, 1)
+        quad = fit_prefactor(v[s:], F[s:], se[s:], F0, se0, 2)
+        cost = lin[3] + quad[3]
+        if best is None or cost < best[0]:
+            best = (cost, s, lin, quad)
+    if best is None:
+        return out
+    _, s, lin, quad = best
+    out.update(v_split=float(v[s]), alpha1=lin[0], alpha1_sigma=lin[1], R2_lin=lin[2],
+               alpha2=quad[0], alpha2_sigma=quad[1], R2_quad=quad[2],
+               linear_range=[float(v[1]), float(v[s])], quadratic_range=[float(v[s]), float(v[-1])])
+    return out
+
+
+def drag_coefficient(F, v, A_p, rho, phi):
+    """C_d = F / (0.5 rho phi v^2 A_p) (paper Section 3.3)."""
+    return np.asarray(F, float) / (0.5 * rho * phi * np.asarray(v, float) ** 2 * A_p)
+
+
+def froude(v, g, R):
+    """Fr = 2 v / sqrt(g R), R the equal-volume radius (paper Section 3.3)."""
+    return 2.0 * np.asarray(v, float) / math.sqrt(g * R)

@@ -1,0 +1,115 @@
+"""Analysis on synthetic data with known answers."""
+import json
+import math
+import os
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from analysis import fits, figures, results
+from analysis.config import resolve, velocity_tag
+from analysis.steady import steady_mean
+
+
+def test_fits_recover_known_prefactors():
+    rng = np.random.default_rng(4)
+    F0, a = 2.0, 3.0
+    v = np.array([0.01, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0, 2.0, 3.0, 5.0, 7.0, 10.0])
+    # the paper's picture: Eq. 2 up to 1 m/s, Eq. 3 above (alpha1 = alpha2 makes it continuous at 1)
+    truth = np.where(v <= 1.0, F0 + a * v, F0 + a * v ** 2)
+    truth[0] = F0  # the paper defines F_0 as the drag at 0.01 m/s
+    se = np.full(v.size, 0.02)
+    hits = 0
+    for seed in range(50):
+        F = truth + np.random.default_rng(seed).normal(0, se)
+        f = fits.fit_shape(v, F, se)
+        assert f["v_split"] == 1.0
+        # within 3 sigma of the stated uncertainty (a 0.3 % chance each to fail by luck)
+        assert abs(f["alpha1"] - a) < 3 * f["alpha1_sigma"]
+        assert abs(f["alpha2"] - a) < 3 * f["alpha2_sigma"]
+        hits += abs(f["alpha1"] - a) < f["alpha1_sigma"]
+        assert f["R2_lin"] > 0.99 and f["R2_quad"] > 0.99
+    assert 25 <= hits <= 45  # about 68 % inside one sigma: the stated sigma is the real spread
+
+
+def test_single_prefactor_fit_exact_and_its_uncertainty():
+    rng = np.random.default_rng(1)
+    v = np.linspace(2, 10, 6)
+    sig = 0.5
+    est = []
+    for _ in range(400):
+        F = 1.0 + 0.8 * v ** 2 + rng.normal(0, sig, v.size)
+        a, s, r2, _ = fits.fit_prefactor(v, F, np.full(v.size, sig), 1.0, 0.0, 2)
+        est.append(a)
+    # the spread of the estimates is the stated sigma (within the sampling error of 400 draws, ~4 %)
+    assert np.std(est) == pytest.approx(s, rel=0.12)
+    assert np.mean(est) == pytest.approx(0.8, abs=3 * s / math.sqrt(400))
+    a, s, r2, chi2 = fits.fit_prefactor(v, 1.0 + 0.8 * v ** 2, np.full(v.size, sig), 1.0, 0.0, 2)
+    assert a == pytest.approx(0.8, rel=1e-12) and r2 == pytest.approx(1.0) and chi2 == pytest.approx(0.0, abs=1e-20)
+
+
+def test_r2_hand_computed():
+    v = np.array([1.0, 2.0, 3.0])
+    F = np.array([2.0, 3.0, 5.0])  # F0 = 0 fixed, F = a v
+    a, s, r2, _ = fits.fit_prefactor(v, F, np.ones(3), 0.0, 0.0, 1)
+    assert a == pytest.approx((2 + 6 + 15) / 14)
+    pred = a * v
+    assert r2 == pytest.approx(1 - np.sum((F - pred) ** 2) / np.sum((F - F.mean()) ** 2))
+
+
+def test_cd_and_froude_hand_computed():
+    # F = 1 N, v = 2 m/s, A_p = pi (0.01)^2, rho = 2460, phi = 0.59
+    Cd = fits.drag_coefficient(1.0, 2.0, math.pi * 1e-4, 2460.0, 0.59)
+    assert float(Cd) == pytest.approx(1.0 / (0.5 * 2460 * 0.59 * 4 * math.pi * 1e-4), rel=1e-12)
+    assert float(fits.froude(2.0, 9.81, 0.01)) == pytest.approx(4 / math.sqrt(0.0981), rel=1e-12)
+
+
+def test_window_average_ignores_startup_peak():
+    rng = np.random.default_rng(2)
+    x = np.linspace(0.0005, 0.06, 150)
+    F = 5.0 + rng.normal(0, 0.2, x.size) + 20 * np.exp(-x / 0.004)  # start-up peak, then mean 5
+    w = np.full(x.size, 100)
+    m, se, nb = steady_mean(x, F, w, (0.02, 0.06))
+    assert nb == 5
+    assert m == pytest.approx(5.0, abs=4 * 0.2 / math.sqrt(100))  # 100 rows in the window
+    assert se == pytest.approx(0.2 / math.sqrt(100), rel=0.8)
+    assert steady_mean(x, F, w, (0.0595, 0.06))[2] == 0  # too few rows: no number invented
+
+
+def _fake_results(tmp_path, cfg, drop=()):
+    R = tmp_path / "res"
+    for s in cfg["derived"]["shapes"]:
+        sh = R / "shapes"
+        sh.mkdir(parents=True, exist_ok=True)
+        for v in cfg["drag"]["velocities"]:
+            if (s, v) in drop:
+                continue
+            d = R / "runs" / s / velocity_tag(v)
+            d.mkdir(parents=True)
+            Fm = 1.0 + 0.5 * v + (0.3 * v * v if v > 1 else 0) + (0.2 if s != "sphere" else 0)
+            x = np.linspace(0.0004, cfg["derived"]["travel"], 60)
+            pd.DataFrame({"t": x / v, "x": x, "F_d": Fm + 0.01 * np.sin(x * 1e3), "Fx": -Fm, "Fy": 0, "Fz": 0,
+                          "Tx": 0, "Ty": 0, "Tz": 0, "contacts": 10, "KE_bed": 0, "steps": 100}).to_csv(d / "force.csv", index=False)
+            json.dump({"F_d_mean": Fm, "F_d_stderr": 0.01, "shape": {"A_p": math.pi * 1e-4 * (1.2 if s != "sphere" else 1)},
+                       "wall_time_s": 1, "us_per_particle_step": 1, "particles": 10, "removed": 1}, open(d / "meta.json", "w"))
+    return R
+
+
+def test_figures_written_and_missing_runs_reported(tmp_path):
+    cfg = resolve("quick")
+    miss = (("sphere", 2.0),)
+    R = _fake_results(tmp_path, cfg, drop=miss)
+    cfg_path = tmp_path / "config.json"
+    cfg_path.write_text(json.dumps(cfg))
+    assert figures.main(["--config", str(cfg_path), "--results", str(R)]) == 0
+    for f in ("figure3", "figure4", "figure5"):
+        for ext in ("png", "pdf", "csv"):
+            p = R / "figures" / f"{f}.{ext}"
+            assert p.exists() and p.stat().st_size > 1000 or (ext == "csv" and p.stat().st_size > 100), p
+    s = (R / "summary.md").read_text()
+    assert "1 missing (sphere/v2)" in s
+    t = pd.read_csv(R / "figures" / "figure3.csv")
+    assert not ((t["shape"] == "sphere") & (t["v"] == 2.0)).any()  # no invented point
+    table, hist, missing = results.load(cfg, str(R))
+    assert missing == ["sphere/v2"]
