@@ -51,6 +51,8 @@ STLS      := $(SHAPES:%=$(R)/shapes/%.stl)
 RUN_METAS := $(RUNS:%=$(R)/runs/%/meta.json)
 BED       := $(R)/bed/bed.txt
 THREADS    = $(shell $(PY) -c "import json;print(json.load(open('$(CONFIG)'))['drag']['threads'])")
+# the bed is built once, before any run: give it every core unless told otherwise
+BED_THREADS ?= $(shell nproc)
 
 ## shapes: build the profile's intruder grid (STL + JSON sidecars)
 shapes: config
@@ -65,17 +67,19 @@ figure2: config
 $(R)/figures/figure2.png: $(STLS) analysis/figure2.py
 	$(PY) -m analysis.figure2 --config $(CONFIG) --shapes $(R)/shapes --out $@
 
-## bed: pour, compress and fix the profile's bed (YADE)
+## bed: pour, compress and fix the profile's bed (YADE), with its picture bed.png
 bed: config
-	@$(SUB) $(BED)
-$(BED): $(CONFIG) yade_scripts/bed.py yade_scripts/common.py
-	$(RUN_PREFIX) $(YADE) -j$(THREADS) -n -x yade_scripts/bed.py $(CONFIG) $(R)/bed
+	@$(SUB) $(R)/bed/bed.png
+$(BED): $(CONFIG) yade_scripts/bed.py yade_scripts/bedfile.py yade_scripts/common.py
+	$(RUN_PREFIX) $(YADE) -j$(BED_THREADS) -n -x yade_scripts/bed.py $(CONFIG) $(R)/bed
+$(R)/bed/bed.png: $(BED) analysis/bedplot.py
+	$(PY) -m analysis.bedplot $(R)/bed/bed_summary.json $@
 
 ## runs: every (shape, velocity) drag run of the profile (make -j N runs N at once)
 runs: config
 	@$(SUB) _runs
 _runs: $(RUN_METAS)
-$(R)/runs/%/meta.json: $(BED) $(CONFIG) yade_scripts/drag.py yade_scripts/common.py yade_scripts/intruder_contact.py | _shapes
+$(R)/runs/%/meta.json: $(BED) $(CONFIG) analysis/steady.py yade_scripts/drag.py yade_scripts/common.py yade_scripts/intruder_contact.py | _shapes
 	$(RUN_PREFIX) $(YADE) -j$(THREADS) -n -x yade_scripts/drag.py $(CONFIG) $(BED) $(R)/shapes/$(word 1,$(subst /, ,$*)).stl $(patsubst v%,%,$(word 2,$(subst /, ,$*))) $(R)/runs/$*
 
 ## figure3: F_d histories and mean drag against velocity (the headline result)

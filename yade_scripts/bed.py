@@ -4,7 +4,7 @@ Headless:  yade -jN -n -x yade_scripts/bed.py CONFIG.json OUT_DIR
 Console:   yade yade_scripts/bed.py CONFIG.json OUT_DIR   (scene built; call prepare() to run)
 
 Stages (docs/bed.md):
-  1. pour    a seeded cloud of d_p +- psd spheres over a facet floor, in a cell periodic
+  1. pour    a seeded, jittered lattice of d_p +- psd spheres over a facet floor, in a cell periodic
              in x and y (and in z, made tall enough not to matter), under gravity;
   2. compact a facet plate servo-controlled to sigma_zz = p, at the preparation
              friction and stiffness, until the steady state (stress, unbalanced force,
@@ -23,7 +23,7 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))  # YADE execs the script: __file__ is not ours
 import numpy as np  # Debian's numpy (YADE's own)
 import yade
-from yade import pack, utils, wrapper
+from yade import utils, wrapper
 from yade.minieigenHP import Vector3
 
 import bedfile
@@ -59,31 +59,44 @@ def build_scene(cfg):
     d_p, r_max = b["d_p"], d["r_max"]
     O.reset()
     O.periodic = True
-    cloud_phi = 0.20  # makeCloud gives up (1000 tries) near 0.28: stay below
     N = n_spheres(cfg)
-    H0 = H * b["phi"] / cloud_phi
     z_floor = 2 * r_max
-    O.cell.setBox(Lx, Ly, z_floor + H0 + 4 * d_p + H)  # tall: no contact through the z period
+    # seeded jittered lattice (spacing 1.05 d_max): a dense start, so the pour falls a short way
+    rng = np.random.default_rng(b["seed"])
+    nx, ny = int(Lx / (2.1 * r_max)), int(Ly / (2.1 * r_max))
+    if nx < 1 or ny < 1:
+        sys.exit(f"error: bed footprint {Lx} x {Ly} m is smaller than one sphere")
+    ax, ay, az = Lx / nx, Ly / ny, 2.1 * r_max
+    layers = int(math.ceil(N / (nx * ny)))
+    H0 = layers * az
+    O.cell.setBox(Lx, Ly, z_floor + H0 + 8 * d_p + H)  # tall: no contact through the z period
     mat = O.materials.append(bed_material(cfg, young=b["prep_young"], friction=b["prep_friction"]))
-    sp = pack.SpherePack()
-    sp.makeCloud((0, 0, z_floor + r_max), (Lx, Ly, z_floor + H0 + r_max), rMean=0.5 * d_p,
-                 rRelFuzz=b["psd_halfwidth"], num=N, periodic=True, seed=b["seed"])  # no overlap across x, y
-    if len(sp) != N:
-        sys.exit(f"error: the pour placed {len(sp)} of {N} spheres; bed.phi = {b['phi']} needs a taller cloud")
+    sites = [(i, j, k) for k in range(layers) for j in range(ny) for i in range(nx)][:N]
+    radii = 0.5 * d_p * (1 + b["psd_halfwidth"] * rng.uniform(-1, 1, N))
+    jitter = rng.uniform(-1, 1, (N, 2)) * 0.5 * (min(ax, ay) - 2 * r_max)
+    sp = [(((i + 0.5) * ax + jitter[n, 0], (j + 0.5) * ay + jitter[n, 1], z_floor + (k + 0.5) * az), float(radii[n]))
+          for n, (i, j, k) in enumerate(sites)]
     sphere_ids = [O.bodies.append(utils.sphere(c, r, material=mat)) for c, r in sp]
+    for i, v in zip(sphere_ids, rng.normal(0, 0.1, (N, 3))):  # seeded random velocities: no crystal
+        O.bodies[i].state.vel = Vector3(*v)
     floor = O.bodies.append(_tiles(Lx, Ly, z_floor, mat))
-    plate = O.bodies.append(_tiles(Lx, Ly, z_floor + H0 + 4 * r_max, mat))  # clear of the cloud
+    plate = O.bodies.append(_tiles(Lx, Ly, z_floor + H0 + 4 * r_max, mat))  # clear of the lattice
     O.engines = [
         wrapper.ForceResetter(),
         wrapper.InsertionSortCollider([wrapper.Bo1_Sphere_Aabb(), wrapper.Bo1_Facet_Aabb()], label="collider"),
         wrapper.InteractionLoop(
             [wrapper.Ig2_Sphere_Sphere_ScGeom6D(), wrapper.Ig2_Facet_Sphere_ScGeom6D()],
             [wrapper.Ip2_CohFrictMat_CohFrictMat_CohFrictPhys()], [bed_law()]),
+        wrapper.PyRunner(iterPeriod=1, initRun=True, command="_bed_plate.step()", label="plate"),
         wrapper.NewtonIntegrator(damping=b["prep_damping"], gravity=(0, 0, -cfg["gravity"]), label="newton"),
     ]
     O.dt = b["prep_dt_fraction"] * critical_time(cfg, b["prep_young"])
-    return {"spheres": sphere_ids, "floor": floor, "plate": plate, "z_floor": z_floor, "young": b["prep_young"],
-            "mat": mat, "N": N}
+    h = {"spheres": sphere_ids, "floor": floor, "plate": plate, "z_floor": z_floor, "young": b["prep_young"],
+         "mat": mat, "N": N, "solid_volume": float(sum(4 / 3 * math.pi * r ** 3 for _, r in sp))}
+    h["plate_ctl"] = Plate(h, cfg)
+    import builtins  # PyRunner runs a string in YADE's global namespace: the plate is named there
+    builtins._bed_plate = h["plate_ctl"]
+    return h
 
 
 # ---------------------------------------------------------------------------- measurements
@@ -157,30 +170,49 @@ def profiles(h, cfg, z0, z1):
 
 
 # ---------------------------------------------------------------------------- stages
-def servo_run(h, cfg, label, max_steps, chunk=50):
-    """Run with the plate servo until the steady state; returns (steps, converged)."""
+class Plate:
+    """The loading plate as a heavy lid: a virtual mass M (the bed's own mass) driven by
+    (F_bed - p A), with the same Cundall damping as the spheres. Called every step by a
+    PyRunner after the InteractionLoop; it converges like the bed does, without a gain to tune."""
+
+    def __init__(self, h, cfg):
+        b = cfg["bed"]
+        Lx, Ly, _ = cfg["derived"]["cell"]
+        self.h, self.target = h, b["pressure"] * Lx * Ly
+        self.mass = sum(O.bodies[i].state.mass for i in h["spheres"])
+        self.damping = b["prep_damping"]
+        self.v = 0.0
+        self.active = False
+
+    def step(self):
+        if not self.active:
+            return
+        F = sum(O.forces.f(i)[2] for i in self.h["plate"])
+        f = F - self.target
+        if self.v * f > 0:  # Cundall: damp the net force when it drives the motion
+            f *= 1 - self.damping
+        else:
+            f *= 1 + self.damping
+        self.v += O.dt * f / self.mass
+        set_plate_velocity(self.h, self.v)
+
+
+def servo_run(h, cfg, label, max_steps, chunk=100):
+    """Run with the plate loading the bed at p until the steady state; returns (steps, converged)."""
     b = cfg["bed"]
     p = b["pressure"]
     Lx, Ly, H = cfg["derived"]["cell"]
-    v_max, v_approach = 0.1, 0.02  # m/s: servo speed cap; closing speed while sigma < p/2
     prog = Progress(f"bed {label}")
+    h["plate_ctl"].active = True
     steps = 0
-    # servo gain: the plate velocity that changes sigma by (p - sigma) in ~2000 steps,
-    # with the bed modulus estimated as kn / d_p
-    kn = h["young"] * 0.5 * b["d_p"]
-    gain = H * p / (kn / b["d_p"] * 2000 * O.dt)
     ok_count = 0
     while steps < max_steps:
         O.run(chunk, True)
         steps += chunk
         sig = plate_stress(h, cfg)
         err = (sig - p) / p
-        # far below the target: close in at a fixed speed; near it: proportional servo
-        vz = -v_approach if sig < 0.5 * p else float(np.clip(gain * err, -v_max, v_max))
-        set_plate_velocity(h, vz)
         height = plate_z(h) - h["z_floor"]
-        phi_bulk = sum(4 / 3 * math.pi * O.bodies[i].shape.radius ** 3 for i in h["spheres"][:200]) \
-            * len(h["spheres"]) / 200 / (Lx * Ly * height)
+        phi_bulk = h["solid_volume"] / (Lx * Ly * height)
         unb = utils.unbalancedForce()
         ke = kinetic_relative(h, cfg)
         steady = abs(err) < b["pressure_tolerance"] and unb < b["unbalanced_max"] and ke < b["kinetic_max"]
@@ -188,9 +220,7 @@ def servo_run(h, cfg, label, max_steps, chunk=50):
         prog(steps / max_steps, f"sigma_zz {sig:8.1f} Pa  phi~{phi_bulk:.3f}  height {height / b['d_p']:5.2f} d_p  "
              f"unbalanced {unb:.3g}  KE {ke:.2g}  (step limit {max_steps})", force=ok_count >= 10)
         if ok_count >= 10:  # steady over 10 consecutive checks
-            set_plate_velocity(h, 0.0)
             return steps, True
-    set_plate_velocity(h, 0.0)
     return steps, False
 
 

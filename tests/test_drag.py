@@ -1,0 +1,203 @@
+"""Drag runs in YADE on the ci profile (issue 5) and the in-bed check of the single contact (issue 8)."""
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from conftest import ROOT, run_yade
+
+sys.path.insert(0, os.path.join(ROOT, "yade_scripts"))
+import bedfile  # noqa: E402
+
+pytestmark = pytest.mark.yade
+CI = os.path.join(ROOT, "results", "ci")
+
+
+def make(*targets, check=True):
+    p = subprocess.run(["make", "--no-print-directory", "PROFILE=ci", *targets], cwd=ROOT, capture_output=True, text=True)
+    if check and p.returncode:
+        raise AssertionError(f"make {' '.join(targets)} failed:\n{p.stdout[-3000:]}\n{p.stderr[-3000:]}")
+    return p
+
+
+@pytest.fixture(scope="session")
+def ci_inputs():
+    """The ci profile's config, bed and shapes, built through the Makefile (once per session)."""
+    make("bed", "shapes")
+    return os.path.join(CI, "config.json"), os.path.join(CI, "bed", "bed.txt"), os.path.join(CI, "shapes")
+
+
+@pytest.fixture()
+def free_cfg(ci_inputs, tmp_path):
+    """ci config without gravity or settling, for the few-sphere scenes."""
+    cfg = json.load(open(ci_inputs[0]))
+    cfg["gravity"] = 0.0
+    cfg["drag"]["settle_steps"] = 0
+    p = tmp_path / "cfg.json"
+    p.write_text(json.dumps(cfg))
+    return str(p), cfg
+
+
+def few_sphere_bed(path, cfg, spheres):
+    Lx, Ly, Lz = cfg["derived"]["cell"]
+    bedfile.write_bed(str(path), (Lx, Ly, 0.0, Lz), list(spheres) + [(0.001, 0.001, 0.001, 0.002, True)], "test")
+    return str(path)
+
+
+def probe(check, *args, contact=None):
+    extra = ["--contact", contact] if contact else []
+    p = run_yade([os.path.join("tests", "yade_probe.py"), check, *args, *extra])
+    line = next(l for l in p.stdout.splitlines() if l.startswith("PROBE "))
+    return json.loads(line[6:])
+
+
+def test_empty_cell_feels_no_force(ci_inputs, free_cfg, tmp_path):
+    cfg_path, cfg = free_cfg
+    bed = few_sphere_bed(tmp_path / "empty.txt", cfg, [])
+    out = tmp_path / "run"
+    run_yade(["yade_scripts/drag.py", cfg_path, bed, os.path.join(ci_inputs[2], "sphere.stl"), "2.0", str(out)])
+    f = pd.read_csv(out / "force.csv")
+    assert len(f) > 10 and (f[["Fx", "Fy", "Fz", "Tx", "Ty", "Tz", "contacts"]].abs().to_numpy().max() == 0)
+    assert json.load(open(out / "meta.json"))["F_d_mean"] == 0
+
+
+@pytest.mark.parametrize("contact", ["single", "sphere"])
+def test_head_on_rebound_is_elastic_for_cohfrictmat(ci_inputs, free_cfg, tmp_path, contact):
+    """CohFrictPhys has no dashpot: a sphere hit head-on by the intruder at v leaves at (1 + e) v, e = 1.
+    Tolerance 0.5 %: the only dissipation is the integrator's (measured 0.9995)."""
+    cfg_path, cfg = free_cfg
+    Lx, Ly, Lz = cfg["derived"]["cell"]
+    x0 = cfg["drag"]["start_x_dp"] * cfg["bed"]["d_p"]
+    bed = few_sphere_bed(tmp_path / "one.txt", cfg, [(x0 + 0.016, Ly / 2, Lz / 2, 0.002, False)])
+    r = probe("rebound", cfg_path, bed, os.path.join(ci_inputs[2], "sphere.stl"), "1.0", str(tmp_path / "o"), contact=contact)
+    assert r["e"] == pytest.approx(1.0, abs=5e-3)
+    assert abs(r["v_after"][1]) < 1e-9 and abs(r["v_after"][2]) < 1e-9
+
+
+def test_force_on_spheres_balances_force_on_intruder(ci_inputs, free_cfg, tmp_path):
+    cfg_path, cfg = free_cfg
+    Lx, Ly, Lz = cfg["derived"]["cell"]
+    x0 = cfg["drag"]["start_x_dp"] * cfg["bed"]["d_p"]
+    sp = [(x0 + 0.016, Ly / 2 + 0.006, Lz / 2 + 0.003, 0.002, False),
+          (x0 + 0.02, Ly / 2 - 0.005, Lz / 2 + 0.004, 0.0019, False),
+          (x0 + 0.025, Ly / 2, Lz / 2 - 0.007, 0.0021, False)]
+    bed = few_sphere_bed(tmp_path / "few.txt", cfg, sp)
+    shape = next(s for s in cfg["derived"]["shapes"] if s != "sphere")
+    r = probe("balance", cfg_path, bed, os.path.join(ci_inputs[2], shape + ".stl"), "1.0", str(tmp_path / "o"))
+    assert r["steps_with_contact"] > 20
+    assert r["worst_relative_imbalance"] < 1e-9
+
+
+def test_straddling_the_periodic_boundary_matches_unwrapped(ci_inputs, tmp_path):
+    cfg_path, bed, shapes = ci_inputs
+    cfg = json.load(open(cfg_path))
+    cfg["drag"]["travel_D"] = 0.2
+    cfg["drag"]["window_D"] = [0.05, 0.2]
+    cfg["drag"]["settle_steps"] = 0
+    cp = tmp_path / "cfg.json"; cp.write_text(json.dumps(cfg))
+    Lx_dp = cfg["bed"]["size_dp"][0]
+    stl = os.path.join(shapes, "sphere.stl")
+    run_yade(["yade_scripts/drag.py", cp, bed, stl, "1.0", tmp_path / "a", "--x0-dp", "5"])
+    shift = Lx_dp - 1 - 5  # the same relative scene with the intruder centred 1 d_p from x = Lx
+    run_yade(["yade_scripts/drag.py", cp, bed, stl, "1.0", tmp_path / "b", "--x0-dp", str(Lx_dp - 1), "--shift-dp", str(shift)])
+    a, b = pd.read_csv(tmp_path / "a" / "force.csv"), pd.read_csv(tmp_path / "b" / "force.csv")
+    ma, mb = (json.load(open(tmp_path / x / "meta.json")) for x in "ab")
+    assert ma["removed"] == mb["removed"] > 0
+    # same scene up to round-off of the shifted coordinates: histories agree closely
+    scale = a["F_d"].abs().max()
+    assert np.abs(a["F_d"].values[:10] - b["F_d"].values[:10]).max() < 1e-3 * scale
+    assert ma["F_d_mean"] == pytest.approx(mb["F_d_mean"], rel=0.02)
+
+
+def test_sweep_of_two_velocities(ci_inputs):
+    make("runs")
+    cfg = json.load(open(os.path.join(CI, "config.json")))
+    for shape in cfg["derived"]["shapes"]:
+        F = []
+        for v in cfg["drag"]["velocities"]:
+            d = os.path.join(CI, "runs", shape, f"v{v:g}")
+            meta = json.load(open(os.path.join(d, "meta.json")))
+            f = pd.read_csv(os.path.join(d, "force.csv"))
+            assert list(f.columns) == ["t", "x", "F_d", "Fx", "Fy", "Fz", "Tx", "Ty", "Tz", "contacts", "KE_bed", "steps"]
+            assert f["x"].iloc[-1] >= cfg["derived"]["travel"] * (1 - 1e-9)
+            assert np.all(np.diff(f["x"]) > 0) and f["steps"].min() > 0
+            for k in ("config", "shape", "provenance", "particles", "dt", "steps_driven", "wall_time_s",
+                      "F_d_mean", "F_d_stderr"):
+                assert k in meta
+            assert meta["provenance"]["yade"] == "2023.02a" and len(meta["provenance"]["git_commit"]) == 40
+            assert meta["dt"] == pytest.approx(cfg["derived"]["dt"])
+            assert meta["intruder_contact"]["missed"] == 0
+            assert meta["F_d_mean"] > 0 and math.isfinite(meta["F_d_stderr"])
+            F.append(meta["F_d_mean"])
+        assert F[1] > F[0], (shape, F)
+
+
+@pytest.mark.parametrize("args, words", [
+    (["-1"], ["velocity", "-1", "0 < v <= 100"]),
+    (["abc"], ["velocity", "abc"]),
+    (["1.0", "--stl", "/nonexistent.stl"], ["STL", "/nonexistent.stl", "make shapes"]),
+    (["1.0", "--bed", "/nonexistent.txt"], ["bed file", "/nonexistent.txt", "make bed"]),
+])
+def test_bad_inputs_fail_clearly(ci_inputs, tmp_path, args, words):
+    cfg_path, bed, shapes = ci_inputs
+    stl = os.path.join(shapes, "sphere.stl")
+    v = args[0]
+    if "--stl" in args:
+        stl = args[2]
+    if "--bed" in args:
+        bed = args[2]
+    out = tmp_path / "o"
+    p = run_yade(["yade_scripts/drag.py", cfg_path, bed, stl, v, out], check=False)
+    assert p.returncode != 0
+    text = p.stdout + p.stderr
+    for w in words:
+        assert w in text, (w, text[-500:])
+    assert not (out / "meta.json").exists()
+
+
+def test_truncated_bed_is_refused(ci_inputs, tmp_path):
+    cfg_path, bed, shapes = ci_inputs
+    lines = open(bed).read().splitlines()
+    cut = tmp_path / "cut.txt"
+    cut.write_text("\n".join(lines[: len(lines) // 2]) + "\n")
+    p = run_yade(["yade_scripts/drag.py", cfg_path, str(cut), os.path.join(shapes, "sphere.stl"), "1.0", tmp_path / "o"],
+                 check=False)
+    assert p.returncode != 0 and "truncated" in p.stdout + p.stderr
+    edited = tmp_path / "edited.txt"
+    lines2 = list(lines); lines2[10] = lines2[10].replace("0", "1", 1)
+    edited.write_text("\n".join(lines2) + "\n")
+    p = run_yade(["yade_scripts/drag.py", cfg_path, str(edited), os.path.join(shapes, "sphere.stl"), "1.0", tmp_path / "o"],
+                 check=False)
+    assert p.returncode != 0 and "checksum" in p.stdout + p.stderr
+
+
+def test_bed_file_round_trips_exactly(ci_inputs, tmp_path):
+    cell, spheres = bedfile.read_bed(ci_inputs[1])
+    out = tmp_path / "copy.txt"
+    bedfile.write_bed(str(out), cell, spheres, "ci")
+    assert bedfile.read_bed(str(out)) == (cell, spheres)
+    assert open(out).read().splitlines()[2:] == open(ci_inputs[1]).read().splitlines()[2:]
+
+
+def test_killed_run_leaves_nothing_finished_and_reruns(ci_inputs, tmp_path):
+    cfg_path, bed, shapes = ci_inputs
+    out = tmp_path / "killed"
+    cmd = ["yade", "-n", "-x", "yade_scripts/drag.py", cfg_path, bed, os.path.join(shapes, "sphere.stl"), "1.0", str(out)]
+    p = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True)
+    deadline = time.time() + 300
+    while not (out / "force.csv.part").exists() and time.time() < deadline:
+        time.sleep(0.5)
+    time.sleep(2)
+    os.killpg(p.pid, signal.SIGKILL)
+    p.wait()
+    assert (out / "force.csv.part").exists()
+    assert not (out / "meta.json").exists() and not (out / "force.csv").exists()
+    run_yade(cmd[3:])
+    assert (out / "meta.json").exists() and (out / "force.csv").exists()

@@ -1,0 +1,165 @@
+"""One surface, one contact: the single-contact law against analytic answers (issue 8).
+
+These drive yade_scripts/intruder_contact.py directly (pure numpy: the same code the
+YADE runs call each step).
+"""
+import math
+import os
+import sys
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "yade_scripts"))
+from intruder_contact import SurfaceContact, closest_point_on_triangles  # noqa: E402
+
+D_P = 0.004
+R = 0.002          # sphere radius
+E = 1e10
+LAW = dict(young=E, ks_over_kn=2 / 7, friction=0.5, rolling_friction=0.01, R_eq=0.01, density=2460.0, beta=0.0)
+KN = 2 * E * R * LAW["R_eq"] / (R + LAW["R_eq"])
+
+
+def plane(h, L=0.012):
+    """Square plane z = 0 of right triangles with legs h, centred on the origin (triangle soup)."""
+    n = int(round(L / h))
+    x0 = -L / 2
+    tris = []
+    for i in range(n):
+        for j in range(n):
+            a = np.array([x0 + i * h, x0 + j * h, 0]); b = a + [h, 0, 0]; c = a + [0, h, 0]; d = a + [h, h, 0]
+            tris += [[a, b, d], [a, d, c]]
+    return np.array(tris)
+
+
+def two_triangles(L=0.05):
+    a, b, c, d = np.array([[-L, -L, 0], [L, -L, 0], [L, L, 0], [-L, L, 0]], float)
+    return np.array([[a, b, c], [a, c, d]])
+
+
+def contact(tris, ids_pos, skin=2e-4):
+    radii = {i: R for i in range(len(ids_pos))}
+    sc = SurfaceContact(tris, radii, LAW, (1.0, 1.0), skin)
+    sc.rebuild(list(range(len(ids_pos))), np.array(ids_pos), np.zeros(3))
+    return sc
+
+
+@pytest.mark.parametrize("h_dp", [0.2, 0.1, 0.05])
+@pytest.mark.parametrize("where", ["face", "edge", "vertex", "diagonal"])
+def test_static_force_is_one_contact_on_a_fine_plane(h_dp, where):
+    h = h_dp * D_P
+    off = {"face": (h / 3, h / 5), "edge": (h / 2, 0.0), "vertex": (0.0, 0.0), "diagonal": (h / 2, h / 2)}[where]
+    delta = 1e-5
+    p = np.array([[off[0], off[1], R - delta]])
+    sc = contact(plane(h), p)
+    idx, F, T, Fint, Tint = sc.forces(p, np.zeros((1, 3)), np.zeros((1, 3)), np.zeros(3), 1e-8)
+    assert len(idx) == 1
+    # a single contact of the true overlap: exact up to round-off (2 % is the issue's bound)
+    assert F[0, 2] == pytest.approx(KN * delta, rel=1e-6)
+    assert np.allclose(F[0, :2], 0, atol=1e-9 * KN * delta)
+    assert np.allclose(Fint, -F[0])
+
+
+def test_static_meshed_sphere_against_analytic_sphere(root):
+    """Sphere intruder meshed at 0.2, 0.1, 0.05 d_p against the analytic sphere of radius D/2.
+
+    The mesh is volume-matched, so its faces lie inside and its vertices outside the
+    true sphere by about the sagitta s = h^2 / (8 R_eq): the overlap (and the force)
+    differs from the analytic one by at most s / delta. At delta = 0.02 d_p that bound
+    is 1 % at 0.1 d_p; the issue's 2 % holds at every mesh for delta >= 2 s.
+    """
+    import shapegen
+    rng = np.random.default_rng(3)
+    for h_dp in (0.2, 0.1, 0.05):
+        mesh = shapegen.make_shape(None, 0.0, 0, D_P, 5.0, h_dp, 30).mesh
+        tris = np.asarray(mesh.triangles)
+        edge = float(mesh.edges_unique_length.mean())
+        s = edge ** 2 / (8 * 0.01)
+        delta = max(0.02 * D_P, 2 * s / 0.02)  # overlap at which the sagitta bound is 2 %
+        u = rng.normal(size=(40, 3)); u /= np.linalg.norm(u, axis=1)[:, None]
+        p = u * (0.01 + R - delta)
+        sc = contact(tris, p)
+        idx, F, T, Fint, Tint = sc.forces(p, np.zeros_like(p), np.zeros_like(p), np.zeros(3), 1e-8)
+        assert len(idx) == 40
+        fn = np.einsum("ij,ij->i", F, u)
+        err = np.abs(fn / (KN * delta) - 1)
+        assert err.max() < s / delta * 1.05 + 1e-6, (h_dp, err.max(), s / delta)
+        assert err.max() < 0.02
+
+
+def drop(tris, x0, v0=0.5, dt=2e-9):
+    """Sphere dropped on a plane (no gravity): rebound speed and contact time (velocity Verlet)."""
+    m = 2460 * 4 / 3 * math.pi * R ** 3
+    p = np.array([[x0[0], x0[1], R + 1e-6]]); v = np.array([[0.0, 0.0, -v0]])
+    sc = contact(tris, p, skin=1e-4)
+    t, t_in, t_out, fmax = 0.0, None, None, 0.0
+    idx, F, *_ = sc.forces(p, v, np.zeros((1, 3)), np.zeros(3), dt)
+    a = np.zeros((1, 3)) if not len(idx) else F / m
+    for _ in range(200000):
+        v_half = v + 0.5 * dt * a
+        p = p + dt * v_half
+        idx, F, *_ = sc.forces(p, v_half, np.zeros((1, 3)), np.zeros(3), dt)
+        a = np.zeros((1, 3)) if not len(idx) else F / m
+        v = v_half + 0.5 * dt * a
+        t += dt
+        if len(idx):
+            fmax = max(fmax, F[0, 2])
+            t_in = t if t_in is None else t_in
+        elif t_in is not None:
+            t_out = t
+            break
+    return v[0, 2], t_out - t_in, fmax
+
+
+def test_drop_on_fine_plane_matches_two_triangle_plane():
+    ref = drop(two_triangles(), (0.0001, 0.0002))
+    m = 2460 * 4 / 3 * math.pi * R ** 3
+    assert ref[1] == pytest.approx(math.pi * math.sqrt(m / KN), rel=0.01)  # linear spring half period
+    assert ref[0] == pytest.approx(0.5, rel=1e-3)                            # no dashpot: e = 1
+    for h_dp in (0.2, 0.1, 0.05):
+        h = h_dp * D_P
+        for x0 in ((0.0, 0.0), (h / 2, 0.0), (h / 3, h / 7)):
+            got = drop(plane(h), x0)
+            assert got[0] == pytest.approx(ref[0], rel=0.02)
+            assert got[1] == pytest.approx(ref[1], rel=0.02)
+            assert got[2] == pytest.approx(ref[2], rel=0.02)
+
+
+def test_sliding_along_fine_plane_is_steady():
+    """Sphere at a fixed overlap slid at constant speed across many facets (0.1 d_p):
+    the normal force is constant and the friction force settles at mu Fn with no ripple
+    at the mesh period (amplitude bound 1e-6 relative: round-off only)."""
+    h = 0.1 * D_P
+    tris = plane(h, L=0.016)
+    delta, vx, dt = 1e-5, 2.0, 1e-7
+    p = np.array([[-0.004, 0.0003, R - delta]])
+    sc = contact(tris, p, skin=3e-4)
+    fn, ft = [], []
+    for k in range(int(0.006 / (vx * dt))):  # 6 mm: 15 facet periods
+        p[0, 0] += vx * dt
+        if sc.needs_rebuild(p):
+            sc.rebuild([0], p, np.zeros(3))
+        idx, F, *_ = sc.forces(p, np.array([[vx, 0, 0]]), np.zeros((1, 3)), np.zeros(3), dt)
+        fn.append(F[0, 2]); ft.append(F[0, 0])
+    fn, ft = np.array(fn), np.array(ft)
+    assert np.ptp(fn) / fn.mean() < 1e-6
+    steady = ft[len(ft) // 2:]
+    assert np.allclose(steady, -0.5 * fn[len(ft) // 2:], rtol=1e-6)
+    assert sc.rebuilds > 10  # the sphere really crossed many neighbour-list rebuilds and facets
+
+
+def test_history_survives_facet_crossings():
+    """Sticking contact: a tiny tangential creep across facet edges loads one spring
+    linearly (ks * displacement), as on a single plane."""
+    h = 0.1 * D_P
+    delta, vx, dt, n = 1e-5, 1e-4, 1e-6, 3000  # 0.3 mm creep: crosses ~1 facet; stays below mu Fn
+    for tris in (plane(h, L=0.02), two_triangles()):
+        p = np.array([[h * 0.49, 0.0001, R - delta]])
+        sc = contact(tris, p, skin=3e-4)
+        for k in range(n):
+            p[0, 0] += vx * dt
+            if sc.needs_rebuild(p):
+                sc.rebuild([0], p, np.zeros(3))
+            idx, F, *_ = sc.forces(p, np.array([[vx, 0, 0]]), np.zeros((1, 3)), np.zeros(3), dt)
+        ks = LAW["ks_over_kn"] * KN
+        assert F[0, 0] == pytest.approx(-ks * vx * dt * n, rel=1e-9)
