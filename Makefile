@@ -15,7 +15,7 @@ SUB        := $(MAKE) --no-print-directory PROFILE=$(PROFILE)
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:
 .SECONDARY:
-.PHONY: help setup config shapes figure2 bed runs figure3 figures validate test test-fast benchmark clean
+.PHONY: help setup config shapes figure2 bed runs figure3 figures test test-fast benchmark clean
 
 ## help: list the targets (default)
 help:
@@ -81,6 +81,7 @@ runs: config
 _runs: $(RUN_METAS)
 $(R)/runs/%/meta.json: $(BED) $(CONFIG) analysis/steady.py yade_scripts/drag.py yade_scripts/common.py yade_scripts/intruder_contact.py | _shapes
 	$(RUN_PREFIX) $(YADE) -j$(THREADS) -n -x yade_scripts/drag.py $(CONFIG) $(BED) $(R)/shapes/$(word 1,$(subst /, ,$*)).stl $(patsubst v%,%,$(word 2,$(subst /, ,$*))) $(R)/runs/$*
+	@$(PY) -m analysis.sweep $(CONFIG) $(R)
 
 ## figure3: F_d histories and mean drag against velocity (the headline result)
 figure3: config
@@ -94,6 +95,12 @@ figures: config
 	@$(SUB) $(R)/summary.md
 $(R)/summary.md: $(RUN_METAS) $(R)/figures/figure2.png $(wildcard analysis/*.py)
 	$(PY) -m analysis.figures --config $(CONFIG) --results $(R)
+
+## benchmark: speed against error of the intruder contacts (sphere, v = 1 m/s) -> results/<p>/benchmark/
+benchmark: config
+	@$(SUB) $(R)/benchmark/benchmark.json
+$(R)/benchmark/benchmark.json: $(BED) $(R)/shapes/sphere.stl yade_scripts/drag.py yade_scripts/intruder_contact.py
+	$(PY) -m analysis.benchmark --config $(CONFIG) --bed $(BED) --stl $(R)/shapes/sphere.stl --out $(R)/benchmark --threads $(THREADS)
 
 ## test: the test suite (installs everything first; uses the ci profile)
 test: setup

@@ -19,3 +19,4 @@ drag:
   travel_D: 0.6
   window_D: [0.3, 0.6]
   record_interval_D: 0.02
+  threads: 2               # the tests run one YADE at a time

@@ -8,7 +8,7 @@ material:
   young: 1.0e+8             # 100x softer: dt 10x larger (error measured by benchmark)
 
 bed:
-  size_dp: [24, 16, 18]
+  size_dp: [20, 14, 20]    # about 6,300 spheres; 5.5 d_p of free bed above and below the intruder
 
 intruder:
   mesh_dp: 0.2             # 4x fewer facets
@@ -21,6 +21,6 @@ intruder:
 drag:
   velocities: [0.1, 0.3, 1.0, 2.0, 3.0, 5.0]
   dt: auto
-  travel_D: 1.5
-  window_D: [0.5, 1.5]
+  travel_D: 1.0
+  window_D: [0.4, 1.0]
   threads: 1

@@ -201,3 +201,29 @@ def test_killed_run_leaves_nothing_finished_and_reruns(ci_inputs, tmp_path):
     assert not (out / "meta.json").exists() and not (out / "force.csv").exists()
     run_yade(cmd[3:])
     assert (out / "meta.json").exists() and (out / "force.csv").exists()
+
+
+@pytest.mark.parametrize("v", [0.1, 1.0])
+def test_facet_sphere_matches_sphere_body_in_the_bed(ci_inputs, tmp_path, v):
+    """Issue 8, in the bed: the meshed sphere with the single-surface contact against the
+    same intruder as one YADE sphere body (CohFrictMat's own law), same bed, same start.
+    F_d within 3 % or the combined standard error, whichever is larger. At 0.1 m/s the
+    travel is cut to 0.3 D (window 0.15-0.3 D) to keep CI short."""
+    cfg_path, bed, shapes = ci_inputs
+    cfg = json.load(open(cfg_path))
+    if v < 0.5:
+        cfg["drag"]["travel_D"], cfg["drag"]["window_D"] = 0.3, [0.15, 0.3]
+    cp = tmp_path / "cfg.json"; cp.write_text(json.dumps(cfg))
+    stl = os.path.join(shapes, "sphere.stl")
+    res = {}
+    for contact in ("single", "sphere"):
+        out = tmp_path / contact
+        run_yade(["yade_scripts/drag.py", cp, bed, stl, str(v), out, "--contact", contact])
+        res[contact] = json.load(open(out / "meta.json"))
+    a, b = res["single"], res["sphere"]
+    assert a["removed"] == b["removed"]
+    tol = max(0.03 * b["F_d_mean"], math.hypot(a["F_d_stderr"], b["F_d_stderr"]))
+    assert abs(a["F_d_mean"] - b["F_d_mean"]) <= tol, (a["F_d_mean"], b["F_d_mean"], tol)
+    with open(os.path.join(ROOT, "results", "ci", f"issue8_inbed_v{v:g}.json"), "w") as fh:
+        json.dump({c: {k: r[k] for k in ("F_d_mean", "F_d_stderr", "us_per_particle_step", "drive_wall_time_s")}
+                   for c, r in res.items()}, fh, indent=1)

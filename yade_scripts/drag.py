@@ -75,6 +75,8 @@ class DragRun:
     # ------------------------------------------------------------------------- scene
     def build(self):
         cfg, a = self.cfg, self.a
+        if cfg["drag"]["vtk_at_D"]:
+            sys.exit("error: drag.vtk_at_D is set, but VTK output is not implemented yet (issue 5); use []")
         d_p = cfg["bed"]["d_p"]
         try:
             (Lx, Ly, z0, z1), spheres = bedfile.read_bed(a.bed)
