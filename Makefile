@@ -11,6 +11,8 @@ PY         := $(VENV)/bin/python
 R          := results/$(PROFILE)
 CONFIG     := $(R)/config.json
 SUB        := $(MAKE) --no-print-directory PROFILE=$(PROFILE)
+# runs are independent: the verbs below run JOBS of them at once (override: JOBS=1)
+JOBS       ?= $(shell nproc)
 
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:
@@ -77,7 +79,7 @@ $(R)/bed/bed.png: $(BED) analysis/bedplot.py
 
 ## runs: every (shape, velocity) drag run of the profile (make -j N runs N at once)
 runs: config
-	@$(SUB) _runs
+	@$(SUB) -j$(JOBS) _runs
 _runs: $(RUN_METAS)
 $(R)/runs/%/meta.json: $(BED) $(CONFIG) analysis/steady.py yade_scripts/drag.py yade_scripts/common.py yade_scripts/intruder_contact.py | _shapes
 	$(RUN_PREFIX) $(YADE) -j$(THREADS) -n -x yade_scripts/drag.py $(CONFIG) $(BED) $(R)/shapes/$(word 1,$(subst /, ,$*)).stl $(patsubst v%,%,$(word 2,$(subst /, ,$*))) $(R)/runs/$*
@@ -85,14 +87,14 @@ $(R)/runs/%/meta.json: $(BED) $(CONFIG) analysis/steady.py yade_scripts/drag.py 
 
 ## figure3: F_d histories and mean drag against velocity (the headline result)
 figure3: config
-	@$(SUB) $(R)/figures/figure3.png
+	@$(SUB) -j$(JOBS) $(R)/figures/figure3.png
 	@echo "figure 3 written to $(R)/figures/figure3.png (and .pdf, table figure3.csv)"
 $(R)/figures/figure3.png: $(RUN_METAS) $(wildcard analysis/*.py)
 	$(PY) -m analysis.figures --config $(CONFIG) --results $(R) --only figure3
 
 ## figures: figures 2 to 5, their tables and results/<profile>/summary.md
 figures: config
-	@$(SUB) $(R)/summary.md
+	@$(SUB) -j$(JOBS) $(R)/summary.md
 $(R)/summary.md: $(RUN_METAS) $(R)/figures/figure2.png $(wildcard analysis/*.py)
 	$(PY) -m analysis.figures --config $(CONFIG) --results $(R)
 

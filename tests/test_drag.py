@@ -110,10 +110,13 @@ def test_straddling_the_periodic_boundary_matches_unwrapped(ci_inputs, tmp_path)
     a, b = pd.read_csv(tmp_path / "a" / "force.csv"), pd.read_csv(tmp_path / "b" / "force.csv")
     ma, mb = (json.load(open(tmp_path / x / "meta.json")) for x in "ab")
     assert ma["removed"] == mb["removed"] > 0
-    # same scene up to round-off of the shifted coordinates: histories agree closely
+    # The same scene up to the round-off of the shifted coordinates: the histories agree to
+    # round-off at first (measured: the first 8 rows within 1e-7 of the peak force) ...
     scale = a["F_d"].abs().max()
-    assert np.abs(a["F_d"].values[:10] - b["F_d"].values[:10]).max() < 1e-3 * scale
-    assert ma["F_d_mean"] == pytest.approx(mb["F_d_mean"], rel=0.02)
+    assert np.abs(a["F_d"].values[:8] - b["F_d"].values[:8]).max() < 1e-6 * scale
+    # ... then the round-off grows chaotically (measured 1e-4 after 0.13 D, 1e-1 at 0.2 D), as between any
+    # two realisations, so the means can only agree statistically: within twice the combined standard error.
+    assert abs(ma["F_d_mean"] - mb["F_d_mean"]) <= 2 * math.hypot(ma["F_d_stderr"], mb["F_d_stderr"])
 
 
 def test_sweep_of_two_velocities(ci_inputs):

@@ -55,6 +55,13 @@ def index_mesh(tris, decimals=12):
     return verts, inv.reshape(-1, 3)
 
 
+def cross(u, v):
+    """Row-wise cross product of (N,3) arrays (np.cross is several times slower at these sizes)."""
+    return np.stack([u[:, 1] * v[:, 2] - u[:, 2] * v[:, 1],
+                     u[:, 2] * v[:, 0] - u[:, 0] * v[:, 2],
+                     u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]], axis=1)
+
+
 def closest_point_on_triangles(p, a, b, c):
     """Closest points q (N,3) on triangles (a,b,c) to points p (N,3). Ericson, RTCD 5.1.5."""
     ab, ac, ap = b - a, c - a, p - a
@@ -219,7 +226,7 @@ class SurfaceContact:
         rstar = rr * R / (rr + R)
         kr = 2.25 * kn * L["rolling_friction"] ** 2 * rstar ** 2
         arm = (rr - 0.5 * delta)[:, None] * n             # sphere centre -> contact point is -arm
-        vc = vel[idx] + np.cross(angvel[idx], -arm) - v_int   # sphere surface velocity relative to the intruder
+        vc = vel[idx] + cross(angvel[idx], -arm) - v_int   # sphere surface velocity relative to the intruder
         vn = np.einsum("ij,ij->i", vc, n)
         vt = vc - vn[:, None] * n
         fn = kn * delta
@@ -253,10 +260,10 @@ class SurfaceContact:
         M[over] *= (capm[over] / np.where(mag[over] > 0, mag[over], 1))[:, None]
         self.state = {i: (Fs[k].copy(), M[k].copy()) for k, i in enumerate(ids.tolist())}
         F = fn[:, None] * n + Fs
-        T = np.cross(-arm, F) + M
+        T = cross(-arm, F) + M
         cpt = p - arm                                     # contact point in the intruder frame
         Fint = -F.sum(0)
-        Tint = (np.cross(cpt, -F) - M).sum(0)
+        Tint = (cross(cpt, -F) - M).sum(0)
         self.last_faces = face[idx]
         return idx, F, T, Fint, Tint
 
