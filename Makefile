@@ -11,8 +11,9 @@ PY         := $(VENV)/bin/python
 R          := results/$(PROFILE)
 CONFIG     := $(R)/config.json
 SUB        := $(MAKE) --no-print-directory PROFILE=$(PROFILE)
-# runs are independent: the verbs below run JOBS of them at once (override: JOBS=1)
-JOBS       ?= $(shell nproc)
+# runs are independent: the verbs below run JOBS of them at once, nproc / drag.threads by
+# default, so runs do not oversubscribe the cores (override: JOBS=1)
+JOBS       ?= $(shell n=$$(( $$(nproc) / $(THREADS) )); [ $$n -ge 1 ] && echo $$n || echo 1)
 
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:

@@ -163,3 +163,28 @@ def test_history_survives_facet_crossings():
             idx, F, *_ = sc.forces(p, np.array([[vx, 0, 0]]), np.zeros((1, 3)), np.zeros(3), dt)
         ks = LAW["ks_over_kn"] * KN
         assert F[0, 0] == pytest.approx(-ks * vx * dt * n, rel=1e-9)
+
+
+@pytest.mark.parametrize("h_dp", [0.2, 0.1])
+def test_crease_gives_one_contact_per_wall(h_dp):
+    """A sphere pressed into a 90 deg V-groove of fine facets touches both walls: two
+    contacts, each kn * delta_i along its wall normal, as two true planes would give."""
+    h = h_dp * D_P
+    base = plane(h, L=0.008)  # z = 0, |x|, |y| < 4 mm
+    walls = []
+    for sgn in (1, -1):       # rotate the plane by -+45 deg about y, shift so the walls meet on the y axis
+        c, s_ = math.cos(math.radians(45)), -math.sin(math.radians(45)) * sgn  # x > 0 rises: a groove
+        Ry = np.array([[c, 0, s_], [0, 1, 0], [-s_, 0, c]])
+        w = base @ Ry.T
+        keep = (w[:, :, 0] * sgn).min(1) >= -1e-12  # the half on its own side of the crease
+        walls.append(w[keep])
+    tris = np.concatenate(walls)
+    delta = 1e-5
+    z = (R - delta) * math.sqrt(2)  # centre above the crease line at distance R - delta from both walls
+    p = np.array([[0.0, 0.0005, z]])
+    sc = contact(tris, p)
+    idx, F, T, Fint, Tint = sc.forces(p, np.zeros((1, 3)), np.zeros((1, 3)), np.zeros(3), 1e-8)
+    assert sc.contacts_last == 2 and sc.multi_patch == 1
+    assert F[0, 2] == pytest.approx(2 * KN * delta * math.cos(math.radians(45)), rel=1e-6)
+    assert abs(F[0, 0]) < 1e-9 * KN * delta
+    assert np.allclose(Fint, -F[0])

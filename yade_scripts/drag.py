@@ -230,7 +230,7 @@ class DragRun:
         for j, k in enumerate(idx):
             i = self._near[k]
             O.forces.addF(i, Vector3(*Fk[j])); O.forces.addT(i, Vector3(*Tk[j]))
-        return Fint, Tint, len(idx)
+        return Fint, Tint, sc.contacts_last
 
     # ------------------------------------------------------------------------- phases
     def start_drive(self):
@@ -275,6 +275,7 @@ class DragRun:
             "intruder_contact": None if self.surface is None else {
                 "rebuilds": self.surface.rebuilds, "missed": self.surface.missed,
                 "multi_patch_contact_steps": self.surface.multi_patch,
+                "dropped_pairs": self.surface.dropped_pairs,
                 "max_overlap": self.surface.max_overlap},
         }
         os.replace(os.path.join(self.out, "force.csv.part"), os.path.join(self.out, "force.csv"))

@@ -2,9 +2,10 @@
 
 YADE's own facet contacts make one contact per facet within reach, so a sphere
 on a fine mesh feels 2-9x the force of one contact (docs/intruder-contact.md).
-Here every sphere makes at most ONE contact with the intruder: at the closest
-point of the whole triangle mesh, with the normal force from that true overlap,
-one tangential spring carried with its history, and one rolling spring. The law
+Here a sphere makes ONE contact per surface patch it touches (one on any flat
+or convex region, two in a crease): at the patch's closest point of the
+triangle mesh, with the normal force from that true overlap, one tangential
+spring carried with its history, and one rolling spring. The law
 is CohFrictMat's non-cohesive moment law (Law2_ScGeom6D_CohFrictPhys_CohesionMoment,
 incremental form, no twist), with the intruder as the second body of radius R_eq:
 
@@ -26,9 +27,10 @@ rebuilt when any listed sphere has moved by skin/2 relative to the intruder,
 so every triangle closer than r is always a candidate and the closest point
 over the candidates is the closest point of the whole mesh.
 
-Concave creases: where a sphere touches two distinct patches of a rough
-surface, only the deepest is kept; `multi_patch` counts such contact-steps
-(a second penetrating triangle whose normal is > 45 deg from the contact's).
+Concave creases: a sphere touching two distinct patches of a rough surface
+(the walls of a crease) gets one contact per patch, each at the patch's
+deepest point with its own springs; `multi_patch` counts such extra
+contact-steps. A flat or convex region, however finely meshed, is one patch.
 """
 import math
 
@@ -62,8 +64,11 @@ def cross(u, v):
                      u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]], axis=1)
 
 
-def closest_point_on_triangles(p, a, b, c):
-    """Closest points q (N,3) on triangles (a,b,c) to points p (N,3). Ericson, RTCD 5.1.5."""
+def closest_point_on_triangles(p, a, b, c, interior=False):
+    """Closest points q (N,3) on triangles (a,b,c) to points p (N,3). Ericson, RTCD 5.1.5.
+
+    With interior=True also returns a mask: q lies strictly inside its triangle (not on
+    an edge or a vertex), i.e. p projects into the face."""
     ab, ac, ap = b - a, c - a, p - a
     d1 = np.einsum("ij,ij->i", ab, ap); d2 = np.einsum("ij,ij->i", ac, ap)
     bp = p - b
@@ -94,7 +99,13 @@ def closest_point_on_triangles(p, a, b, c):
     m = (d1 <= 0) & (d2 <= 0); q[m] = a[m]
     m = (d3 >= 0) & (d4 <= d3); q[m] = b[m]
     m = (d6 >= 0) & (d5 <= d6); q[m] = c[m]
+    if interior:
+        return q, (va > 0) & (vb > 0) & (vc > 0)
     return q
+
+
+PATCH_ANGLE = 45.0  # deg: triangles whose normals differ more belong to distinct patches (a crease)
+MAX_PATCHES = 4     # patches per sphere; pairs beyond are counted in `dropped_pairs`
 
 
 class SurfaceContact:
@@ -120,7 +131,9 @@ class SurfaceContact:
         self.near = np.zeros(0, int)
         self.rebuilds = 0
         self.missed = 0       # spheres found overlapping at a rebuild without being listed: must stay 0
-        self.multi_patch = 0  # contact-steps with a second, distinct penetrating patch (> 45 deg apart)
+        self.multi_patch = 0  # contact-steps that are a second (third...) patch of the same sphere
+        self.dropped_pairs = 0
+        self.contacts_last = 0
         self.max_overlap = 0.0
 
     # -- geometry helpers --------------------------------------------------------------
@@ -139,8 +152,11 @@ class SurfaceContact:
             listed = set(self.near.tolist())
             ov = dist_c < self.r_bound + r  # cheap bound; exact test below
             for k in np.nonzero(ov & keep)[0]:
-                if ids[k] not in listed and self._distance(rel[k:k + 1])[0][0] < r[k]:
-                    self.missed += 1
+                if ids[k] not in listed:
+                    pk = np.repeat(rel[k:k + 1], len(self.tri), axis=0)
+                    qk = closest_point_on_triangles(pk, self.tri[:, 0], self.tri[:, 1], self.tri[:, 2])
+                    if np.linalg.norm(pk - qk, axis=1).min() < r[k]:
+                        self.missed += 1
         self.near = np.asarray(ids)[keep]
         self.rel0 = rel[keep]
         self.r_near = r[keep]
@@ -173,60 +189,82 @@ class SurfaceContact:
             return True
         return float(np.abs(rel - self.rel0).max()) > 0.5 * self.skin
 
-    def _distance(self, rel):
-        """(dist, q, face) of each listed sphere centre to the mesh (inf where no candidate)."""
-        n = len(rel)
-        dist = np.full(n, np.inf); q = np.zeros((n, 3)); face = -np.ones(n, int)
+    def patches(self, rel):
+        """Contacts, one per surface patch: (k, d, q, n, slot) arrays over the contacts.
+
+        A patch is a local minimum of the distance from the sphere's centre to the mesh.
+        Candidates are the penetrating triangles whose closest point lies inside the face
+        (the centre projects into it); a sphere with none (its closest point is on a convex
+        edge or vertex) takes its deepest triangle. Candidates are merged greedily: the
+        deepest seeds a patch and absorbs every candidate whose normal (closest point ->
+        centre) lies within PATCH_ANGLE of its own (neighbouring faces of one smooth
+        region). A flat or convex region is one contact; the two walls of a crease are two.
+        """
+        none = np.zeros(0, int), np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0, int)
         if self.pair_tri.size == 0:
-            self._pairs = (np.zeros(0), np.zeros((0, 3)))
-            return dist, q, face
+            return none
         p = rel[self.pair_sphere]
         t = self.tri[self.pair_tri]
-        qq = closest_point_on_triangles(p, t[:, 0], t[:, 1], t[:, 2])
+        qq, inside = closest_point_on_triangles(p, t[:, 0], t[:, 1], t[:, 2], interior=True)
         dd = np.linalg.norm(p - qq, axis=1)
-        has = self.pair_count > 0
-        # per-sphere minimum over its contiguous block of pairs
-        dmin = np.minimum.reduceat(dd, self.pair_start[has])
-        dist[has] = dmin
-        # index of the minimum inside each block
-        is_min = dd == np.repeat(dist, self.pair_count)
-        first = np.full(n, -1)
-        idx_min = np.nonzero(is_min)[0]
-        sp = self.pair_sphere[idx_min]
-        first[sp[::-1]] = idx_min[::-1]  # first minimal pair of each sphere
-        ok = first >= 0
-        q[ok] = qq[first[ok]]
-        face[ok] = self.pair_tri[first[ok]]
-        self._pairs = (dd, qq)
-        return dist, q, face
+        pen = dd < self.r_near[self.pair_sphere]
+        if not pen.any():
+            return none
+        # the deepest pair of every sphere is always a candidate (convex edge or vertex contact)
+        deep = np.zeros(len(dd), bool)
+        o = np.lexsort((dd, self.pair_sphere))
+        _, first = np.unique(self.pair_sphere[o], return_index=True)
+        deep[o[first]] = True
+        cand = pen & (inside | deep)
+        ps, pd, pq = self.pair_sphere[cand], dd[cand], qq[cand]
+        nrm = (rel[ps] - pq) / pd[:, None]
+        order = np.lexsort((pd, ps))
+        ps, pd, pq, nrm = ps[order], pd[order], pq[order], nrm[order]
+        assigned = np.zeros(len(ps), bool)
+        seeds, slots = [], []
+        cos_p = math.cos(math.radians(PATCH_ANGLE))
+        seed_n = np.zeros((len(rel), 3))
+        for rnd in range(MAX_PATCHES):
+            U = np.nonzero(~assigned)[0]
+            if U.size == 0:
+                break
+            _, first = np.unique(ps[U], return_index=True)
+            sd = U[first]                                   # deepest unassigned pair of each sphere
+            seed_n[:] = 0.0
+            seed_n[ps[sd]] = nrm[sd]
+            take = np.einsum("ij,ij->i", nrm[U], seed_n[ps[U]]) > cos_p
+            assigned[U[take]] = True
+            assigned[sd] = True
+            seeds.append(sd); slots.append(np.full(len(sd), rnd))
+        sd = np.concatenate(seeds); slot = np.concatenate(slots)
+        self.multi_patch += int(np.count_nonzero(slot > 0))
+        self.dropped_pairs += int(np.count_nonzero(~assigned))  # candidates beyond MAX_PATCHES: must stay 0
+        return ps[sd], pd[sd], pq[sd], nrm[sd], slot
 
-    # -- the law -----------------------------------------------------------------------
     def forces(self, rel, vel, angvel, v_int, dt):
         """Forces on the listed spheres. rel, vel, angvel: (n,3) for self.near (same order).
 
         Returns (idx, F, T, Fint, Tint): indices into self.near of spheres in contact,
-        force and torque on each (N, N m), total force and torque on the intruder
-        (torque about its centroid).
+        total force and torque on each (N, N m; the sum of its patch contacts), total
+        force and torque on the intruder (torque about its centroid).
         """
         L = self.law
-        dist, q, face = self._distance(rel)
-        r = self.r_near
-        idx = np.nonzero(dist < r)[0]
-        if idx.size == 0:
+        k, d, qc, n, slot = self.patches(rel)
+        if k.size == 0:
             self.state = {}
-            return idx, np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(3), np.zeros(3)
-        d = dist[idx]; rr = r[idx]; p = rel[idx]; qc = q[idx]
-        n = (p - qc) / d[:, None]                        # from the surface to the sphere centre
+            self.contacts_last = 0
+            return k, np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(3), np.zeros(3)
+        r = self.r_near
+        rr = r[k]; p = rel[k]
         delta = rr - d
         self.max_overlap = max(self.max_overlap, float(delta.max()))
-        self._count_multi_patch(rel, idx, n, r)
         R = L["R_eq"]
         kn = 2 * L["young"] * rr * R / (rr + R)
         ks = L["ks_over_kn"] * kn
         rstar = rr * R / (rr + R)
         kr = 2.25 * kn * L["rolling_friction"] ** 2 * rstar ** 2
         arm = (rr - 0.5 * delta)[:, None] * n             # sphere centre -> contact point is -arm
-        vc = vel[idx] + cross(angvel[idx], -arm) - v_int   # sphere surface velocity relative to the intruder
+        vc = vel[k] + cross(angvel[k], -arm) - v_int      # sphere surface velocity relative to the intruder
         vn = np.einsum("ij,ij->i", vc, n)
         vt = vc - vn[:, None] * n
         fn = kn * delta
@@ -234,12 +272,8 @@ class SurfaceContact:
             m = L["density"] * 4.0 / 3.0 * math.pi * rr ** 3   # intruder mass is infinite: m* = m
             fn = fn - 2 * L["beta"] * np.sqrt(kn * m) * vn
             fn = np.maximum(fn, 0.0)                        # no attraction from the dashpot
-        ids = self.near[idx]
-        Fs = np.zeros((len(idx), 3)); M = np.zeros((len(idx), 3))
-        for k, i in enumerate(ids.tolist()):
-            s = self.state.get(i)
-            if s is not None:
-                Fs[k], M[k] = s
+        ids = self.near[k].tolist()
+        Fs, M = self._history(ids, n)
         # rotate the history into the new tangent plane, keeping its magnitude (as YADE does)
         for A in (Fs, M):
             mag = np.linalg.norm(A, axis=1)
@@ -252,37 +286,45 @@ class SurfaceContact:
         mag = np.linalg.norm(Fs, axis=1)
         over = mag > cap
         Fs[over] *= (cap[over] / mag[over])[:, None]
-        wt = angvel[idx] - np.einsum("ij,ij->i", angvel[idx], n)[:, None] * n  # bending, no twist
+        wt = angvel[k] - np.einsum("ij,ij->i", angvel[k], n)[:, None] * n  # bending, no twist
         M -= (kr * dt)[:, None] * wt
         capm = L["rolling_friction"] * rr * fn
         mag = np.linalg.norm(M, axis=1)
         over = mag > capm
         M[over] *= (capm[over] / np.where(mag[over] > 0, mag[over], 1))[:, None]
-        self.state = {i: (Fs[k].copy(), M[k].copy()) for k, i in enumerate(ids.tolist())}
-        F = fn[:, None] * n + Fs
-        T = cross(-arm, F) + M
+        self.state = {}
+        for j, i in enumerate(ids):
+            self.state.setdefault(i, []).append((n[j].copy(), Fs[j].copy(), M[j].copy()))
+        Fc = fn[:, None] * n + Fs
+        Tc = cross(-arm, Fc) + M
         cpt = p - arm                                     # contact point in the intruder frame
-        Fint = -F.sum(0)
-        Tint = (cross(cpt, -F) - M).sum(0)
-        self.last_faces = face[idx]
+        Fint = -Fc.sum(0)
+        Tint = (cross(cpt, -Fc) - M).sum(0)
+        idx, inv = np.unique(k, return_inverse=True)      # one total per sphere
+        F = np.zeros((len(idx), 3)); T = np.zeros((len(idx), 3))
+        np.add.at(F, inv, Fc); np.add.at(T, inv, Tc)
+        self.contacts_last = len(k)
         return idx, F, T, Fint, Tint
 
-    def _count_multi_patch(self, rel, idx, n, r):
-        """Count contacts with a second penetrating triangle facing > 45 deg away (a crease)."""
-        dd, qq = self._pairs
-        contact_of = -np.ones(len(rel), int)
-        contact_of[idx] = np.arange(len(idx))
-        c = contact_of[self.pair_sphere]
-        pen = (c >= 0) & (dd < r[self.pair_sphere])
-        if not pen.any():
-            return
-        k = self.pair_sphere[pen]
-        nn = rel[k] - qq[pen]
-        nn /= np.maximum(np.linalg.norm(nn, axis=1), 1e-300)[:, None]
-        cosang = np.einsum("ij,ij->i", nn, n[c[pen]])
-        far = np.zeros(len(idx), bool)
-        far[c[pen][cosang < math.cos(math.radians(45))]] = True
-        self.multi_patch += int(far.sum())
+    def _history(self, ids, n):
+        """Tangential and rolling springs of the previous step, matched to each contact by its
+        normal (the closest previous patch of the same sphere within PATCH_ANGLE), else new."""
+        Fs = np.zeros((len(ids), 3)); M = np.zeros((len(ids), 3))
+        cos_p = math.cos(math.radians(PATCH_ANGLE))
+        used = set()
+        for j, i in enumerate(ids):
+            prev = self.state.get(i)
+            if not prev:
+                continue
+            best, bc = None, cos_p
+            for m_, (n0, f0, t0) in enumerate(prev):
+                c = float(n0 @ n[j])
+                if c > bc and (i, m_) not in used:
+                    best, bc = m_, c
+            if best is not None:
+                used.add((i, best))
+                Fs[j], M[j] = prev[best][1], prev[best][2]
+        return Fs, M
 
 
 def radial_surface_radius(tris, u):
