@@ -42,8 +42,11 @@ $(VENV)/.installed: requirements.txt
 config: setup
 	@$(SUB) $(CONFIG)
 
+# config.json plus one stamp per stage (config.shapes/bed/runs.json), each rewritten only when
+# the keys that stage reads change (analysis/config.py STAGE_KEYS)
 $(CONFIG): configs/*.yaml analysis/config.py
 	$(PY) -m analysis.config --profile $(PROFILE) --out $@
+$(R)/config.%.json: $(CONFIG) ;
 
 # ---- everything below needs the venv and a valid config (entered via the verbs above) ----
 ifneq ($(wildcard $(PY)),)
@@ -61,7 +64,7 @@ BED_THREADS ?= $(shell nproc)
 shapes: config
 	@$(SUB) _shapes
 _shapes: $(STLS)
-$(R)/shapes/%.stl: $(CONFIG) $(wildcard shapegen/*.py)
+$(R)/shapes/%.stl: $(R)/config.shapes.json $(wildcard shapegen/*.py)
 	$(PY) -m shapegen --config $(CONFIG) --name $* --out $(R)/shapes
 
 ## figure2: picture of the shape grid
@@ -73,7 +76,7 @@ $(R)/figures/figure2.png: $(STLS) analysis/figure2.py
 ## bed: pour, compress and fix the profile's bed (YADE), with its picture bed.png
 bed: config
 	@$(SUB) $(R)/bed/bed.png
-$(BED): $(CONFIG) yade_scripts/bed.py yade_scripts/bedfile.py yade_scripts/common.py
+$(BED): $(R)/config.bed.json yade_scripts/bed.py yade_scripts/bedfile.py yade_scripts/common.py
 	$(RUN_PREFIX) $(YADE) -j$(BED_THREADS) -n -x yade_scripts/bed.py $(CONFIG) $(R)/bed
 $(R)/bed/bed.png: $(BED) analysis/bedplot.py
 	$(PY) -m analysis.bedplot $(R)/bed/bed_summary.json $@
@@ -82,7 +85,7 @@ $(R)/bed/bed.png: $(BED) analysis/bedplot.py
 runs: config
 	@$(SUB) -j$(JOBS) _runs
 _runs: $(RUN_METAS)
-$(R)/runs/%/meta.json: $(BED) $(CONFIG) analysis/steady.py yade_scripts/drag.py yade_scripts/common.py yade_scripts/intruder_contact.py | _shapes
+$(R)/runs/%/meta.json: $(BED) $(R)/config.runs.json analysis/steady.py yade_scripts/drag.py yade_scripts/common.py yade_scripts/intruder_contact.py | _shapes
 	$(RUN_PREFIX) $(YADE) -j$(THREADS) -n -x yade_scripts/drag.py $(CONFIG) $(BED) $(R)/shapes/$(word 1,$(subst /, ,$*)).stl $(patsubst v%,%,$(word 2,$(subst /, ,$*))) $(R)/runs/$*
 	@$(PY) -m analysis.sweep $(CONFIG) $(R)
 

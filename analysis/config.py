@@ -263,6 +263,38 @@ def resolve(name, config_dir=None):
     return cfg
 
 
+# What each pipeline stage reads: a stage's stamp file changes only when these keys do, so a
+# change elsewhere in the profile (a velocity, a plot window) does not rebuild the bed or the shapes.
+STAGE_KEYS = {
+    "shapes": ["bed.d_p", "intruder.diameter_dp", "intruder.mesh_dp", "intruder.harmonic_degree"],
+    "bed": ["material", "gravity", "bed", "intruder.diameter_dp", "drag.dt_fraction"],
+    "runs": ["material", "gravity", "bed", "intruder.diameter_dp", "intruder.mesh_dp", "intruder.harmonic_degree",
+             "drag.dt", "drag.dt_fraction", "drag.law", "drag.intruder_contact", "drag.travel_D", "drag.window_D",
+             "drag.record_interval_D", "drag.settle_steps", "drag.settle_damping", "drag.skin_dp",
+             "drag.start_x_dp", "drag.vtk_at_D"],
+}
+
+
+def _pick(cfg, keys):
+    out = {}
+    for k in keys:
+        v = cfg
+        for part in k.split("."):
+            v = v[part]
+        out[k] = v
+    return out
+
+
+def write_if_changed(path, text):
+    """Write only when the content differs, so make sees an unchanged stage as up to date."""
+    if os.path.isfile(path) and open(path).read() == text:
+        return
+    tmp = path + ".tmp"
+    with open(tmp, "w") as fh:
+        fh.write(text)
+    os.replace(tmp, path)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--profile", required=True)
@@ -276,11 +308,11 @@ def main(argv=None):
         print(f"config error in profile {a.profile!r}: {e}", file=sys.stderr)
         return 2
     if a.out:
-        tmp = a.out + ".tmp"
         os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
-        with open(tmp, "w") as fh:
-            json.dump(cfg, fh, indent=1, sort_keys=True)
-        os.replace(tmp, a.out)
+        write_if_changed(a.out, json.dumps(cfg, indent=1, sort_keys=True))
+        base = a.out[:-5] if a.out.endswith(".json") else a.out
+        for stage, keys in STAGE_KEYS.items():
+            write_if_changed(f"{base}.{stage}.json", json.dumps(_pick(cfg, keys), indent=1, sort_keys=True))
     if a.what == "shapes":
         print(" ".join(cfg["derived"]["shapes"]))
     elif a.what == "velocities":

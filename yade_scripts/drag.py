@@ -188,10 +188,14 @@ class DragRun:
         else:
             if O.iter % FACET_SUM_EVERY:
                 return
+            # raw-facet mode (a measurement mode): sampled every FACET_SUM_EVERY steps;
+            # the "steps" column of force.csv then counts samples
             F = np.zeros(3); T = np.zeros(3); nc = 0
             for f in self.facets:
-                F += np.array(O.forces.f(f))
-            nc = sum(len(O.bodies[f].intrs()) for f in self.facets[::1]) if self.phase == "drive" and self.acc_n == 0 else 0
+                ff = np.array(O.forces.f(f))
+                F += ff
+                T += np.cross(np.array(O.bodies[f].state.pos) - xi, ff) + np.array(O.forces.t(f))
+                nc += sum(1 for i in O.bodies[f].intrs() if i.isReal)
         self._last_F = F
         if self.phase != "drive":
             return
