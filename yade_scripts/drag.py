@@ -137,7 +137,8 @@ class DragRun:
         self.law = {"young": m["young"], "ks_over_kn": m["ks_over_kn"], "friction": m["friction"],
                     "rolling_friction": m["rolling_friction"], "R_eq": R_eq, "density": m["density"],
                     "beta": 0.0}
-        self.surface = SurfaceContact(tris, {i: self.radius[i] for i in self.free_ids}, self.law, self.cell, self.skin) \
+        # every sphere, fixed ones too (a large shape may reach a fixed layer; YADE's own contacts would)
+        self.surface = SurfaceContact(tris, dict(self.radius), self.law, self.cell, self.skin) \
             if self.contact == "single" else None
         O.engines = [
             wrapper.ForceResetter(),
