@@ -53,6 +53,19 @@ def fit_table(table):
     return pd.DataFrame(out)
 
 
+def fit_lines(ax, ftab, shapes, v_range, lw):
+    """Eq. 2 (dashed) and Eq. 3 (dotted) of each (shape, colour) that has fits, over v_range(fit row)."""
+    for shape, c in shapes:
+        if shape is None or shape not in set(ftab["shape"]):
+            continue
+        f = ftab[ftab["shape"] == shape].iloc[0]
+        if f["alpha1"] is None or (isinstance(f["alpha1"], float) and math.isnan(f["alpha1"])):
+            continue
+        vv = np.linspace(*v_range(f), 200)
+        ax.plot(vv, f["F0"] + f["alpha1"] * vv, "--", color=c, lw=lw)
+        ax.plot(vv, f["F0"] + f["alpha2"] * vv ** 2, ":", color=c, lw=lw)
+
+
 def figure3(cfg, table, hist, missing, out_dir, ftab):
     D = cfg["derived"]["D"]
     window = cfg["drag"]["window_D"]
@@ -75,15 +88,7 @@ def figure3(cfg, table, hist, missing, out_dir, ftab):
         df, rr = g["D_f"].iloc[0], g["R_r"].iloc[0]
         b.errorbar(g["v"], g["F_d"], yerr=g["F_d_se"], fmt=MARKERS.get(df, "o"), color=colour(rr, rrs), ms=5,
                    capsize=2, label=shape)
-    for shape, c in (("sphere", "black"), (example, "purple")):
-        if shape is None or shape not in set(ftab["shape"]):
-            continue
-        f = ftab[ftab["shape"] == shape].iloc[0]
-        if f["alpha1"] is None or (isinstance(f["alpha1"], float) and math.isnan(f["alpha1"])):
-            continue
-        vv = np.linspace(f["v0"], table["v"].max(), 200)
-        b.plot(vv, f["F0"] + f["alpha1"] * vv, "--", color=c, lw=1)
-        b.plot(vv, f["F0"] + f["alpha2"] * vv ** 2, ":", color=c, lw=1.2)
+    fit_lines(b, ftab, (("sphere", "black"), (example, "purple")), lambda f: (f["v0"], table["v"].max()), 1.0)
     b.set_xlabel("v (m/s)"); b.set_ylabel("mean F_d (N)"); b.set_title("(b) mean drag, Eq. 2 (--) and Eq. 3 (:)")
     b.legend(fontsize=6, ncol=2)
     ins = b.inset_axes([0.12, 0.5, 0.35, 0.35])
@@ -91,15 +96,7 @@ def figure3(cfg, table, hist, missing, out_dir, ftab):
     for shape, g in sub.groupby("shape", sort=False):
         ins.errorbar(g["v"], g["F_d"], yerr=g["F_d_se"], fmt=MARKERS.get(g["D_f"].iloc[0], "o"),
                      color=colour(g["R_r"].iloc[0], rrs), ms=3)
-    for shape, c in (("sphere", "black"), (example, "purple")):
-        if shape is None or shape not in set(ftab["shape"]):
-            continue
-        f = ftab[ftab["shape"] == shape].iloc[0]
-        if f["alpha1"] is None or (isinstance(f["alpha1"], float) and math.isnan(f["alpha1"])):
-            continue
-        vv = np.linspace(0.1, 2.0, 100)
-        ins.plot(vv, f["F0"] + f["alpha1"] * vv, "--", color=c, lw=0.8)
-        ins.plot(vv, f["F0"] + f["alpha2"] * vv ** 2, ":", color=c, lw=0.8)
+    fit_lines(ins, ftab, (("sphere", "black"), (example, "purple")), lambda f: (0.1, 2.0), 0.8)
     ins.set_xlim(0.05, 2.05); ins.tick_params(labelsize=6)
     missing_note(b, missing)
     fig.suptitle(f"Figure 3 - profile {cfg['profile']}", fontsize=9)
