@@ -85,7 +85,10 @@ $(R)/bed/bed.png: $(BED) analysis/bedplot.py
 runs: config
 	@$(SUB) -j$(JOBS) _runs
 _runs: $(RUN_METAS)
-$(R)/runs/%/meta.json: $(BED) $(R)/config.runs.json analysis/steady.py yade_scripts/drag.py yade_scripts/common.py yade_scripts/intruder_contact.py | _shapes
+# each run depends on its own shape's STL (the stem's first component), through secondary expansion
+.SECONDEXPANSION:
+$(R)/runs/%/meta.json: $(BED) $(R)/config.runs.json analysis/steady.py yade_scripts/drag.py yade_scripts/common.py \
+                       yade_scripts/intruder_contact.py $$(R)/shapes/$$(firstword $$(subst /, ,$$*)).stl
 	$(RUN_PREFIX) $(YADE) -j$(THREADS) -n -x yade_scripts/drag.py $(CONFIG) $(BED) $(R)/shapes/$(word 1,$(subst /, ,$*)).stl $(patsubst v%,%,$(word 2,$(subst /, ,$*))) $(R)/runs/$*
 	@$(PY) -m analysis.sweep $(CONFIG) $(R)
 
