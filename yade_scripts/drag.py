@@ -162,7 +162,7 @@ class DragRun:
         self.rows = []
         self.next_record = self.interval
         self.wall0 = None
-        self.steps_driven = 0
+        self._near = None  # neighbour list of the single-surface contact (sphere ids), set at each rebuild
         return self
 
     # ------------------------------------------------------------------------- per step
@@ -174,8 +174,8 @@ class DragRun:
             O.bodies[i].state.vel = Vector3(v, 0, 0)
 
     def near_ids(self):
-        return [i.id2 if i.id1 == self.proxy else i.id1 for i in O.bodies[self.proxy].intrs()
-                if (i.id2 if i.id1 == self.proxy else i.id1) in self.surface.radius_of]
+        others = (i.id2 if i.id1 == self.proxy else i.id1 for i in O.bodies[self.proxy].intrs())
+        return [j for j in others if j in self.surface.radius_of]
 
     def step(self):
         """Called by the PyRunner after the InteractionLoop: intruder forces, bookkeeping."""
@@ -216,8 +216,6 @@ class DragRun:
 
     def _single_contact(self, xi, vi):
         sc = self.surface
-        if not hasattr(self, "_near"):
-            self._near = None
         if self._near is None or sc.needs_rebuild(self._rel):
             ids = self.near_ids()
             pos = np.array([tuple(O.bodies[i].state.pos) for i in ids]).reshape(-1, 3)

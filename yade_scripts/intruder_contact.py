@@ -125,9 +125,8 @@ class SurfaceContact:
         self.law = law
         self.cell = np.array([cell[0], cell[1]], float)
         self.skin = skin
-        self.ids = np.array(sorted(radii), int)
         self.radius_of = radii
-        self.state = {}  # sphere id -> (Fs (3,), M (3,)) contact history
+        self.state = {}  # sphere id -> [(normal, Fs, M)] per patch contact of the last step
         self.near = np.zeros(0, int)
         self.rebuilds = 0
         self.missed = 0       # spheres found overlapping at a rebuild without being listed: must stay 0
@@ -180,9 +179,6 @@ class SurfaceContact:
         self.pair_start = np.concatenate([[0], np.cumsum(counts)[:-1]]) if len(cands) else np.zeros(0, int)
         self.pair_count = counts
         self.rebuilds += 1
-        for i in list(self.state):
-            if i not in set(self.near.tolist()):
-                del self.state[i]
 
     def needs_rebuild(self, rel):
         if not self.near.size:
