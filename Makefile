@@ -18,7 +18,7 @@ JOBS       ?= $(shell n=$$(( $$(nproc) / $(THREADS) )); [ $$n -ge 1 ] && echo $$
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:
 .SECONDARY:
-.PHONY: help setup config shapes figure2 bed runs figure3 figures test test-fast benchmark clean
+.PHONY: help setup config shapes figure2 bed runs figure3 figures test test-fast benchmark validate clean
 
 ## help: list the targets (default)
 help:
@@ -110,6 +110,11 @@ benchmark: config
 	@$(SUB) $(R)/benchmark/benchmark.json
 $(R)/benchmark/benchmark.json: $(BED) $(R)/shapes/sphere.stl yade_scripts/drag.py yade_scripts/intruder_contact.py
 	$(PY) -m analysis.benchmark --config $(CONFIG) --bed $(BED) --stl $(R)/shapes/sphere.stl --out $(R)/benchmark --threads $(THREADS)
+
+## validate: the sphere case in YADE and LIGGGHTS (issue 7) -> results/<p>/validation/report.md
+validate: config
+	@$(SUB) $(BED) $(R)/shapes/sphere.stl
+	$(PY) -m analysis.validate --profile $(PROFILE) --jobs $$(nproc)
 
 ## test: the test suite (installs everything first; uses the ci profile)
 test: setup

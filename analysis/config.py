@@ -80,6 +80,14 @@ SCHEMA = {
     "drag.skin_dp": ("float", POS, 2.0, "neighbour-list skin of the intruder contact, in d_p"),
     "drag.start_x_dp": ("float", 0.0, None, "start position of the intruder centroid along x, in d_p"),
     "drag.vtk_at_D": ("floats", 0.0, 100.0, "VTK snapshots, displacement in D"),
+    "validation.velocities": ("floats", POS, 100.0, "cross-solver check velocities (m/s)"),
+    "validation.shifts_dp": ("floats", 0.0, 1000.0, "bed shifts along x (d_p): one realisation each"),
+    "validation.law_young": ("float", POS, 1e12, "E of the paper's-law LIGGGHTS runs (Pa)"),
+    "validation.law_dt": ("float", POS, 1e-3, "dt of the paper's-law LIGGGHTS runs (s)"),
+    "validation.poisson": ("float", 0.0, 0.5, "Poisson's ratio of LIGGGHTS hertz/hooke (not in Table 1)"),
+    "validation.characteristic_velocity": ("float", POS, 100.0, "LIGGGHTS hooke characteristicVelocity (m/s)"),
+    "validation.rolling_damping": ("float", 0.0, 1.0, "LIGGGHTS epsd coefficientRollingViscousDamping"),
+    "validation.threads": ("int", 1, 1024, "YADE threads per validation run"),
 }
 # Stability: dt must not exceed this fraction of sqrt(m_min / kn_max).
 DT_STABLE_FRACTION = 0.3
@@ -218,7 +226,13 @@ def derived(cfg):
             f"drag.dt = {dt:.3g} s is above the stability limit {DT_STABLE_FRACTION} * sqrt(m_min/kn_max) = "
             f"{DT_STABLE_FRACTION * t_c:.3g} s for material.young = {m['young']:g} Pa (allowed: dt <= {DT_STABLE_FRACTION * t_c:.3g})")
     Lx, Ly, Lz = (s * d_p for s in b["size_dp"])
+    r = 0.5 * d_p
+    # The "matched" law of the cross-check (docs/validation.md): the production stiffnesses at the
+    # mean radius, held constant, because LIGGGHTS hooke/stiffness takes one kn per type pair.
+    matched = {"kn": m["young"] * r, "kn_wall": 2 * m["young"] * r * (D / 2) / (r + D / 2)}
+    matched.update(kt=m["ks_over_kn"] * matched["kn"], kt_wall=m["ks_over_kn"] * matched["kn_wall"])
     return {
+        "matched": matched,
         "D": D, "R_eq": D / 2, "mesh_edge": i["mesh_dp"] * d_p, "r_min": r_min, "r_max": r_max,
         "m_min": m_min, "kn_max": kn_max, "t_c": t_c, "dt": dt, "cell": [Lx, Ly, Lz],
         "travel": d["travel_D"] * D, "window": [w * D for w in d["window_D"]],

@@ -20,3 +20,6 @@ drag:
   window_D: [0.3, 0.6]
   record_interval_D: 0.02
   threads: 2               # the tests run one YADE at a time
+
+validation:
+  velocities: [1.0, 3.0]

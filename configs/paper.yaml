@@ -59,3 +59,13 @@ drag:
   skin_dp: 0.05            # project choice: intruder-contact neighbour skin (cost only, not physics)
   start_x_dp: 5.0          # project choice: initial x of the intruder centroid
   vtk_at_D: []             # displacements (in D) at which to write VTK; empty = none
+
+validation:                # issue 7: the sphere case in LIGGGHTS and YADE (docs/validation.md)
+  velocities: [0.1, 1.0, 3.0]   # issue 7, at least these (m/s)
+  shifts_dp: [0.0, 4.0, 9.0]    # project choice: realisations (bed shifted along x), the window mean is chaotic
+  law_young: 1.0e+10       # Table 1, E of the paper's-law LIGGGHTS runs (Pa)
+  law_dt: 1.0e-7           # Section 2.2, dt of the paper's-law LIGGGHTS runs (s)
+  poisson: 0.3             # project choice: not in Table 1 (LIGGGHTS hertz/hooke need one)
+  characteristic_velocity: 1.0  # project choice: LIGGGHTS hooke derives kn from it (not in the paper)
+  rolling_damping: 0.3     # project choice: epsd rolling dashpot ratio (Eq. 1 has beta_r, no value)
+  threads: 1               # YADE threads per validation run

@@ -7,6 +7,9 @@ Options:   --contact single|facets|sphere   override drag.intruder_contact (face
                                             facets, sphere = one YADE sphere body of radius D/2)
            --x0-dp X                        start x of the centroid in d_p (drag.start_x_dp)
            --shift-dp S                     shift the bed along x by S d_p (periodic; tests)
+           --law cohfrict|matched           matched = the cross-check's law (docs/validation.md):
+                                            constant kn, kt as LIGGGHTS hooke/stiffness, EPSD
+                                            rolling with LIGGGHTS' R*, the mesh a flat wall
 
 The intruder contact is yade_scripts/intruder_contact.py (one contact per sphere
 against the true surface). A zero-stiffness "proxy" sphere of radius
@@ -47,6 +50,7 @@ def parse(argv):
     ap.add_argument("--contact", choices=["single", "facets", "sphere"])
     ap.add_argument("--x0-dp", type=float)
     ap.add_argument("--shift-dp", type=float, default=0.0)
+    ap.add_argument("--law", choices=["cohfrict", "matched"])
     a = ap.parse_args(argv)
     try:
         a.velocity = float(a.velocity)
@@ -65,6 +69,9 @@ class DragRun:
     def __init__(self, cfg, args):
         self.cfg, self.a = cfg, args
         self.contact = args.contact or cfg["drag"]["intruder_contact"]
+        self.law_name = args.law or cfg["drag"]["law"]
+        if self.law_name == "matched" and self.contact != "single":
+            sys.exit(f"error: --law matched needs --contact single (got {self.contact!r})")
         self.v = args.velocity
         d = cfg["derived"]
         self.D, self.dt = d["D"], d["dt"]
@@ -106,7 +113,8 @@ class DragRun:
         keep = np.nonzero(~gone)[0]
         self.sphere_ids = []
         for k in keep:
-            b = utils.sphere(tuple(pos[k]), float(rad[k]), material=mat, fixed=bool(fixed[k]))
+            b = utils.sphere(tuple(pos[k]), float(rad[k]), material=self._sphere_material(mat, rad[k]),
+                             fixed=bool(fixed[k]))
             self.sphere_ids.append(O.bodies.append(b))
         self.free_ids = [i for i, k in zip(self.sphere_ids, keep) if not fixed[k]]
         self.radius = {i: float(rad[k]) for i, k in zip(self.sphere_ids, keep)}
@@ -137,6 +145,8 @@ class DragRun:
         self.law = {"young": m["young"], "ks_over_kn": m["ks_over_kn"], "friction": m["friction"],
                     "rolling_friction": m["rolling_friction"], "R_eq": R_eq, "density": m["density"],
                     "beta": 0.0}
+        if self.law_name == "matched":
+            self.law.update(kn=cfg["derived"]["matched"]["kn_wall"], R_eq=None)
         # every sphere, fixed ones too (a large shape may reach a fixed layer; YADE's own contacts would)
         self.surface = SurfaceContact(tris, dict(self.radius), self.law, self.cell, self.skin) \
             if self.contact == "single" else None
@@ -164,6 +174,17 @@ class DragRun:
         self.wall0 = None
         self._near = None  # neighbour list of the single-surface contact (sphere ids), set at each rebuild
         return self
+
+    def _sphere_material(self, shared, r):
+        """The bed's material; under the matched law one per sphere, E_i = kn / r_i, so that
+        CohFrictMat's kn = 2 E1 r1 E2 r2 / (E1 r1 + E2 r2) is the same kn for every pair (and
+        ks = (ks/kn) kn), as LIGGGHTS hooke/stiffness; etaRoll = mu_r / 2 makes the rolling cap
+        mu_r min(r1, r2) / 2 Fn, LIGGGHTS' mu_r R* Fn for equal radii (within 5 % over the spread)."""
+        if self.law_name != "matched":
+            return shared
+        mt = bed_material(self.cfg, young=self.cfg["derived"]["matched"]["kn"] / float(r))
+        mt.etaRoll = 0.5 * self.cfg["material"]["rolling_friction"]
+        return O.materials.append(mt)
 
     # ------------------------------------------------------------------------- per step
     def intruder_x(self):
@@ -269,7 +290,7 @@ class DragRun:
         drive_wall = time.time() - self.wall0
         meta = {
             "config": self.cfg, "shape": self.shape_info, "stl": self.a.stl, "bed": self.a.bed,
-            "velocity": self.v, "contact": self.contact, "provenance": provenance(),
+            "velocity": self.v, "contact": self.contact, "law": self.law_name, "shift_dp": self.a.shift_dp, "provenance": provenance(),
             "particles": len(self.sphere_ids), "free": len(self.free_ids), "removed": self.removed,
             "dt": O.dt, "steps_driven": O.iter - self.iter0, "steps_total": O.iter,
             "wall_time_s": wall, "drive_wall_time_s": drive_wall,

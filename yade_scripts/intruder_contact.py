@@ -112,8 +112,9 @@ class SurfaceContact:
     """Single-contact sphere-intruder law on a rigid, translating triangle mesh.
 
     tris: (F,3,3) triangles in the intruder frame (m). radii: dict id -> r.
-    law: dict with young, ks_over_kn, friction, rolling_friction, R_eq, and
-    optional damping ratio `beta` (0 = no dashpot). cell: (Lx, Ly) periodic.
+    law: dict with young, ks_over_kn, friction, rolling_friction, R_eq (None: the
+    surface is a flat wall, R* = r, as in LIGGGHTS), optional constant `kn`
+    (overrides the rule above) and optional damping ratio `beta` (0 = no dashpot). cell: (Lx, Ly) periodic.
     """
 
     def __init__(self, tris, radii, law, cell, skin):
@@ -255,9 +256,12 @@ class SurfaceContact:
         delta = rr - d
         self.max_overlap = max(self.max_overlap, float(delta.max()))
         R = L["R_eq"]
-        kn = 2 * L["young"] * rr * R / (rr + R)
+        if L.get("kn") is not None:   # the cross-check's matched law: one kn for every sphere
+            kn = np.full_like(rr, L["kn"])
+        else:
+            kn = 2 * L["young"] * rr * (1.0 if R is None else R / (rr + R))
         ks = L["ks_over_kn"] * kn
-        rstar = rr * R / (rr + R)
+        rstar = rr if R is None else rr * R / (rr + R)   # R None: a locally flat wall, as LIGGGHTS' mesh
         kr = 2.25 * kn * L["rolling_friction"] ** 2 * rstar ** 2
         arm = (rr - 0.5 * delta)[:, None] * n             # sphere centre -> contact point is -arm
         vc = vel[k] + cross(angvel[k], -arm) - v_int      # sphere surface velocity relative to the intruder

@@ -1,0 +1,256 @@
+"""Cross-solver validation (issue 7): the sphere case in YADE and LIGGGHTS, run and compared.
+
+    python -m analysis.validate --profile ci [--jobs 2] [--report-only]
+
+Runs (each skipped when its meta.json exists, so a rerun resumes), under
+results/<profile>/validation/<solver>_<law>/v<v>_s<shift>/:
+  A  implementation: yade_matched and liggghts_matched (the same equations, docs/validation.md)
+     at every validation velocity and every bed shift (realisation);
+  B  law: liggghts_hertz and liggghts_hooke (Table 1: E, e, mu_s, mu_r, epsd) at the first shift,
+     against yade_cohfrict (the project's law at the profile's E) at every shift.
+Then validation.csv (one row per run), summary.csv (per solver, law, velocity), report.md and
+validation.png. The effective config of the check (the profile with drag.settle_damping = 0:
+LIGGGHTS has no Cundall damping) is written beside them as config.json.
+"""
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import pandas as pd
+
+from analysis.config import ConfigError, resolve
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+LOADING_D = 0.2      # the loading ramp, x <= 0.2 D: histories still deterministic (docs/validation.md)
+A_REL_TOL = 0.05     # issue 7: F_d within 5 % ...
+A_SIGMA = 2.0        # ... or 2 combined standard errors over realisations, whichever is larger
+RAMP_REL_TOL = 0.05  # loading-ramp means of A within 5 % in every realisation
+
+
+def runs(cfg):
+    """(solver, law, velocity, shift) of every run of the check."""
+    val = cfg["validation"]
+    out = []
+    for v in val["velocities"]:
+        for s in val["shifts_dp"]:
+            out += [("yade", "matched", v, s), ("liggghts", "matched", v, s), ("yade", "cohfrict", v, s)]
+        out += [("liggghts", "hertz", v, val["shifts_dp"][0]), ("liggghts", "hooke", v, val["shifts_dp"][0])]
+    return out
+
+
+def run_dir(base, solver, law, v, s):
+    return os.path.join(base, f"{solver}_{law}", f"v{v:g}_s{s:g}")
+
+
+def command(cfg_path, bed, stl, solver, law, v, s, out, threads):
+    if solver == "yade":
+        return ["yade", f"-j{threads}", "-n", "-x", "yade_scripts/drag.py", cfg_path, bed, stl, str(v), out,
+                "--contact", "single", "--law", law, "--shift-dp", str(s)]
+    return [sys.executable, "-m", "liggghts.run", cfg_path, bed, stl, str(v), out, "--law", law, "--shift-dp", str(s)]
+
+
+def execute(cfg, cfg_path, base, bed, stl, jobs):
+    todo = [r for r in runs(cfg) if not os.path.isfile(os.path.join(run_dir(base, *r), "meta.json"))]
+    print(f"[validate] {len(runs(cfg)) - len(todo)} runs done, {len(todo)} to run, {jobs} at a time", flush=True)
+    threads = cfg["validation"]["threads"]
+
+    def one(r):
+        out = run_dir(base, *r)
+        os.makedirs(os.path.dirname(out), exist_ok=True)
+        with open(out + ".log", "w") as log:
+            p = subprocess.run(command(cfg_path, bed, stl, *r, out, threads), cwd=ROOT, stdout=log,
+                               stderr=subprocess.STDOUT)
+        print(f"[validate] {'done' if p.returncode == 0 else 'FAILED'}: {r[0]} {r[1]} v={r[2]:g} shift={r[3]:g} "
+              f"(log {out}.log)", flush=True)
+        return p.returncode
+
+    with ThreadPoolExecutor(max_workers=jobs) as ex:
+        codes = list(ex.map(one, todo))
+    return sum(1 for c in codes if c != 0)
+
+
+def collect(cfg, base):
+    D = cfg["derived"]["D"]
+    rows, hist = [], {}
+    for r in runs(cfg):
+        d = run_dir(base, *r)
+        if not os.path.isfile(os.path.join(d, "meta.json")):
+            continue
+        m = json.load(open(os.path.join(d, "meta.json")))
+        h = pd.read_csv(os.path.join(d, "force.csv"))
+        hist[r] = h
+        rows.append({"solver": r[0], "law": r[1], "velocity": r[2], "shift_dp": r[3],
+                     "F_d_mean": m["F_d_mean"], "F_d_stderr": m["F_d_stderr"],
+                     "loading_mean": float(h.F_d[h.x <= LOADING_D * D + 1e-12].mean()),
+                     "wall_time_s": m["wall_time_s"], "us_per_particle_step": m["us_per_particle_step"],
+                     "particles": m["particles"], "removed": m["removed"]})
+    return pd.DataFrame(rows), hist
+
+
+def summarise(df):
+    """Per (solver, law, v): mean over realisations and its standard error (block SE for one run)."""
+    out = []
+    for (solver, law, v), g in df.groupby(["solver", "law", "velocity"], sort=True):
+        k = len(g)
+        se = float(g.F_d_mean.std(ddof=1) / math.sqrt(k)) if k > 1 else float(g.F_d_stderr.iloc[0])
+        out.append({"solver": solver, "law": law, "velocity": v, "realisations": k,
+                    "F_d_mean": float(g.F_d_mean.mean()), "F_d_se": se,
+                    "wall_time_s": float(g.wall_time_s.mean()), "us_per_particle_step": float(g.us_per_particle_step.mean())})
+    return pd.DataFrame(out)
+
+
+def comparison_a(df, summ):
+    """Per velocity: window means over realisations and the loading ramps, YADE against LIGGGHTS."""
+    out = []
+    for v in sorted(set(summ.velocity)):
+        y = summ[(summ.solver == "yade") & (summ.law == "matched") & (summ.velocity == v)]
+        li = summ[(summ.solver == "liggghts") & (summ.law == "matched") & (summ.velocity == v)]
+        if y.empty or li.empty:
+            continue
+        y, li = y.iloc[0], li.iloc[0]
+        diff = y.F_d_mean - li.F_d_mean
+        tol = max(A_REL_TOL * abs(li.F_d_mean), A_SIGMA * math.hypot(y.F_d_se, li.F_d_se))
+        ramps = []
+        for s in sorted(set(df.shift_dp)):
+            a = df[(df.solver == "yade") & (df.law == "matched") & (df.velocity == v) & (df.shift_dp == s)]
+            b = df[(df.solver == "liggghts") & (df.law == "matched") & (df.velocity == v) & (df.shift_dp == s)]
+            if len(a) and len(b):
+                ramps.append(float(a.loading_mean.iloc[0] / b.loading_mean.iloc[0] - 1))
+        out.append({"velocity": v, "yade": y.F_d_mean, "yade_se": y.F_d_se, "liggghts": li.F_d_mean,
+                    "liggghts_se": li.F_d_se, "rel_diff": diff / li.F_d_mean, "tolerance": tol,
+                    "window_ok": bool(abs(diff) <= tol), "ramp_rel_diffs": ramps,
+                    "ramp_ok": bool(ramps) and max(abs(x) for x in ramps) <= RAMP_REL_TOL,
+                    "speed_ratio": float(y.us_per_particle_step / li.us_per_particle_step)})
+    return out
+
+
+def figure(cfg, summ, hist, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    D = cfg["derived"]["D"]
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
+    style = {("yade", "matched"): ("C0", "o", "YADE matched (A)"), ("liggghts", "matched"): ("C1", "s", "LIGGGHTS matched (A)"),
+             ("yade", "cohfrict"): ("C2", "^", "YADE cohfrict, profile E (B)"),
+             ("liggghts", "hertz"): ("C3", "v", "LIGGGHTS hertz, Table 1 (B)"),
+             ("liggghts", "hooke"): ("C4", "D", "LIGGGHTS hooke, Table 1 (B)")}
+    for key, (c, mk, lab) in style.items():
+        g = summ[(summ.solver == key[0]) & (summ.law == key[1])]
+        if len(g):
+            a.errorbar(g.velocity, g.F_d_mean, yerr=g.F_d_se, color=c, marker=mk, capsize=3, label=lab)
+    a.set_xscale("log"); a.set_yscale("log")
+    a.set_xlabel("$v_i$ (m/s)"); a.set_ylabel(r"$\bar F_d$ (N)")
+    a.set_title("(a) steady drag: mean over realisations, ±1 SE", fontsize=10)
+    a.legend(fontsize=7)
+    vs = sorted(set(k[2] for k in hist))
+    v_show = 1.0 if 1.0 in vs else (vs[0] if vs else None)
+    s0 = cfg["validation"]["shifts_dp"][0]
+    for key, (c, mk, lab) in style.items():
+        h = hist.get((key[0], key[1], v_show, s0))
+        if h is not None:
+            b.plot(h.x / D, h.F_d, color=c, label=lab)
+    w0, w1 = cfg["drag"]["window_D"]
+    b.axvspan(w0, w1, color="g", alpha=0.12, label="steady window")
+    b.axvline(LOADING_D, color="k", ls=":", lw=1, label="end of loading ramp")
+    b.set_xlabel("displacement / D"); b.set_ylabel("$F_d$ (N)")
+    b.set_title(f"(b) histories at v = {v_show:g} m/s, shift {s0:g} d_p", fontsize=10)
+    b.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def _table(df):
+    if not len(df):
+        return ["(none)"]
+    fmt = lambda x: f"{x:.4g}" if isinstance(x, float) else str(x)
+    return ["| " + " | ".join(df.columns) + " |", "|" + "---|" * len(df.columns)] + \
+        ["| " + " | ".join(fmt(x) for x in row) + " |" for row in df.itertuples(index=False)]
+
+
+def report(cfg, df, summ, comp, path, failed):
+    L = [f"# Cross-solver validation, profile `{cfg['profile']}`", "",
+         "Generated by `make validate` (analysis/validate.py); method and reading in docs/validation.md.", ""]
+    if failed:
+        L += [f"**{failed} run(s) failed: this report is incomplete.**", ""]
+    L += ["## A. Implementation (the same equations in both solvers)", "",
+          "| v (m/s) | YADE F̄_d (N) | LIGGGHTS F̄_d (N) | rel. diff | tolerance (N) | window | loading ramp diffs | ramp | YADE/LIGGGHTS cost |",
+          "|---|---|---|---|---|---|---|---|---|"]
+    for c in comp:
+        L.append(f"| {c['velocity']:g} | {c['yade']:.4g} ± {c['yade_se']:.2g} | {c['liggghts']:.4g} ± {c['liggghts_se']:.2g} | "
+                 f"{100 * c['rel_diff']:+.1f} % | {c['tolerance']:.3g} | {'agree' if c['window_ok'] else 'DISAGREE'} | "
+                 f"{', '.join(f'{100 * x:+.1f} %' for x in c['ramp_rel_diffs'])} | {'agree' if c['ramp_ok'] else 'DISAGREE'} | "
+                 f"{c['speed_ratio']:.1f}x |")
+    L += ["", f"Window: mean over {len(cfg['validation']['shifts_dp'])} realisations (bed shifted by "
+          f"{cfg['validation']['shifts_dp']} d_p); tolerance max({A_REL_TOL:.0%}, {A_SIGMA:g} combined SE). "
+          f"Loading ramp: mean F_d over x <= {LOADING_D} D, per realisation, within {RAMP_REL_TOL:.0%}.", "",
+          "## B. Law (the paper's law in LIGGGHTS against the YADE law of the project)", "",
+          "| v (m/s) | " + " | ".join(f"{s} {l}" for s, l in [("liggghts", "hertz"), ("liggghts", "hooke"), ("yade", "cohfrict")])
+          + " | YADE cohfrict / LIGGGHTS hertz | YADE cohfrict / LIGGGHTS hooke |", "|---|---|---|---|---|---|"]
+    for v in sorted(set(summ.velocity)):
+        vals = {}
+        for s, l in [("liggghts", "hertz"), ("liggghts", "hooke"), ("yade", "cohfrict")]:
+            g = summ[(summ.solver == s) & (summ.law == l) & (summ.velocity == v)]
+            vals[l] = (g.F_d_mean.iloc[0], g.F_d_se.iloc[0]) if len(g) else (math.nan, math.nan)
+        ratio = lambda a, b: vals[a][0] / vals[b][0]
+        L.append(f"| {v:g} | " + " | ".join(f"{vals[l][0]:.4g} ± {vals[l][1]:.2g}" for l in ("hertz", "hooke", "cohfrict"))
+                 + f" | {ratio('cohfrict', 'hertz'):.3g} | {ratio('cohfrict', 'hooke'):.3g} |")
+    m, val = cfg["material"], cfg["validation"]
+    L += ["", f"LIGGGHTS laws: E = {val['law_young']:g} Pa, nu = {val['poisson']} (project choice), e = {m['restitution']}, "
+          f"mu_s = {m['friction']}, mu_r = {m['rolling_friction']}, epsd rolling damping {val['rolling_damping']} "
+          f"(project choice), dt = {val['law_dt']:g} s, hooke characteristicVelocity {val['characteristic_velocity']} m/s. "
+          f"YADE cohfrict: E = {m['young']:g} Pa (profile), no dashpot, dt = {cfg['derived']['dt']:.3g} s.", "",
+          "## Runs", "", *_table(df), ""]
+    with open(path, "w") as fh:
+        fh.write("\n".join(L))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--profile", required=True)
+    ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--report-only", action="store_true")
+    ap.add_argument("--out", help="folder of the runs and the report (default results/<profile>/validation)")
+    a = ap.parse_args(argv)
+    try:
+        cfg = resolve(a.profile)
+    except ConfigError as e:
+        sys.exit(f"config error in profile {a.profile!r}: {e}")
+    cfg["drag"]["settle_damping"] = 0.0  # both solvers settle undamped (LIGGGHTS has no Cundall damping)
+    res = os.path.join(ROOT, "results", a.profile)
+    base = os.path.abspath(a.out) if a.out else os.path.join(res, "validation")
+    os.makedirs(base, exist_ok=True)
+    cfg_path = os.path.join(base, "config.json")
+    text = json.dumps(cfg, indent=1, sort_keys=True)
+    if not os.path.isfile(cfg_path) or open(cfg_path).read() != text:
+        with open(cfg_path + ".tmp", "w") as fh:
+            fh.write(text)
+        os.replace(cfg_path + ".tmp", cfg_path)
+    bed = os.path.join(res, "bed", "bed.txt")
+    stl = os.path.join(res, "shapes", "sphere.stl")
+    for p, how in ((bed, "make bed"), (stl, "make shapes")):
+        if not os.path.isfile(p):
+            sys.exit(f"error: {p} is missing (build it with `{how} PROFILE={a.profile}`)")
+    failed = 0 if a.report_only else execute(cfg, cfg_path, base, os.path.relpath(bed, ROOT), os.path.relpath(stl, ROOT), a.jobs)
+    df, hist = collect(cfg, base)
+    summ = summarise(df) if len(df) else pd.DataFrame()
+    comp = comparison_a(df, summ) if len(df) else []
+    df.to_csv(os.path.join(base, "validation.csv"), index=False)
+    summ.to_csv(os.path.join(base, "summary.csv"), index=False)
+    with open(os.path.join(base, "comparison_a.json"), "w") as fh:
+        json.dump(comp, fh, indent=1, default=float)
+    if len(df):
+        figure(cfg, summ, hist, os.path.join(base, "validation.png"))
+    report(cfg, df, summ, comp, os.path.join(base, "report.md"), failed)
+    print(f"[validate] wrote {base}/report.md, validation.csv, summary.csv, validation.png", flush=True)
+    if failed:
+        sys.exit(f"error: {failed} validation run(s) failed (logs beside their folders in {base})")
+
+
+if __name__ == "__main__":
+    main()

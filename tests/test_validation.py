@@ -1,0 +1,91 @@
+"""Issue 7: the sphere case in LIGGGHTS and YADE, compared (ci profile: small bed, two velocities)."""
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+
+import pandas as pd
+import pytest
+
+from conftest import ROOT
+from test_drag import ci_inputs, make  # noqa: F401  (the ci bed and shapes, built through make)
+
+pytestmark = pytest.mark.liggghts
+sys.path.insert(0, ROOT)
+from liggghts import deck  # noqa: E402
+
+
+def test_missing_liggghts_is_an_error_that_says_how_to_install(ci_inputs, tmp_path):
+    cfg, bed, shapes = ci_inputs
+    env = dict(os.environ, PATH=os.path.dirname(sys.executable))  # no /usr/bin: no liggghts
+    p = subprocess.run([sys.executable, "-m", "liggghts.run", cfg, bed, os.path.join(shapes, "sphere.stl"), "1.0",
+                        str(tmp_path / "o"), "--law", "hertz"], cwd=ROOT, env=env, capture_output=True, text=True)
+    assert p.returncode != 0
+    assert "make setup" in p.stderr and "apt-get install" in p.stderr
+    assert not (tmp_path / "o" / "meta.json").exists()
+
+
+def test_deck_is_generated_from_the_config_and_the_bed(ci_inputs, tmp_path):
+    cfg_path, bed, shapes = ci_inputs
+    cfg = json.load(open(cfg_path))
+    cfg["drag"]["settle_damping"] = 0.0
+    info = deck.make(cfg, bed, os.path.join(shapes, "sphere.stl"), 1.0, "matched", str(tmp_path))
+    text = (tmp_path / "in.drag").read_text()
+    mt = cfg["derived"]["matched"]
+    kn = re.search(r"property/global kn peratomtypepair 3 (.*)", text).group(1).split()
+    assert [float(x) for x in kn] == [mt["kn"], mt["kn"], mt["kn_wall"]] * 2 + [mt["kn_wall"]] * 3
+    assert f"timestep {cfg['derived']['dt']!r}" in text
+    assert "move/mesh mesh cad linear 1.0 0.0 0.0" in text
+    n_atoms = int((tmp_path / "data.bed").read_text().splitlines()[2].split()[0])
+    assert n_atoms == info["particles"]
+    # the same removal as the YADE run: drag.py's function on the same bed (a YADE ci run removes 126)
+    cell, arr, x0, gone = deck.removal(cfg, bed, os.path.join(shapes, "sphere.stl"))
+    assert n_atoms == len(arr) - int(gone.sum()) and gone.sum() > 0
+
+
+@pytest.mark.parametrize("change, words", [
+    ({"law": "lennard-jones"}, ["lennard-jones", "matched, hertz, hooke"]),
+    ({"settle_damping": 0.5}, ["settle_damping = 0.5", "allowed: 0"]),
+    ({"start_x_dp": 0.5}, ["start_x_dp = 0.5", "inside the cell"]),
+])
+def test_bad_deck_inputs_are_refused(ci_inputs, tmp_path, change, words):
+    cfg_path, bed, shapes = ci_inputs
+    cfg = json.load(open(cfg_path))
+    cfg["drag"]["settle_damping"] = change.get("settle_damping", 0.0)
+    cfg["drag"]["start_x_dp"] = change.get("start_x_dp", cfg["drag"]["start_x_dp"])
+    with pytest.raises(deck.DeckError) as e:
+        deck.make(cfg, bed, os.path.join(shapes, "sphere.stl"), 1.0, change.get("law", "matched"), str(tmp_path / "d"))
+    for w in words:
+        assert w in str(e.value)
+    assert not (tmp_path / "d" / "in.drag").exists()
+
+
+def test_cross_solver_validation(ci_inputs, tmp_path):
+    """A: YADE and LIGGGHTS solving the same equations agree (window mean over realisations
+    within 5 % or 2 combined SE; every loading ramp within 5 %). B: the paper's law in
+    LIGGGHTS and the project's YADE law are reported; their numbers must be sane."""
+    out = tmp_path / "validation"
+    p = subprocess.run([sys.executable, "-m", "analysis.validate", "--profile", "ci", "--jobs", "2", "--out", str(out)],
+                       cwd=ROOT, capture_output=True, text=True, timeout=3600)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    for f in ("report.md", "validation.csv", "summary.csv", "validation.png", "config.json"):
+        assert (out / f).is_file(), f
+    # keep the numbers of this run with the ci results (docs/validation.md quotes them)
+    dest = os.path.join(ROOT, "results", "ci", "validation_test")
+    os.makedirs(dest, exist_ok=True)
+    for f in ("report.md", "summary.csv", "comparison_a.json", "validation.png"):
+        with open(out / f, "rb") as src, open(os.path.join(dest, f), "wb") as dst:
+            dst.write(src.read())
+    comp = json.load(open(out / "comparison_a.json"))
+    assert sorted(c["velocity"] for c in comp) == [1.0, 3.0]
+    for c in comp:
+        assert c["ramp_ok"], c
+        assert c["window_ok"], c
+    summ = pd.read_csv(out / "summary.csv")
+    for (solver, law), g in summ.groupby(["solver", "law"]):
+        g = g.sort_values("velocity")
+        assert len(g) == 2, (solver, law)
+        assert all(math.isfinite(x) and x > 0 for x in g.F_d_mean), (solver, law, list(g.F_d_mean))
+        assert g.F_d_mean.iloc[1] > g.F_d_mean.iloc[0], (solver, law, list(g.F_d_mean))
