@@ -6,8 +6,10 @@ Runs (each skipped when its meta.json exists, so a rerun resumes), under
 results/<profile>/validation/<solver>_<law>/v<v>_s<shift>/:
   A  implementation: yade_matched and liggghts_matched (the same equations, docs/validation.md)
      at every validation velocity and every bed shift (realisation);
-  B  law: liggghts_hertz and liggghts_hooke (Table 1: E, e, mu_s, mu_r, epsd) at the first shift,
-     against yade_cohfrict (the project's law at the profile's E) at every shift.
+  B  law: liggghts_matched_damped (A's springs with Table 1's dashpots) at every shift;
+     liggghts_hertz and liggghts_hooke (Table 1's e, mu_s, mu_r, epsd) at the profile's E and
+     at Table 1's E (*_table1), at the first shift, against yade_cohfrict (the project's law at the
+     profile's E) at every shift.
 Then validation.csv (one row per run), summary.csv (per solver, law, velocity), report.md and
 validation.png. The effective config of the check (the profile with drag.settle_damping = 0:
 LIGGGHTS has no Cundall damping) is written beside them as config.json.
@@ -26,10 +28,19 @@ import pandas as pd
 from analysis.config import ConfigError, resolve
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-LOADING_D = 0.2      # the loading ramp, x <= 0.2 D: histories still deterministic (docs/validation.md)
+LOADING_D = 0.1      # the loading ramp, before the first slip (earliest seen on the ci bed: 0.16 D; docs/validation.md)
 A_REL_TOL = 0.05     # issue 7: F_d within 5 % ...
 A_SIGMA = 2.0        # ... or 2 combined standard errors over realisations, whichever is larger
 RAMP_REL_TOL = 0.05  # loading-ramp means of A within 5 % in every realisation
+
+
+B_KEYS = [("liggghts", "matched"), ("liggghts", "matched_damped"), ("liggghts", "hertz"), ("liggghts", "hooke"), ("liggghts", "hertz_table1"), ("liggghts", "hooke_table1"),
+          ("yade", "cohfrict")]
+B_LABELS = {("liggghts", "matched"): "LIGGGHTS matched (no dashpot)",
+            ("liggghts", "matched_damped"): "LIGGGHTS matched + dashpots (e = 0.9)",
+            ("liggghts", "hertz"): "LIGGGHTS hertz", ("liggghts", "hooke"): "LIGGGHTS hooke",
+            ("liggghts", "hertz_table1"): "LIGGGHTS hertz, E Table 1", ("liggghts", "hooke_table1"): "LIGGGHTS hooke, E Table 1",
+            ("yade", "cohfrict"): "YADE cohfrict"}
 
 
 def runs(cfg):
@@ -39,7 +50,8 @@ def runs(cfg):
     for v in val["velocities"]:
         for s in val["shifts_dp"]:
             out += [("yade", "matched", v, s), ("liggghts", "matched", v, s), ("yade", "cohfrict", v, s)]
-        out += [("liggghts", "hertz", v, val["shifts_dp"][0]), ("liggghts", "hooke", v, val["shifts_dp"][0])]
+        out += [("liggghts", "matched_damped", v, s) for s in val["shifts_dp"]]
+        out += [("liggghts", law, v, val["shifts_dp"][0]) for law in ("hertz", "hooke", "hertz_table1", "hooke_table1")]
     return out
 
 
@@ -76,6 +88,7 @@ def execute(cfg, cfg_path, base, bed, stl, jobs):
 
 def collect(cfg, base):
     D = cfg["derived"]["D"]
+    n_ramp = int(round(LOADING_D * D / cfg["derived"]["record_interval"]))  # the same rows in both solvers
     rows, hist = [], {}
     for r in runs(cfg):
         d = run_dir(base, *r)
@@ -86,7 +99,7 @@ def collect(cfg, base):
         hist[r] = h
         rows.append({"solver": r[0], "law": r[1], "velocity": r[2], "shift_dp": r[3],
                      "F_d_mean": m["F_d_mean"], "F_d_stderr": m["F_d_stderr"],
-                     "loading_mean": float(h.F_d[h.x <= LOADING_D * D + 1e-12].mean()),
+                     "loading_mean": float(h.F_d.iloc[:n_ramp].mean()),
                      "wall_time_s": m["wall_time_s"], "us_per_particle_step": m["us_per_particle_step"],
                      "particles": m["particles"], "removed": m["removed"]})
     return pd.DataFrame(rows), hist
@@ -115,15 +128,20 @@ def comparison_a(df, summ):
         y, li = y.iloc[0], li.iloc[0]
         diff = y.F_d_mean - li.F_d_mean
         tol = max(A_REL_TOL * abs(li.F_d_mean), A_SIGMA * math.hypot(y.F_d_se, li.F_d_se))
-        ramps = []
+        ramps, paired = [], []
         for s in sorted(set(df.shift_dp)):
             a = df[(df.solver == "yade") & (df.law == "matched") & (df.velocity == v) & (df.shift_dp == s)]
             b = df[(df.solver == "liggghts") & (df.law == "matched") & (df.velocity == v) & (df.shift_dp == s)]
             if len(a) and len(b):
                 ramps.append(float(a.loading_mean.iloc[0] / b.loading_mean.iloc[0] - 1))
+                paired.append(float(a.F_d_mean.iloc[0] / b.F_d_mean.iloc[0] - 1))
+        # same realisation in both solvers: the paired ratio is the sharper (reported) statistic
+        p_mean = float(np.mean(paired)) if paired else math.nan
+        p_se = float(np.std(paired, ddof=1) / math.sqrt(len(paired))) if len(paired) > 1 else math.nan
         out.append({"velocity": v, "yade": y.F_d_mean, "yade_se": y.F_d_se, "liggghts": li.F_d_mean,
                     "liggghts_se": li.F_d_se, "rel_diff": diff / li.F_d_mean, "tolerance": tol,
                     "window_ok": bool(abs(diff) <= tol), "ramp_rel_diffs": ramps,
+                    "paired_rel_diffs": paired, "paired_mean": p_mean, "paired_se": p_se,
                     "ramp_ok": bool(ramps) and max(abs(x) for x in ramps) <= RAMP_REL_TOL,
                     "speed_ratio": float(y.us_per_particle_step / li.us_per_particle_step)})
     return out
@@ -137,8 +155,11 @@ def figure(cfg, summ, hist, path):
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
     style = {("yade", "matched"): ("C0", "o", "YADE matched (A)"), ("liggghts", "matched"): ("C1", "s", "LIGGGHTS matched (A)"),
              ("yade", "cohfrict"): ("C2", "^", "YADE cohfrict, profile E (B)"),
-             ("liggghts", "hertz"): ("C3", "v", "LIGGGHTS hertz, Table 1 (B)"),
-             ("liggghts", "hooke"): ("C4", "D", "LIGGGHTS hooke, Table 1 (B)")}
+             ("liggghts", "matched_damped"): ("C7", "x", "LIGGGHTS matched + dashpots (B)"),
+             ("liggghts", "hertz"): ("C3", "v", "LIGGGHTS hertz, profile E (B)"),
+             ("liggghts", "hooke"): ("C4", "D", "LIGGGHTS hooke, profile E (B)"),
+             ("liggghts", "hertz_table1"): ("C5", "<", "LIGGGHTS hertz, E Table 1 (B)"),
+             ("liggghts", "hooke_table1"): ("C6", ">", "LIGGGHTS hooke, E Table 1 (B)")}
     for key, (c, mk, lab) in style.items():
         g = summ[(summ.solver == key[0]) & (summ.law == key[1])]
         if len(g):
@@ -179,31 +200,35 @@ def report(cfg, df, summ, comp, path, failed):
     if failed:
         L += [f"**{failed} run(s) failed: this report is incomplete.**", ""]
     L += ["## A. Implementation (the same equations in both solvers)", "",
-          "| v (m/s) | YADE F̄_d (N) | LIGGGHTS F̄_d (N) | rel. diff | tolerance (N) | window | loading ramp diffs | ramp | YADE/LIGGGHTS cost |",
-          "|---|---|---|---|---|---|---|---|---|"]
+          "| v (m/s) | YADE F̄_d (N) | LIGGGHTS F̄_d (N) | rel. diff | tolerance (N) | window | paired window ratios − 1 (mean ± SE) | loading ramp diffs | ramp | YADE/LIGGGHTS cost |",
+          "|---|---|---|---|---|---|---|---|---|---|"]
     for c in comp:
         L.append(f"| {c['velocity']:g} | {c['yade']:.4g} ± {c['yade_se']:.2g} | {c['liggghts']:.4g} ± {c['liggghts_se']:.2g} | "
                  f"{100 * c['rel_diff']:+.1f} % | {c['tolerance']:.3g} | {'agree' if c['window_ok'] else 'DISAGREE'} | "
+                 f"{', '.join(f'{100 * x:+.0f}' for x in c['paired_rel_diffs'])} % ({100 * c['paired_mean']:+.1f} ± {100 * c['paired_se']:.1f} %) | "
                  f"{', '.join(f'{100 * x:+.1f} %' for x in c['ramp_rel_diffs'])} | {'agree' if c['ramp_ok'] else 'DISAGREE'} | "
                  f"{c['speed_ratio']:.1f}x |")
     L += ["", f"Window: mean over {len(cfg['validation']['shifts_dp'])} realisations (bed shifted by "
           f"{cfg['validation']['shifts_dp']} d_p); tolerance max({A_REL_TOL:.0%}, {A_SIGMA:g} combined SE). "
           f"Loading ramp: mean F_d over x <= {LOADING_D} D, per realisation, within {RAMP_REL_TOL:.0%}.", "",
           "## B. Law (the paper's law in LIGGGHTS against the YADE law of the project)", "",
-          "| v (m/s) | " + " | ".join(f"{s} {l}" for s, l in [("liggghts", "hertz"), ("liggghts", "hooke"), ("yade", "cohfrict")])
-          + " | YADE cohfrict / LIGGGHTS hertz | YADE cohfrict / LIGGGHTS hooke |", "|---|---|---|---|---|---|"]
+          "| v (m/s) | " + " | ".join(B_LABELS[k] for k in B_KEYS) + " | dashpot effect (damped / undamped) | YADE cohfrict / LIGGGHTS hertz | YADE cohfrict / LIGGGHTS hooke |",
+          "|---|" + "---|" * (len(B_KEYS) + 3)]
     for v in sorted(set(summ.velocity)):
         vals = {}
-        for s, l in [("liggghts", "hertz"), ("liggghts", "hooke"), ("yade", "cohfrict")]:
-            g = summ[(summ.solver == s) & (summ.law == l) & (summ.velocity == v)]
-            vals[l] = (g.F_d_mean.iloc[0], g.F_d_se.iloc[0]) if len(g) else (math.nan, math.nan)
-        ratio = lambda a, b: vals[a][0] / vals[b][0]
-        L.append(f"| {v:g} | " + " | ".join(f"{vals[l][0]:.4g} ± {vals[l][1]:.2g}" for l in ("hertz", "hooke", "cohfrict"))
-                 + f" | {ratio('cohfrict', 'hertz'):.3g} | {ratio('cohfrict', 'hooke'):.3g} |")
+        for k in B_KEYS:
+            g = summ[(summ.solver == k[0]) & (summ.law == k[1]) & (summ.velocity == v)]
+            vals[k] = (g.F_d_mean.iloc[0], g.F_d_se.iloc[0]) if len(g) else (math.nan, math.nan)
+        y = vals[("yade", "cohfrict")][0]
+        L.append(f"| {v:g} | " + " | ".join(f"{vals[k][0]:.4g} ± {vals[k][1]:.2g}" for k in B_KEYS)
+                 + f" | {vals[('liggghts', 'matched_damped')][0] / vals[('liggghts', 'matched')][0]:.3g}"
+                 + f" | {y / vals[('liggghts', 'hertz')][0]:.3g} | {y / vals[('liggghts', 'hooke')][0]:.3g} |")
     m, val = cfg["material"], cfg["validation"]
-    L += ["", f"LIGGGHTS laws: E = {val['law_young']:g} Pa, nu = {val['poisson']} (project choice), e = {m['restitution']}, "
+    L += ["", f"LIGGGHTS hertz, hooke: E = {m['young']:g} Pa and dt = {cfg['derived']['dt']:.3g} s (the profile's, the E the bed "
+          f"was prepared at); *_table1: E = {val['law_young']:g} Pa and dt = {val['law_dt']:g} s on the same bed, whose stress is then "
+          f"about {val['law_young'] / m['young']:g}x the 1 kPa it was compressed to (fixed layers: the volume is held). nu = {val['poisson']} (project choice), e = {m['restitution']}, "
           f"mu_s = {m['friction']}, mu_r = {m['rolling_friction']}, epsd rolling damping {val['rolling_damping']} "
-          f"(project choice), dt = {val['law_dt']:g} s, hooke characteristicVelocity {val['characteristic_velocity']} m/s. "
+          f"(project choice), hooke characteristicVelocity {val['characteristic_velocity']} m/s. "
           f"YADE cohfrict: E = {m['young']:g} Pa (profile), no dashpot, dt = {cfg['derived']['dt']:.3g} s.", "",
           "## Runs", "", *_table(df), ""]
     with open(path, "w") as fh:
@@ -216,12 +241,21 @@ def main(argv=None):
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--report-only", action="store_true")
     ap.add_argument("--out", help="folder of the runs and the report (default results/<profile>/validation)")
+    ap.add_argument("--velocities", type=float, nargs="+", help="override validation.velocities (recorded in config.json)")
+    ap.add_argument("--shifts", type=float, nargs="+", help="override validation.shifts_dp (recorded in config.json)")
     a = ap.parse_args(argv)
     try:
         cfg = resolve(a.profile)
     except ConfigError as e:
         sys.exit(f"config error in profile {a.profile!r}: {e}")
     cfg["drag"]["settle_damping"] = 0.0  # both solvers settle undamped (LIGGGHTS has no Cundall damping)
+    for key, val in (("velocities", a.velocities), ("shifts_dp", a.shifts)):
+        if val:
+            bad = [x for x in val if not (math.isfinite(x) and (0 < x <= 100 if key == "velocities" else 0 <= x <= 1000))]
+            if bad:
+                sys.exit(f"error: --{key.split('_')[0]} {bad[0]!r} is out of range (allowed: "
+                         f"{'0 < v <= 100 m/s' if key == 'velocities' else '0 <= shift <= 1000 d_p'})")
+            cfg["validation"][key] = val
     res = os.path.join(ROOT, "results", a.profile)
     base = os.path.abspath(a.out) if a.out else os.path.join(res, "validation")
     os.makedirs(base, exist_ok=True)

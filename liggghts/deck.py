@@ -3,10 +3,15 @@
 Never a hand-edited twin of the YADE scene: everything here is read from the same files the
 YADE run reads (docs/validation.md). Three laws:
 
-  matched  hooke/stiffness + tangential history + epsd, kn/kt from config `derived.matched`,
-           no dashpots: term by term the YADE run `drag.py --law matched` (comparison A)
-  hertz    the paper's law as Table 1 states it, E = validation.law_young, e, mu_s, mu_r,
-  hooke    rolling_friction epsd with a rolling dashpot, dt = validation.law_dt (comparison B)
+  matched        hooke/stiffness + tangential history + epsd, kn/kt from config `derived.matched`,
+                 no dashpots: term by term the YADE run `drag.py --law matched` (comparison A)
+  matched_damped the same springs plus Table 1's dashpots: normal and tangential viscous damping
+                 for e (at the mean reduced mass) and the epsd rolling dashpot: what the missing
+                 dashpot of CohFrictMat changes (comparison B)
+  hertz, hooke   the paper's law (Table 1: e, mu_s, mu_r; rolling_friction epsd with a rolling
+                 dashpot) at the profile's E and dt, on a bed prepared at that E (comparison B)
+  hertz_table1,  the same at Table 1's E = validation.law_young and dt = validation.law_dt; on a
+  hooke_table1   bed prepared at a softer E the bed's stress is then not the 1 kPa of the paper
 
 Atom types: 1 free sphere, 2 fixed sphere (frozen), 3 the intruder mesh.
 """
@@ -21,7 +26,7 @@ sys.path.insert(0, os.path.join(ROOT, "yade_scripts"))
 import bedfile  # noqa: E402  (stdlib only)
 from intruder_contact import overlapping, read_ascii_stl  # noqa: E402  (numpy only: the same removal as drag.py)
 
-LAWS = ("matched", "hertz", "hooke")
+LAWS = ("matched", "matched_damped", "hertz", "hooke", "hertz_table1", "hooke_table1")
 FORCE_FILE = "force.txt"
 
 
@@ -80,25 +85,37 @@ def law_block(cfg, law):
     mu, mur = m["friction"], m["rolling_friction"]
     lines = [f"fix pf all property/global coefficientFriction peratomtypepair 3 {_pairs(mu, mu)}",
              f"fix prf all property/global coefficientRollingFriction peratomtypepair 3 {_pairs(mur, mur)}"]
-    if law == "matched":
+    if law.startswith("matched"):
         mt = cfg["derived"]["matched"]
         model = "model hooke/stiffness tangential history rolling_friction epsd"
         settings = " absolute_damping on"
+        g_pp = g_pw = rv = 0.0
+        if law == "matched_damped":
+            # linear spring-dashpot: c = 2 beta sqrt(k m*), beta = -ln e / sqrt(pi^2 + ln^2 e), at the
+            # mean sphere mass (m* = m/2 for two spheres, m against the rigid mesh); gammat = gamman
+            # as LIGGGHTS' own hooke model; the spread of m* (+-15 %) moves e by well under 1 %
+            le = math.log(m["restitution"])
+            beta = -le / math.sqrt(math.pi ** 2 + le ** 2)
+            mass = m["density"] * math.pi / 6 * cfg["bed"]["d_p"] ** 3
+            g_pp = 2 * beta * math.sqrt(mt["kn"] * mass / 2)
+            g_pw = 2 * beta * math.sqrt(mt["kn_wall"] * mass)
+            rv = val["rolling_damping"]
         lines += [f"fix pkn all property/global kn peratomtypepair 3 {_pairs(mt['kn'], mt['kn_wall'])}",
                   f"fix pkt all property/global kt peratomtypepair 3 {_pairs(mt['kt'], mt['kt_wall'])}",
-                  f"fix pgn all property/global gamman_abs peratomtypepair 3 {_pairs(0, 0)}",
-                  f"fix pgt all property/global gammat_abs peratomtypepair 3 {_pairs(0, 0)}",
-                  f"fix prv all property/global coefficientRollingViscousDamping peratomtypepair 3 {_pairs(0, 0)}"]
+                  f"fix pgn all property/global gamman_abs peratomtypepair 3 {_pairs(g_pp, g_pw)}",
+                  f"fix pgt all property/global gammat_abs peratomtypepair 3 {_pairs(g_pp, g_pw)}",
+                  f"fix prv all property/global coefficientRollingViscousDamping peratomtypepair 3 {_pairs(rv, rv)}"]
     else:
-        E, nu, e = val["law_young"], val["poisson"], m["restitution"]
-        model = f"model {law} tangential history rolling_friction epsd"
+        E = val["law_young"] if law.endswith("_table1") else m["young"]
+        nu, e = val["poisson"], m["restitution"]
+        model = f"model {law.split('_')[0]} tangential history rolling_friction epsd"
         settings = ""
         lines += [f"fix pE all property/global youngsModulus peratomtype {E!r} {E!r} {E!r}",
                   f"fix pnu all property/global poissonsRatio peratomtype {nu!r} {nu!r} {nu!r}",
                   f"fix pe all property/global coefficientRestitution peratomtypepair 3 {_pairs(e, e)}",
                   f"fix prv all property/global coefficientRollingViscousDamping peratomtypepair 3 "
                   f"{_pairs(val['rolling_damping'], val['rolling_damping'])}"]
-        if law == "hooke":
+        if law.startswith("hooke"):
             lines.append(f"fix pvc all property/global characteristicVelocity scalar {val['characteristic_velocity']!r}")
     return model, settings, lines
 
@@ -107,7 +124,7 @@ def make(cfg, bed_path, stl_path, velocity, law, out_dir, shift_dp=0.0):
     """Write data.bed and in.drag into out_dir; return a dict describing the run."""
     if law not in LAWS:
         raise DeckError(f"law {law!r}: allowed {', '.join(LAWS)}")
-    if law == "matched" and cfg["drag"]["settle_damping"] != 0:
+    if law.startswith("matched") and cfg["drag"]["settle_damping"] != 0:
         raise DeckError(f"drag.settle_damping = {cfg['drag']['settle_damping']}: LIGGGHTS has no Cundall damping; "
                         "the cross-check config sets it to 0 for both solvers (allowed: 0)")
     d, m = cfg["derived"], cfg["material"]
@@ -117,7 +134,7 @@ def make(cfg, bed_path, stl_path, velocity, law, out_dir, shift_dp=0.0):
     text, rows = data_file(cell, arr, keep, m["density"])
     with open(os.path.join(out_dir, "data.bed"), "w") as fh:
         fh.write(text)
-    dt = d["dt"] if law == "matched" else cfg["validation"]["law_dt"]
+    dt = cfg["validation"]["law_dt"] if law.endswith("_table1") else d["dt"]
     model, settings, props = law_block(cfg, law)
     settle = cfg["drag"]["settle_steps"]
     travel, interval = d["travel"], d["record_interval"]
@@ -152,6 +169,6 @@ def make(cfg, bed_path, stl_path, velocity, law, out_dir, shift_dp=0.0):
     ]
     with open(os.path.join(out_dir, "in.drag"), "w") as fh:
         fh.write("\n".join(deck) + "\n")
-    return {"law": law, "dt": dt, "steps_per_row": n_rec, "rows": n_rows, "settle_steps": settle,
+    return {"law": law, "dt": dt, "steps_per_row": n_rec, "interval": interval, "rows": n_rows, "settle_steps": settle,
             "particles": len(rows), "removed": int(gone.sum()), "x0": x0.tolist(),
             "drive_steps": n_rows * n_rec}

@@ -59,8 +59,10 @@ def read_force(path, info, velocity):
         k = int(round((r[0] - step0) / n))
         if k < 1:
             continue  # a row at the start of the run (the setup pass), not an interval average
-        t = k * n * info["dt"]
-        x = velocity * t
+        # label the row with its nominal displacement k * record_interval, as drag.py's rows, so
+        # both solvers' windows take the same rows; the true one differs by < half a step (dt v)
+        x = k * info["interval"]
+        t = x / velocity
         rows.append([t, x, -r[1], r[1], r[2], r[3], r[4], r[5], r[6], math.nan, r[7], n])
     return np.array(rows)
 
