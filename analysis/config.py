@@ -40,6 +40,7 @@ SCHEMA = {
     "material.restitution": ("float", 0.05, 1.0, "restitution e"),
     "material.ks_over_kn": ("float", POS, 1.0, "tangential / normal stiffness"),
     "material.rolling_stiffness": ("str:epsd", None, None, "rolling stiffness rule"),
+    "material.poisson": ("float", 0.0, 0.5, "Poisson's ratio of the Hertz-Mindlin laws (not in Table 1)"),
     "gravity": ("float", 0.0, 100.0, "gravity (m/s^2)"),
     "bed.d_p": ("float", POS, 1.0, "mean particle diameter (m)"),
     "bed.psd_halfwidth": ("float", 0.0, 0.5, "relative half-width of the uniform size spread"),
@@ -69,7 +70,7 @@ SCHEMA = {
     "drag.velocities": ("floats", POS, 100.0, "intruder velocities (m/s)"),
     "drag.dt": ("dt", POS, 1e-3, "time step (s) or 'auto'"),
     "drag.dt_fraction": ("float", POS, 0.3, "dt / sqrt(m_min/kn_max) when dt is auto"),
-    "drag.law": ("str:cohfrict", None, None, "contact law (a Hertz-Mindlin law with a dashpot is planned, issue 5)"),
+    "drag.law": ("str:cohfrict|mindlin", None, None, "contact law of bed and intruder (docs/contact-law.md)"),
     "drag.intruder_contact": ("str:single|facets", None, None, "intruder contact"),
     "drag.travel_D": ("float", POS, 100.0, "travel in D"),
     "drag.window_D": ("floats2", 0.0, 100.0, "steady window [start, end] in D"),
@@ -84,7 +85,6 @@ SCHEMA = {
     "validation.shifts_dp": ("floats", 0.0, 1000.0, "bed shifts along x (d_p): one realisation each"),
     "validation.law_young": ("float", POS, 1e12, "E of the paper's-law LIGGGHTS runs (Pa)"),
     "validation.law_dt": ("float", POS, 1e-3, "dt of the paper's-law LIGGGHTS runs (s)"),
-    "validation.poisson": ("float", 0.0, 0.5, "Poisson's ratio of LIGGGHTS hertz/hooke (not in Table 1)"),
     "validation.characteristic_velocity": ("float", POS, 100.0, "LIGGGHTS hooke characteristicVelocity (m/s)"),
     "validation.rolling_damping": ("float", 0.0, 1.0, "LIGGGHTS epsd coefficientRollingViscousDamping"),
     "validation.threads": ("int", 1, 1024, "YADE threads per validation run"),
@@ -195,6 +195,13 @@ def validate(cfg):
     travel = flat["drag.travel_D"]
     if not 0 <= w0 < w1 <= travel:
         raise ConfigError(f"drag.window_D = {[w0, w1]!r}: need 0 <= start < end <= drag.travel_D = {travel}")
+    if flat["drag.law"] == "mindlin" and flat["bed.prep_young"] < flat["material.young"]:
+        raise ConfigError(f"bed.prep_young = {flat['bed.prep_young']!r} < material.young = {flat['material.young']!r}: "
+                          "the bed's stiffening stage works for drag.law cohfrict only "
+                          "(allowed for mindlin: bed.prep_young = material.young)")
+    for i, x in enumerate(flat["drag.vtk_at_D"]):
+        if x > travel:
+            raise ConfigError(f"drag.vtk_at_D[{i}] = {x!r} is beyond the travel: allowed 0 <= x <= drag.travel_D = {travel}")
     D = flat["intruder.diameter_dp"]
     margin = flat["bed.margin_dp"]
     fixed = flat["bed.fixed_layer_dp"]
@@ -231,8 +238,18 @@ def derived(cfg):
     # mean radius, held constant, because LIGGGHTS hooke/stiffness takes one kn per type pair.
     matched = {"kn": m["young"] * r, "kn_wall": 2 * m["young"] * r * (D / 2) / (r + D / 2)}
     matched.update(kt=m["ks_over_kn"] * matched["kn"], kt_wall=m["ks_over_kn"] * matched["kn_wall"])
+    # Hertz-Mindlin (drag.law mindlin): YADE's Mindlin has one rolling stiffness krot for all
+    # contacts; it is the EPSD rule 2.25 kn mu_r^2 R*^2 at the secant Hertz stiffness of two
+    # mean spheres carrying the bed's mean contact force scale p d_p^2 (docs/contact-law.md)
+    e_star = m["young"] / (2 * (1 - m["poisson"] ** 2))
+    kno = 4.0 / 3.0 * e_star * math.sqrt(r / 2)
+    f_ref = b["pressure"] * d_p ** 2
+    kn_sec = kno ** (2.0 / 3.0) * f_ref ** (1.0 / 3.0)
+    mindlin = {"kno_pair": kno, "f_ref": f_ref, "kn_secant_ref": kn_sec,
+               "krot": 2.25 * kn_sec * m["rolling_friction"] ** 2 * (r / 2) ** 2,
+               "beta": thornton_beta(m["restitution"])}
     return {
-        "matched": matched,
+        "matched": matched, "mindlin": mindlin,
         "D": D, "R_eq": D / 2, "mesh_edge": i["mesh_dp"] * d_p, "r_min": r_min, "r_max": r_max,
         "m_min": m_min, "kn_max": kn_max, "t_c": t_c, "dt": dt, "cell": [Lx, Ly, Lz],
         "travel": d["travel_D"] * D, "window": [w * D for w in d["window_D"]],
@@ -240,6 +257,18 @@ def derived(cfg):
         "n_particles_estimate": int(round(b["phi"] * Lx * Ly * Lz / (math.pi / 6 * d_p ** 3))),
         "shapes": shape_names(cfg),
     }
+
+
+def thornton_beta(e):
+    """Damping ratio of YADE 2023.02a's Mindlin law for restitution e (Thornton et al. 2013,
+    Eq. B6-B7, the fit YADE's Ip2_FrictMat_FrictMat_MindlinPhys uses: 0.031307 for e = 0.9)."""
+    if e >= 1.0:
+        return 0.0
+    h = [-6.918798, -16.41105, 146.8049, -796.4559, 2928.711, -7206.864, 11494.29, -11342.18, 6276.757, -1489.915]
+    acc = h[-1]
+    for c in reversed(h[:-1]):
+        acc = c + e * acc
+    return math.sqrt(1.0 / (1.0 - (1.0 + e) ** 2 * math.exp(e * acc)) - 1.0)
 
 
 def shape_names(cfg):
@@ -281,7 +310,7 @@ def resolve(name, config_dir=None):
 # change elsewhere in the profile (a velocity, a plot window) does not rebuild the bed or the shapes.
 STAGE_KEYS = {
     "shapes": ["bed.d_p", "intruder.diameter_dp", "intruder.mesh_dp", "intruder.harmonic_degree"],
-    "bed": ["material", "gravity", "bed", "intruder.diameter_dp", "drag.dt_fraction"],
+    "bed": ["material", "gravity", "bed", "intruder.diameter_dp", "drag.dt_fraction", "drag.law"],
     "runs": ["material", "gravity", "bed", "intruder.diameter_dp", "intruder.mesh_dp", "intruder.harmonic_degree",
              "drag.dt", "drag.dt_fraction", "drag.law", "drag.intruder_contact", "drag.travel_D", "drag.window_D",
              "drag.record_interval_D", "drag.settle_steps", "drag.settle_damping", "drag.skin_dp",

@@ -3,7 +3,7 @@
     python -m analysis.validate --profile ci [--jobs 2] [--report-only]
 
 Runs (each skipped when its meta.json exists, so a rerun resumes), under
-results/<profile>/validation/<solver>_<law>/v<v>_s<shift>/:
+results/<profile>/validation/bed-<checksum>/<solver>_<law>/v<v>_s<shift>/ (one folder per bed file):
   A  implementation: yade_matched and liggghts_matched (the same equations, docs/validation.md)
      at every validation velocity and every bed shift (realisation);
   B  law: liggghts_matched_damped (A's springs with Table 1's dashpots) at every shift;
@@ -35,12 +35,12 @@ RAMP_REL_TOL = 0.05  # loading-ramp means of A within 5 % in every realisation
 
 
 B_KEYS = [("liggghts", "matched"), ("liggghts", "matched_damped"), ("liggghts", "hertz"), ("liggghts", "hooke"), ("liggghts", "hertz_table1"), ("liggghts", "hooke_table1"),
-          ("yade", "cohfrict")]
+          ("yade", "cohfrict"), ("yade", "mindlin")]
 B_LABELS = {("liggghts", "matched"): "LIGGGHTS matched (no dashpot)",
             ("liggghts", "matched_damped"): "LIGGGHTS matched + dashpots (e = 0.9)",
             ("liggghts", "hertz"): "LIGGGHTS hertz", ("liggghts", "hooke"): "LIGGGHTS hooke",
             ("liggghts", "hertz_table1"): "LIGGGHTS hertz, E Table 1", ("liggghts", "hooke_table1"): "LIGGGHTS hooke, E Table 1",
-            ("yade", "cohfrict"): "YADE cohfrict"}
+            ("yade", "cohfrict"): "YADE cohfrict", ("yade", "mindlin"): "YADE mindlin"}
 
 
 def runs(cfg):
@@ -49,10 +49,19 @@ def runs(cfg):
     out = []
     for v in val["velocities"]:
         for s in val["shifts_dp"]:
-            out += [("yade", "matched", v, s), ("liggghts", "matched", v, s), ("yade", "cohfrict", v, s)]
+            # the profile's own YADE law (drag.law), on the bed compressed under it
+            out += [("yade", "matched", v, s), ("liggghts", "matched", v, s), ("yade", cfg["drag"]["law"], v, s)]
         out += [("liggghts", "matched_damped", v, s) for s in val["shifts_dp"]]
-        out += [("liggghts", law, v, val["shifts_dp"][0]) for law in ("hertz", "hooke", "hertz_table1", "hooke_table1")]
+        laws = ("hertz", "hooke") + (() if cfg.get("_skip_table1") else ("hertz_table1", "hooke_table1"))
+        out += [("liggghts", law, v, val["shifts_dp"][0]) for law in laws]
     return out
+
+
+def bed_tag(bed):
+    """First 8 hex digits of the bed file's checksum (its `end` line): runs are kept per bed, so a
+    rebuilt bed never mixes with the runs of the old one, and the old runs are not lost."""
+    last = open(bed).read().rstrip("\n").rsplit("\n", 1)[-1].split()
+    return "bed-" + (last[2][:8] if len(last) == 3 and last[0] == "end" else "unknown")
 
 
 def run_dir(base, solver, law, v, s):
@@ -155,6 +164,7 @@ def figure(cfg, summ, hist, path):
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
     style = {("yade", "matched"): ("C0", "o", "YADE matched (A)"), ("liggghts", "matched"): ("C1", "s", "LIGGGHTS matched (A)"),
              ("yade", "cohfrict"): ("C2", "^", "YADE cohfrict, profile E (B)"),
+             ("yade", "mindlin"): ("C8", "P", "YADE mindlin, profile E (B)"),
              ("liggghts", "matched_damped"): ("C7", "x", "LIGGGHTS matched + dashpots (B)"),
              ("liggghts", "hertz"): ("C3", "v", "LIGGGHTS hertz, profile E (B)"),
              ("liggghts", "hooke"): ("C4", "D", "LIGGGHTS hooke, profile E (B)"),
@@ -202,6 +212,7 @@ def report(cfg, df, summ, comp, path, failed):
     L += ["## A. Implementation (the same equations in both solvers)", "",
           "| v (m/s) | YADE F̄_d (N) | LIGGGHTS F̄_d (N) | rel. diff | tolerance (N) | window | paired window ratios − 1 (mean ± SE) | loading ramp diffs | ramp | YADE/LIGGGHTS cost |",
           "|---|---|---|---|---|---|---|---|---|---|"]
+    law = cfg["drag"]["law"]
     for c in comp:
         L.append(f"| {c['velocity']:g} | {c['yade']:.4g} ± {c['yade_se']:.2g} | {c['liggghts']:.4g} ± {c['liggghts_se']:.2g} | "
                  f"{100 * c['rel_diff']:+.1f} % | {c['tolerance']:.3g} | {'agree' if c['window_ok'] else 'DISAGREE'} | "
@@ -212,24 +223,25 @@ def report(cfg, df, summ, comp, path, failed):
           f"{cfg['validation']['shifts_dp']} d_p); tolerance max({A_REL_TOL:.0%}, {A_SIGMA:g} combined SE). "
           f"Loading ramp: mean F_d over x <= {LOADING_D} D, per realisation, within {RAMP_REL_TOL:.0%}.", "",
           "## B. Law (the paper's law in LIGGGHTS against the YADE law of the project)", "",
-          "| v (m/s) | " + " | ".join(B_LABELS[k] for k in B_KEYS) + " | dashpot effect (damped / undamped) | YADE cohfrict / LIGGGHTS hertz | YADE cohfrict / LIGGGHTS hooke |",
+          "| v (m/s) | " + " | ".join(B_LABELS[k] for k in B_KEYS) + f" | dashpot effect (damped / undamped) | YADE {law} / LIGGGHTS hertz | YADE {law} / LIGGGHTS hooke |",
           "|---|" + "---|" * (len(B_KEYS) + 3)]
     for v in sorted(set(summ.velocity)):
         vals = {}
         for k in B_KEYS:
             g = summ[(summ.solver == k[0]) & (summ.law == k[1]) & (summ.velocity == v)]
             vals[k] = (g.F_d_mean.iloc[0], g.F_d_se.iloc[0]) if len(g) else (math.nan, math.nan)
-        y = vals[("yade", "cohfrict")][0]
+        y = vals[("yade", law)][0]
         L.append(f"| {v:g} | " + " | ".join(f"{vals[k][0]:.4g} ± {vals[k][1]:.2g}" for k in B_KEYS)
                  + f" | {vals[('liggghts', 'matched_damped')][0] / vals[('liggghts', 'matched')][0]:.3g}"
                  + f" | {y / vals[('liggghts', 'hertz')][0]:.3g} | {y / vals[('liggghts', 'hooke')][0]:.3g} |")
     m, val = cfg["material"], cfg["validation"]
     L += ["", f"LIGGGHTS hertz, hooke: E = {m['young']:g} Pa and dt = {cfg['derived']['dt']:.3g} s (the profile's, the E the bed "
           f"was prepared at); *_table1: E = {val['law_young']:g} Pa and dt = {val['law_dt']:g} s on the same bed, whose stress is then "
-          f"about {val['law_young'] / m['young']:g}x the 1 kPa it was compressed to (fixed layers: the volume is held). nu = {val['poisson']} (project choice), e = {m['restitution']}, "
+          f"about {val['law_young'] / m['young']:g}x the 1 kPa it was compressed to (fixed layers: the volume is held). nu = {m['poisson']} (project choice), e = {m['restitution']}, "
           f"mu_s = {m['friction']}, mu_r = {m['rolling_friction']}, epsd rolling damping {val['rolling_damping']} "
           f"(project choice), hooke characteristicVelocity {val['characteristic_velocity']} m/s. "
-          f"YADE cohfrict: E = {m['young']:g} Pa (profile), no dashpot, dt = {cfg['derived']['dt']:.3g} s.", "",
+          f"YADE {law}: E = {m['young']:g} Pa (profile), {'no dashpot' if law == 'cohfrict' else 'Hertz-Mindlin with e'}, "
+          f"dt = {cfg['derived']['dt']:.3g} s; the bed was compressed under YADE {law}.", "",
           "## Runs", "", *_table(df), ""]
     with open(path, "w") as fh:
         fh.write("\n".join(L))
@@ -243,6 +255,8 @@ def main(argv=None):
     ap.add_argument("--out", help="folder of the runs and the report (default results/<profile>/validation)")
     ap.add_argument("--velocities", type=float, nargs="+", help="override validation.velocities (recorded in config.json)")
     ap.add_argument("--shifts", type=float, nargs="+", help="override validation.shifts_dp (recorded in config.json)")
+    ap.add_argument("--skip-table1", action="store_true",
+                    help="leave out the Table-1-E LIGGGHTS runs (dt 1e-7 s: the costliest, at low v)")
     a = ap.parse_args(argv)
     try:
         cfg = resolve(a.profile)
@@ -256,6 +270,8 @@ def main(argv=None):
                 sys.exit(f"error: --{key.split('_')[0]} {bad[0]!r} is out of range (allowed: "
                          f"{'0 < v <= 100 m/s' if key == 'velocities' else '0 <= shift <= 1000 d_p'})")
             cfg["validation"][key] = val
+    if a.skip_table1:
+        cfg["_skip_table1"] = True
     res = os.path.join(ROOT, "results", a.profile)
     base = os.path.abspath(a.out) if a.out else os.path.join(res, "validation")
     os.makedirs(base, exist_ok=True)
@@ -270,8 +286,9 @@ def main(argv=None):
     for p, how in ((bed, "make bed"), (stl, "make shapes")):
         if not os.path.isfile(p):
             sys.exit(f"error: {p} is missing (build it with `{how} PROFILE={a.profile}`)")
-    failed = 0 if a.report_only else execute(cfg, cfg_path, base, os.path.relpath(bed, ROOT), os.path.relpath(stl, ROOT), a.jobs)
-    df, hist = collect(cfg, base)
+    runs_base = os.path.join(base, bed_tag(bed))
+    failed = 0 if a.report_only else execute(cfg, cfg_path, runs_base, os.path.relpath(bed, ROOT), os.path.relpath(stl, ROOT), a.jobs)
+    df, hist = collect(cfg, runs_base)
     summ = summarise(df) if len(df) else pd.DataFrame()
     comp = comparison_a(df, summ) if len(df) else []
     df.to_csv(os.path.join(base, "validation.csv"), index=False)

@@ -11,6 +11,7 @@ material:
   restitution: 0.9         # Table 1, e (only laws with a dashpot can carry it)
   ks_over_kn: 0.2857142857 # project choice: kt = 2/7 kn (LAMMPS/LIGGGHTS default ratio)
   rolling_stiffness: epsd  # project choice: kr = 2.25 kn mu_r^2 R*^2 (EPSD, Ai et al. 2011)
+  poisson: 0.3             # project choice: not in Table 1 (the Hertz-Mindlin laws need one)
 
 gravity: 9.81              # Table 1, g (m/s^2), along -z
 
@@ -48,7 +49,7 @@ drag:
   velocities: [0.01, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0, 2.0, 3.0, 5.0, 7.0, 10.0]  # Table 1 (m/s)
   dt: 1.0e-7               # Section 2.2 (s); "auto" = dt_fraction * sqrt(m_min / kn_max)
   dt_fraction: 0.1         # used only when dt is "auto"
-  law: cohfrict            # cohfrict: CohFrictMat rolling law, no dashpot (docs/contact-law.md)
+  law: cohfrict            # cohfrict: CohFrictMat rolling law, no dashpot | mindlin: Hertz-Mindlin with e (docs/contact-law.md)
   intruder_contact: single # single (one contact per sphere, true surface) | facets (raw YADE facets)
   travel_D: 3.0            # project choice: travel in units of D
   window_D: [1.0, 3.0]     # project choice: steady-state window, displacement in units of D
@@ -65,7 +66,6 @@ validation:                # issue 7: the sphere case in LIGGGHTS and YADE (docs
   shifts_dp: [0.0, 4.0, 9.0]    # project choice: realisations (bed shifted along x), the window mean is chaotic
   law_young: 1.0e+10       # Table 1, E of the paper's-law LIGGGHTS runs (Pa)
   law_dt: 1.0e-7           # Section 2.2, dt of the paper's-law LIGGGHTS runs (s)
-  poisson: 0.3             # project choice: not in Table 1 (LIGGGHTS hertz/hooke need one)
   characteristic_velocity: 1.0  # project choice: LIGGGHTS hooke derives kn from it (not in the paper)
   rolling_damping: 0.3     # project choice: epsd rolling dashpot ratio (Eq. 1 has beta_r, no value)
   threads: 1               # YADE threads per validation run

@@ -107,7 +107,7 @@ def law_block(cfg, law):
                   f"fix prv all property/global coefficientRollingViscousDamping peratomtypepair 3 {_pairs(rv, rv)}"]
     else:
         E = val["law_young"] if law.endswith("_table1") else m["young"]
-        nu, e = val["poisson"], m["restitution"]
+        nu, e = m["poisson"], m["restitution"]
         model = f"model {law.split('_')[0]} tangential history rolling_friction epsd"
         settings = ""
         lines += [f"fix pE all property/global youngsModulus peratomtype {E!r} {E!r} {E!r}",

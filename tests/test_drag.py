@@ -81,6 +81,64 @@ def test_head_on_rebound_is_elastic_for_cohfrictmat(ci_inputs, free_cfg, tmp_pat
     assert abs(r["v_after"][1]) < 1e-9 and abs(r["v_after"][2]) < 1e-9
 
 
+@pytest.mark.parametrize("contact", ["single", "sphere"])
+def test_head_on_rebound_has_restitution_e_for_mindlin(ci_inputs, free_cfg, tmp_path, contact):
+    """drag.law mindlin (Hertz-Mindlin with Table 1's e = 0.9): the sphere leaves at (1 + e) v.
+    "sphere": YADE's own Law2_ScGeom_MindlinPhys_Mindlin; "single": the intruder contact's
+    Hertz variant. Tolerance 0.01 in e (the integrator adds ~5e-4, measured on the linear law)."""
+    cfg_path, cfg = free_cfg
+    cfg = json.loads(json.dumps(cfg)); cfg["drag"]["law"] = "mindlin"
+    cp = tmp_path / "mindlin.json"; cp.write_text(json.dumps(cfg))
+    Lx, Ly, Lz = cfg["derived"]["cell"]
+    x0 = cfg["drag"]["start_x_dp"] * cfg["bed"]["d_p"]
+    bed = few_sphere_bed(tmp_path / "one.txt", cfg, [(x0 + 0.016, Ly / 2, Lz / 2, 0.002, False)])
+    r = probe("rebound", str(cp), bed, os.path.join(ci_inputs[2], "sphere.stl"), "1.0", str(tmp_path / "o"), contact=contact)
+    assert r["e"] == pytest.approx(cfg["material"]["restitution"], abs=0.01)
+    assert abs(r["v_after"][1]) < 1e-9 and abs(r["v_after"][2]) < 1e-9
+
+
+@pytest.mark.parametrize("law", ["cohfrict", "mindlin"])
+def test_oblique_rebound_single_contact_matches_sphere_body(ci_inputs, free_cfg, tmp_path, law):
+    """A sphere hit off-axis (impact parameter 6 mm, 30 degrees): the meshed sphere with the
+    single-surface contact against YADE's own law on a sphere body. Tangential and rolling terms
+    act here. Measured on the ci mesh (0.2 d_p): velocity within 1.3-2.5 %, spin within 3.0 %;
+    on a 0.1 d_p mesh within 0.5 % and 4 % (the facet normals tilt the impact by up to 2 deg)."""
+    cfg_path, cfg = free_cfg
+    cfg = json.loads(json.dumps(cfg)); cfg["drag"]["law"] = law
+    cp = tmp_path / "law.json"; cp.write_text(json.dumps(cfg))
+    Lx, Ly, Lz = cfg["derived"]["cell"]
+    x0 = cfg["drag"]["start_x_dp"] * cfg["bed"]["d_p"]
+    bed = few_sphere_bed(tmp_path / "one.txt", cfg, [(x0 + 0.016, Ly / 2 + 0.006, Lz / 2, 0.002, False)])
+    r = {c: probe("rebound", str(cp), bed, os.path.join(ci_inputs[2], "sphere.stl"), "1.0", str(tmp_path / c), contact=c)
+         for c in ("single", "sphere")}
+    a, b = r["single"], r["sphere"]
+    for k in (0, 1):
+        assert a["v_after"][k] == pytest.approx(b["v_after"][k], rel=0.05), (k, a, b)
+    assert a["w_after"][2] == pytest.approx(b["w_after"][2], rel=0.05), (a, b)
+
+
+def test_vtk_snapshots_at_the_chosen_displacements(ci_inputs, free_cfg, tmp_path):
+    """drag.vtk_at_D: one VTK of the spheres and one of the intruder mesh, moved to where it is."""
+    cfg_path, cfg = free_cfg
+    cfg = json.loads(json.dumps(cfg)); cfg["drag"]["vtk_at_D"] = [0.0, 0.25]
+    cp = tmp_path / "vtk.json"; cp.write_text(json.dumps(cfg))
+    Lx, Ly, Lz = cfg["derived"]["cell"]
+    bed = few_sphere_bed(tmp_path / "two.txt", cfg, [(0.045, Ly / 2, Lz / 2, 0.002, False), (0.04, 0.01, 0.01, 0.002, False)])
+    out = tmp_path / "run"
+    run_yade(["yade_scripts/drag.py", str(cp), bed, os.path.join(ci_inputs[2], "sphere.stl"), "2.0", str(out)])
+    spheres = sorted((out / "vtk").glob("bed*.vtk"))
+    meshes = sorted((out / "vtk").glob("intruder-*.vtk"))
+    assert [m.name for m in meshes] == ["intruder-00000.vtk", "intruder-00250.vtk"]
+    assert len(spheres) == 2
+    assert "POINTS 3 " in spheres[0].read_text()  # two free spheres and the fixed anchor
+    n_tri = len(open(os.path.join(ci_inputs[2], "sphere.stl")).read().split("facet normal")) - 1
+    lines = meshes[1].read_text().splitlines()
+    assert lines[4] == f"POINTS {3 * n_tri} double"
+    xs = [float(l.split()[0]) for l in lines[5:5 + 3 * n_tri]]
+    D, x0 = cfg["derived"]["D"], cfg["drag"]["start_x_dp"] * cfg["bed"]["d_p"]
+    assert (max(xs) + min(xs)) / 2 == pytest.approx(x0 + 0.25 * D, abs=0.02 * D)
+
+
 def test_force_on_spheres_balances_force_on_intruder(ci_inputs, free_cfg, tmp_path):
     cfg_path, cfg = free_cfg
     Lx, Ly, Lz = cfg["derived"]["cell"]

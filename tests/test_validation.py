@@ -46,7 +46,7 @@ def test_deck_is_generated_from_the_config_and_the_bed(ci_inputs, tmp_path):
 
 
 @pytest.mark.parametrize("change, words", [
-    ({"law": "lennard-jones"}, ["lennard-jones", "matched, hertz, hooke"]),
+    ({"law": "lennard-jones"}, ["lennard-jones", "allowed matched, matched_damped, hertz"]),
     ({"settle_damping": 0.5}, ["settle_damping = 0.5", "allowed: 0"]),
     ({"start_x_dp": 0.5}, ["start_x_dp = 0.5", "inside the cell"]),
 ])

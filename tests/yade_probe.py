@@ -31,7 +31,8 @@ if check == "rebound":
         if vx > args.velocity and not touching:
             break
     v_after = np.array(O.bodies[sid].state.vel)
-    out = {"v_after": v_after.tolist(), "e": (v_after[0] - args.velocity) / args.velocity}
+    out = {"v_after": v_after.tolist(), "e": (v_after[0] - args.velocity) / args.velocity,
+           "w_after": list(O.bodies[sid].state.angVel)}
 elif check == "balance":
     # spheres touching only the intruder: the force on them sums to minus the force on the intruder
     run.start_drive()

@@ -27,7 +27,7 @@ from yade import utils, wrapper
 from yade.minieigenHP import Vector3
 
 import bedfile
-from common import O, Progress, bed_law, bed_material, critical_time, headless, load_config, provenance, write_json_atomic
+from common import O, Progress, critical_time, headless, law_functors, law_material, load_config, provenance, write_json_atomic
 
 TILES = 4  # floor/plate facet tiles per side: a facet's bound must stay under half the cell
 
@@ -70,7 +70,8 @@ def build_scene(cfg):
     layers = int(math.ceil(N / (nx * ny)))
     H0 = layers * az
     O.cell.setBox(Lx, Ly, z_floor + H0 + 8 * d_p + H)  # tall: no contact through the z period
-    mat = O.materials.append(bed_material(cfg, young=b["prep_young"], friction=b["prep_friction"]))
+    # compressed under the runs' own law (drag.law): the stress a fixed-volume bed keeps is its law's
+    mat = O.materials.append(law_material(cfg, young=b["prep_young"], friction=b["prep_friction"]))
     sites = [(i, j, k) for k in range(layers) for j in range(ny) for i in range(nx)][:N]
     radii = 0.5 * d_p * (1 + b["psd_halfwidth"] * rng.uniform(-1, 1, N))
     jitter = rng.uniform(-1, 1, (N, 2)) * 0.5 * (min(ax, ay) - 2 * r_max)
@@ -86,7 +87,7 @@ def build_scene(cfg):
         wrapper.InsertionSortCollider([wrapper.Bo1_Sphere_Aabb(), wrapper.Bo1_Facet_Aabb()], label="collider"),
         wrapper.InteractionLoop(
             [wrapper.Ig2_Sphere_Sphere_ScGeom6D(), wrapper.Ig2_Facet_Sphere_ScGeom6D()],
-            [wrapper.Ip2_CohFrictMat_CohFrictMat_CohFrictPhys()], [bed_law()]),
+            *law_functors(cfg)),
         wrapper.PyRunner(iterPeriod=1, initRun=True, command="_bed_plate.step()", label="plate"),
         wrapper.NewtonIntegrator(damping=b["prep_damping"], gravity=(0, 0, -cfg["gravity"]), label="newton"),
     ]
@@ -250,6 +251,10 @@ def pour(h, cfg, max_steps, chunk=200):
 def stiffen(h, cfg):
     """Double E until material.young, rescaling every contact, then settle (once per doubling)."""
     target = cfg["material"]["young"]
+    if cfg["drag"]["law"] == "mindlin" and h["young"] < target * (1 - 1e-12):
+        # Mindlin recomputes kn, ks from kno, kso every step: rescaling contacts would not stiffen it
+        sys.exit(f"error: bed.prep_young = {h['young']:g} Pa < material.young = {target:g} Pa: stiffening is "
+                 "implemented for drag.law cohfrict only (allowed for mindlin: bed.prep_young = material.young)")
     while h["young"] < target * (1 - 1e-12):
         f = min(2.0, target / h["young"])
         for i in O.interactions:

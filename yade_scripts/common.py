@@ -82,6 +82,29 @@ def bed_law():
         always_use_moment_law=True, useIncrementalForm=True, label="law")
 
 
+def law_material(cfg, young=None, friction=None, law=None):
+    """The bed's material under drag.law (or `law`): CohFrictMat, or FrictMat for mindlin."""
+    law = law or cfg["drag"]["law"]
+    if law != "mindlin":
+        return bed_material(cfg, young, friction)
+    m = cfg["material"]
+    return wrapper.FrictMat(young=m["young"] if young is None else young, poisson=m["poisson"],
+                            density=m["density"], frictionAngle=math.atan(m["friction"] if friction is None else friction),
+                            label="bed")
+
+
+def law_functors(cfg, law=None):
+    """(Ip2 list, Law2 list) of drag.law (or `law`; "matched" runs CohFrictMat's)."""
+    law = law or cfg["drag"]["law"]
+    if law != "mindlin":
+        return [wrapper.Ip2_CohFrictMat_CohFrictMat_CohFrictPhys()], [bed_law()]
+    m, mind = cfg["material"], cfg["derived"]["mindlin"]
+    e = wrapper.MatchMaker(algo="val", val=m["restitution"])
+    ip2 = wrapper.Ip2_FrictMat_FrictMat_MindlinPhys(en=e, es=wrapper.MatchMaker(algo="val", val=m["restitution"]),
+                                                   krot=mind["krot"], eta=m["rolling_friction"])
+    return [ip2], [wrapper.Law2_ScGeom_MindlinPhys_Mindlin(includeMoment=True, label="law")]
+
+
 def critical_time(cfg, young):
     """sqrt(m_min / kn_max) of a sphere-sphere contact at Young's modulus `young`."""
     d = cfg["derived"]

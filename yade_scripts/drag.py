@@ -7,7 +7,8 @@ Options:   --contact single|facets|sphere   override drag.intruder_contact (face
                                             facets, sphere = one YADE sphere body of radius D/2)
            --x0-dp X                        start x of the centroid in d_p (drag.start_x_dp)
            --shift-dp S                     shift the bed along x by S d_p (periodic; tests)
-           --law cohfrict|matched           matched = the cross-check's law (docs/validation.md):
+           --law cohfrict|mindlin|matched   override drag.law (the bed must have been compressed
+                                            under the same law); matched = the cross-check's law (docs/validation.md):
                                             constant kn, kt as LIGGGHTS hooke/stiffness, EPSD
                                             rolling with LIGGGHTS' R*, the mesh a flat wall
 
@@ -32,7 +33,8 @@ from yade import utils, wrapper
 from yade.minieigenHP import Vector3
 
 import bedfile
-from common import O, ROOT, Progress, bed_law, bed_material, headless, load_config, provenance, rolling_alpha, write_json_atomic
+from common import (O, ROOT, Progress, bed_material, headless, law_functors, law_material, load_config, provenance,
+                    rolling_alpha, write_json_atomic)
 from intruder_contact import SurfaceContact, overlapping, read_ascii_stl
 
 sys.path.insert(0, ROOT)
@@ -50,7 +52,7 @@ def parse(argv):
     ap.add_argument("--contact", choices=["single", "facets", "sphere"])
     ap.add_argument("--x0-dp", type=float)
     ap.add_argument("--shift-dp", type=float, default=0.0)
-    ap.add_argument("--law", choices=["cohfrict", "matched"])
+    ap.add_argument("--law", choices=["cohfrict", "mindlin", "matched"])
     a = ap.parse_args(argv)
     try:
         a.velocity = float(a.velocity)
@@ -82,8 +84,6 @@ class DragRun:
     # ------------------------------------------------------------------------- scene
     def build(self):
         cfg, a = self.cfg, self.a
-        if cfg["drag"]["vtk_at_D"]:
-            sys.exit("error: drag.vtk_at_D is set, but VTK output is not implemented yet (issue 5); use []")
         d_p = cfg["bed"]["d_p"]
         try:
             (Lx, Ly, z0, z1), spheres = bedfile.read_bed(a.bed)
@@ -109,7 +109,7 @@ class DragRun:
         O.reset()
         O.periodic = True
         O.cell.setBox(Lx, Ly, z1 + 4 * d_p)
-        mat = O.materials.append(bed_material(cfg))
+        mat = O.materials.append(law_material(cfg, law=self.law_name))
         keep = np.nonzero(~gone)[0]
         self.sphere_ids = []
         for k in keep:
@@ -124,9 +124,13 @@ class DragRun:
         m = cfg["material"]
         # proxy: lists the spheres near the intruder through YADE's collider; E = 0 so it exerts nothing
         if self.contact == "sphere":
-            pm = bed_material(cfg)
-            pm.alphaKr = rolling_alpha(cfg, 0.5 * d_p, R_eq)  # EPSD kr for the sphere-intruder pair
+            pm = law_material(cfg, law=self.law_name)
+            if self.law_name != "mindlin":
+                pm.alphaKr = rolling_alpha(cfg, 0.5 * d_p, R_eq)  # EPSD kr for the sphere-intruder pair
             proxy_r = R_eq
+        elif self.law_name == "mindlin":
+            pm = wrapper.FrictMat(young=0.0, poisson=0.0, density=m["density"], frictionAngle=0.0, label="proxy")
+            proxy_r = r_bound + cfg["derived"]["r_max"] + self.skin
         else:
             pm = wrapper.CohFrictMat(young=0.0, poisson=0.0, density=m["density"], frictionAngle=0.0,
                                      isCohesive=False, momentRotationLaw=False, label="proxy")
@@ -147,6 +151,11 @@ class DragRun:
                     "beta": 0.0}
         if self.law_name == "matched":
             self.law.update(kn=cfg["derived"]["matched"]["kn_wall"], R_eq=None)
+        elif self.law_name == "mindlin":
+            # Hertz-Mindlin against the intruder as a sphere of R_eq, as YADE's own Mindlin law
+            # would treat a sphere-body intruder (intruder_contact.py)
+            self.law.update(model="hertz", poisson=m["poisson"], beta=cfg["derived"]["mindlin"]["beta"],
+                            krot=cfg["derived"]["mindlin"]["krot"])
         # every sphere, fixed ones too (a large shape may reach a fixed layer; YADE's own contacts would)
         self.surface = SurfaceContact(tris, dict(self.radius), self.law, self.cell, self.skin) \
             if self.contact == "single" else None
@@ -157,7 +166,7 @@ class DragRun:
                                           label="collider"),
             wrapper.InteractionLoop(
                 [wrapper.Ig2_Sphere_Sphere_ScGeom6D(), wrapper.Ig2_Facet_Sphere_ScGeom6D()],
-                [wrapper.Ip2_CohFrictMat_CohFrictMat_CohFrictPhys()], [bed_law()]),
+                *law_functors(cfg, law=self.law_name)),
             wrapper.PyRunner(iterPeriod=1, initRun=True, command="_drag_run.step()", label="intruder"),
             wrapper.NewtonIntegrator(damping=cfg["drag"]["settle_damping"], gravity=(0, 0, -cfg["gravity"]),
                                      label="newton"),
@@ -171,6 +180,8 @@ class DragRun:
         self.acc = np.zeros(9); self.acc_n = 0; self.acc_c = 0; self.acc_ke = 0.0
         self.rows = []
         self.next_record = self.interval
+        self.vtk_at = sorted(x * self.D for x in cfg["drag"]["vtk_at_D"])  # snapshots for ParaView
+        self.tris = tris
         self.wall0 = None
         self._near = None  # neighbour list of the single-surface contact (sphere ids), set at each rebuild
         return self
@@ -234,6 +245,25 @@ class DragRun:
             self.progress(min(x / self.travel, 1.0), f"x {x / self.D:5.2f} D  F_d {-Fm[0]:9.4g} N  contacts {self.rows[-1][9]:5.1f}")
             if x >= self.travel - 1e-12:
                 O.pause()
+        while self.vtk_at and x >= self.vtk_at[0] - 1e-12:
+            self.write_vtk(self.vtk_at.pop(0), xi)
+
+    def write_vtk(self, x_at, xi):
+        """OUT/vtk/bed-<k>.vtk (spheres: radius, velocity, fixed) and intruder-<k>.vtk (the mesh where
+        it is), k = the snapshot's displacement in units of D x 1000, for ParaView."""
+        from yade import export
+        d = os.path.join(self.out, "vtk")
+        os.makedirs(d, exist_ok=True)
+        k = int(round(1000 * x_at / self.D))
+        export.VTKExporter(os.path.join(d, "bed")).exportSpheres(
+            ids=self.sphere_ids, what={"vel": "b.state.vel", "fixed": "0 if b.dynamic else 1"}, numLabel=k)
+        pts = (self.tris + xi).reshape(-1, 3)
+        with open(os.path.join(d, f"intruder-{k:05d}.vtk"), "w") as fh:
+            fh.write(f"# vtk DataFile Version 3.0\nintruder at x = {x_at:.6g} m\nASCII\nDATASET POLYDATA\n")
+            fh.write(f"POINTS {len(pts)} double\n" + "\n".join("%.9g %.9g %.9g" % tuple(p) for p in pts) + "\n")
+            n = len(self.tris)
+            fh.write(f"POLYGONS {n} {4 * n}\n" + "\n".join(f"3 {3 * i} {3 * i + 1} {3 * i + 2}" for i in range(n)) + "\n")
+        print(f"[drag] VTK snapshot at x = {x_at / self.D:.3g} D in {d}", flush=True)
 
     def _single_contact(self, xi, vi):
         sc = self.surface

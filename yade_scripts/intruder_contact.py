@@ -12,8 +12,13 @@ incremental form, no twist), with the intruder as the second body of radius R_eq
     kn = 2 E r R / (r + R)            (CohFrictMat's harmonic rule, R = D/2)
     ks = (ks/kn) kn,  |Fs| <= mu_s Fn
     kr = 2.25 kn mu_r^2 R*^2 (EPSD),  |M| <= mu_r r Fn,  R* = r R / (r + R)
-    optional normal dashpot  Fn -= c vn  with c from the restitution (law "mindlin"
-    in the scenes gives the dashpot; "cohfrict" has none, like CohFrictPhys)
+    optional normal dashpot  Fn -= c vn  ("cohfrict" has none, like CohFrictPhys)
+
+or, with law["model"] = "hertz" (drag.law mindlin), YADE's Law2_ScGeom_MindlinPhys_Mindlin:
+
+    Fn = kno d^1.5 - 2 beta sqrt(m kn) vn,  kno = 4/3 E* sqrt(R*),  kn = 1.5 kno sqrt(d)
+    ks = 8 G* sqrt(R* d) (incremental), |Fs| <= mu_s Fn, shear dashpot 2 beta sqrt(m ks) while sticking
+    kr = krot (one constant), |M| <= mu_r (r + R)/2 Fn,  beta from e (Thornton et al. 2013, as YADE)
 
 The intruder is rigid and translates without rotation, so the mesh is kept in
 its own frame (centroid at the origin) and every sphere is seen through the
@@ -256,21 +261,35 @@ class SurfaceContact:
         delta = rr - d
         self.max_overlap = max(self.max_overlap, float(delta.max()))
         R = L["R_eq"]
-        if L.get("kn") is not None:   # the cross-check's matched law: one kn for every sphere
-            kn = np.full_like(rr, L["kn"])
-        else:
-            kn = 2 * L["young"] * rr * (1.0 if R is None else R / (rr + R))
-        ks = L["ks_over_kn"] * kn
         rstar = rr if R is None else rr * R / (rr + R)   # R None: a locally flat wall, as LIGGGHTS' mesh
-        kr = 2.25 * kn * L["rolling_friction"] ** 2 * rstar ** 2
+        hertz = L.get("model", "linear") == "hertz"
+        if hertz:   # YADE's Law2_ScGeom_MindlinPhys_Mindlin, term by term (docs/intruder-contact.md)
+            nu = L["poisson"]
+            kno = 4.0 / 3.0 * L["young"] / (2 * (1 - nu ** 2)) * np.sqrt(rstar)
+            sq = np.sqrt(delta)
+            fn_el = kno * delta * sq
+            kn = 1.5 * kno * sq                              # tangent stiffness, for the dashpot
+            ks = 8 * L["young"] / (2 * (1 + nu)) / (2 * (2 - nu)) * np.sqrt(rstar) * sq
+            kr = np.full_like(rr, L["krot"])
+            cap_arm = rr if R is None else 0.5 * (rr + R)   # Mindlin's maxBendPl = eta * Rmean
+        else:
+            if L.get("kn") is not None:   # the cross-check's matched law: one kn for every sphere
+                kn = np.full_like(rr, L["kn"])
+            else:
+                kn = 2 * L["young"] * rr * (1.0 if R is None else R / (rr + R))
+            fn_el = kn * delta
+            ks = L["ks_over_kn"] * kn
+            kr = 2.25 * kn * L["rolling_friction"] ** 2 * rstar ** 2
+            cap_arm = rr
         arm = (rr - 0.5 * delta)[:, None] * n             # sphere centre -> contact point is -arm
         vc = vel[k] + cross(angvel[k], -arm) - v_int      # sphere surface velocity relative to the intruder
         vn = np.einsum("ij,ij->i", vc, n)
         vt = vc - vn[:, None] * n
-        fn = kn * delta
-        if L.get("beta", 0.0) > 0:
-            m = L["density"] * 4.0 / 3.0 * math.pi * rr ** 3   # intruder mass is infinite: m* = m
-            fn = fn - 2 * L["beta"] * np.sqrt(kn * m) * vn
+        fn = fn_el
+        beta = L.get("beta", 0.0)
+        m = L["density"] * 4.0 / 3.0 * math.pi * rr ** 3   # intruder mass is infinite: m* = m
+        if beta > 0:
+            fn = fn - 2 * beta * np.sqrt(kn * m) * vn
             fn = np.maximum(fn, 0.0)                        # no attraction from the dashpot
         ids = self.near[k].tolist()
         Fs, M = self._history(ids, n)
@@ -286,16 +305,19 @@ class SurfaceContact:
         mag = np.linalg.norm(Fs, axis=1)
         over = mag > cap
         Fs[over] *= (cap[over] / mag[over])[:, None]
+        Fs_applied = Fs
+        if hertz and beta > 0:   # Mindlin's shear dashpot, only while sticking; the history keeps the elastic part
+            Fs_applied = Fs - np.where(over, 0.0, 2 * beta * np.sqrt(ks * m))[:, None] * vt
         wt = angvel[k] - np.einsum("ij,ij->i", angvel[k], n)[:, None] * n  # bending, no twist
         M -= (kr * dt)[:, None] * wt
-        capm = L["rolling_friction"] * rr * fn
+        capm = L["rolling_friction"] * cap_arm * fn
         mag = np.linalg.norm(M, axis=1)
         over = mag > capm
         M[over] *= (capm[over] / np.where(mag[over] > 0, mag[over], 1))[:, None]
         self.state = {}
         for j, i in enumerate(ids):
             self.state.setdefault(i, []).append((n[j].copy(), Fs[j].copy(), M[j].copy()))
-        Fc = fn[:, None] * n + Fs
+        Fc = fn[:, None] * n + Fs_applied
         Tc = cross(-arm, Fc) + M
         cpt = p - arm                                     # contact point in the intruder frame
         Fint = -Fc.sum(0)
