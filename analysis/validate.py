@@ -219,19 +219,20 @@ def report(cfg, df, summ, comp, path, failed):
                  f"{', '.join(f'{100 * x:+.0f}' for x in c['paired_rel_diffs'])} % ({100 * c['paired_mean']:+.1f} ± {100 * c['paired_se']:.1f} %) | "
                  f"{', '.join(f'{100 * x:+.1f} %' for x in c['ramp_rel_diffs'])} | {'agree' if c['ramp_ok'] else 'DISAGREE'} | "
                  f"{c['speed_ratio']:.1f}x |")
+    b_keys = [k for k in B_KEYS if len(summ[(summ.solver == k[0]) & (summ.law == k[1])])]  # the laws run here
     L += ["", f"Window: mean over {len(cfg['validation']['shifts_dp'])} realisations (bed shifted by "
           f"{cfg['validation']['shifts_dp']} d_p); tolerance max({A_REL_TOL:.0%}, {A_SIGMA:g} combined SE). "
           f"Loading ramp: mean F_d over x <= {LOADING_D} D, per realisation, within {RAMP_REL_TOL:.0%}.", "",
           "## B. Law (the paper's law in LIGGGHTS against the YADE law of the project)", "",
-          "| v (m/s) | " + " | ".join(B_LABELS[k] for k in B_KEYS) + f" | dashpot effect (damped / undamped) | YADE {law} / LIGGGHTS hertz | YADE {law} / LIGGGHTS hooke |",
-          "|---|" + "---|" * (len(B_KEYS) + 3)]
+          "| v (m/s) | " + " | ".join(B_LABELS[k] for k in b_keys) + f" | dashpot effect (damped / undamped) | YADE {law} / LIGGGHTS hertz | YADE {law} / LIGGGHTS hooke |",
+          "|---|" + "---|" * (len(b_keys) + 3)]
     for v in sorted(set(summ.velocity)):
         vals = {}
-        for k in B_KEYS:
+        for k in b_keys:
             g = summ[(summ.solver == k[0]) & (summ.law == k[1]) & (summ.velocity == v)]
             vals[k] = (g.F_d_mean.iloc[0], g.F_d_se.iloc[0]) if len(g) else (math.nan, math.nan)
         y = vals[("yade", law)][0]
-        L.append(f"| {v:g} | " + " | ".join(f"{vals[k][0]:.4g} ± {vals[k][1]:.2g}" for k in B_KEYS)
+        L.append(f"| {v:g} | " + " | ".join(f"{vals[k][0]:.4g} ± {vals[k][1]:.2g}" for k in b_keys)
                  + f" | {vals[('liggghts', 'matched_damped')][0] / vals[('liggghts', 'matched')][0]:.3g}"
                  + f" | {y / vals[('liggghts', 'hertz')][0]:.3g} | {y / vals[('liggghts', 'hooke')][0]:.3g} |")
     m, val = cfg["material"], cfg["validation"]

@@ -151,7 +151,7 @@ def make(cfg, bed_path, stl_path, velocity, law, out_dir, shift_dp=0.0):
         f"pair_style gran {model}{settings}", "pair_coeff * *", f"timestep {dt!r}", "",
         f"fix grav all gravity {cfg['gravity']!r} vector 0.0 0.0 -1.0",
         f"fix cad all mesh/surface/stress file {os.path.abspath(stl_path)} type 3 "
-        "move %r %r %r" % tuple(float(v) for v in x0),
+        "move %r %r %r reference_point %r %r %r" % (tuple(float(v) for v in x0) * 2),
         f"fix walls all wall/gran {model} mesh n_meshes 1 meshes cad{settings}", "",
         "group free type 1", "group fixed type 2",
         "fix frz fixed freeze", "fix integr all nve/sphere", "",
