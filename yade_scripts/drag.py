@@ -249,8 +249,8 @@ class DragRun:
             self.write_vtk(self.vtk_at.pop(0), xi)
 
     def write_vtk(self, x_at, xi):
-        """OUT/vtk/bed-<k>.vtk (spheres: radius, velocity, fixed) and intruder-<k>.vtk (the mesh where
-        it is), k = the snapshot's displacement in units of D x 1000, for ParaView."""
+        """OUT/vtk/bed-spheres-<k>.vtk (YADE's VTKExporter: radius, velocity, fixed) and
+        intruder-<k>.vtk (the mesh where it is), k = the displacement in D x 1000, for ParaView."""
         from yade import export
         d = os.path.join(self.out, "vtk")
         os.makedirs(d, exist_ok=True)
