@@ -124,7 +124,7 @@ def make(cfg, bed_path, stl_path, velocity, law, out_dir, shift_dp=0.0):
     """Write data.bed and in.drag into out_dir; return a dict describing the run."""
     if law not in LAWS:
         raise DeckError(f"law {law!r}: allowed {', '.join(LAWS)}")
-    if law.startswith("matched") and cfg["drag"]["settle_damping"] != 0:
+    if cfg["drag"]["settle_damping"] != 0:  # the YADE run it is compared with must settle undamped too
         raise DeckError(f"drag.settle_damping = {cfg['drag']['settle_damping']}: LIGGGHTS has no Cundall damping; "
                         "the cross-check config sets it to 0 for both solvers (allowed: 0)")
     d, m = cfg["derived"], cfg["material"]
