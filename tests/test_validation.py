@@ -65,10 +65,13 @@ def test_bad_deck_inputs_are_refused(ci_inputs, tmp_path, change, words):
 def test_cross_solver_validation(ci_inputs, tmp_path):
     """A: YADE and LIGGGHTS solving the same equations agree (window mean over three
     realisations within 5 % or 2 combined SE; every loading ramp, x <= 0.1 D, within 5 %).
-    B: the dashpot, the paper's laws in LIGGGHTS and the project's YADE law are reported;
-    their numbers must be finite, positive and grow with v."""
+    B: the dashpot, the paper's laws (profile E) in LIGGGHTS and the project's YADE law are
+    reported; their numbers must be finite, positive and grow with v."""
     out = tmp_path / "validation"
-    p = subprocess.run([sys.executable, "-m", "analysis.validate", "--profile", "ci", "--jobs", "2", "--out", str(out)],
+    # Table-1-E runs (dt 1e-7 s, the costliest) are left to `make validate`: on this bed they are not a
+    # state of the paper (docs/validation.md); their deck is checked in test_table1_deck_uses_table1_e_and_dt
+    p = subprocess.run([sys.executable, "-m", "analysis.validate", "--profile", "ci", "--jobs", "2", "--skip-table1",
+                        "--out", str(out)],
                        cwd=ROOT, capture_output=True, text=True, timeout=3600)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
     for f in ("report.md", "validation.csv", "summary.csv", "validation.png", "config.json"):
@@ -85,15 +88,31 @@ def test_cross_solver_validation(ci_inputs, tmp_path):
         assert c["ramp_ok"], c
         assert c["window_ok"], c
     summ = pd.read_csv(out / "summary.csv")
-    assert len(summ.groupby(["solver", "law"])) == 8
+    assert sorted(map(tuple, summ[["solver", "law"]].drop_duplicates().to_numpy())) == [
+        ("liggghts", "hertz"), ("liggghts", "hooke"), ("liggghts", "matched"), ("liggghts", "matched_damped"),
+        ("yade", "cohfrict"), ("yade", "matched")]
     for (solver, law), g in summ.groupby(["solver", "law"]):
         g = g.sort_values("velocity")
         assert len(g) == 2, (solver, law)
         assert all(math.isfinite(x) and x > 0 for x in g.F_d_mean), (solver, law, list(g.F_d_mean))
         assert all(math.isfinite(x) and x >= 0 for x in g.F_d_se), (solver, law, list(g.F_d_se))
-        if law.endswith("_table1"):
-            # Table 1's E on a bed compressed at the profile's E: the bed's stress is ~100x the 1 kPa
-            # (its volume is held), the drag is pressure-set and need not grow with v (measured:
-            # hertz 3558 N at 1 m/s, 3077 N at 3 m/s). Reported, not a state of the paper.
-            continue
         assert g.F_d_mean.iloc[1] > g.F_d_mean.iloc[0], (solver, law, list(g.F_d_mean))
+
+
+def test_table1_deck_uses_table1_e_and_dt(ci_inputs, tmp_path):
+    """The *_table1 laws: Table 1's E and dt (validation.law_young, law_dt), hard_particles, the
+    paper's e and the epsd rolling dashpot; hertz at the profile's E uses the profile's dt."""
+    cfg_path, bed, shapes = ci_inputs
+    cfg = json.load(open(cfg_path))
+    cfg["drag"]["settle_damping"] = 0.0
+    for law, E, dt in (("hertz_table1", cfg["validation"]["law_young"], cfg["validation"]["law_dt"]),
+                       ("hertz", cfg["material"]["young"], cfg["derived"]["dt"])):
+        d = tmp_path / law
+        deck.make(cfg, bed, os.path.join(shapes, "sphere.stl"), 3.0, law, str(d))
+        text = (d / "in.drag").read_text()
+        assert f"youngsModulus peratomtype {E!r} {E!r} {E!r}" in text
+        assert f"timestep {dt!r}" in text and "hard_particles yes" in text
+        assert "pair_style gran model hertz tangential history rolling_friction epsd" in text
+        e, rd = cfg["material"]["restitution"], cfg["validation"]["rolling_damping"]
+        assert f"coefficientRestitution peratomtypepair 3 {' '.join([repr(e)] * 9)}" in text
+        assert f"coefficientRollingViscousDamping peratomtypepair 3 {' '.join([repr(float(rd))] * 9)}" in text
