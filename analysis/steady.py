@@ -10,6 +10,10 @@ import math
 
 import numpy as np
 
+# force.csv, as every run writes it (YADE's drag.py and liggghts/run.py): steady_mean reads x
+# (column 1), F_d (2) and steps (11)
+FORCE_COLUMNS = ["t", "x", "F_d", "Fx", "Fy", "Fz", "Tx", "Ty", "Tz", "contacts", "KE_bed", "steps"]
+
 BLOCKS = 5
 
 

@@ -17,11 +17,10 @@ import time
 
 import numpy as np
 
-from analysis.steady import steady_mean
+from analysis.steady import FORCE_COLUMNS, steady_mean
 from liggghts import deck
 
 ROOT = deck.ROOT
-COLUMNS = ["t", "x", "F_d", "Fx", "Fy", "Fz", "Tx", "Ty", "Tz", "contacts", "KE_bed", "steps"]
 INSTALL = "LIGGGHTS is not installed: run `make setup` (apt-get install -y liggghts, Debian 12)"
 
 
@@ -103,7 +102,7 @@ def run(cfg_path, bed, stl, velocity, out, law, shift_dp=0.0, progress=True):
     os.makedirs(out, exist_ok=True)
     tmp = os.path.join(out, "force.csv.part")
     with open(tmp, "w") as fh:
-        fh.write(",".join(COLUMNS) + "\n")
+        fh.write(",".join(FORCE_COLUMNS) + "\n")
         for r in rows:
             fh.write(",".join("%.9g" % v for v in r) + "\n")
     os.replace(tmp, os.path.join(out, "force.csv"))

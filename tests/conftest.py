@@ -7,6 +7,22 @@ import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
+CI = os.path.join(ROOT, "results", "ci")
+
+
+def make(*targets, check=True):
+    p = subprocess.run(["make", "--no-print-directory", "PROFILE=ci", *targets], cwd=ROOT, capture_output=True, text=True)
+    if check and p.returncode:
+        raise AssertionError(f"make {' '.join(targets)} failed:\n{p.stdout[-3000:]}\n{p.stderr[-3000:]}")
+    return p
+
+
+@pytest.fixture(scope="session")
+def ci_inputs():
+    """The ci profile's config, bed and shapes, built through the Makefile (once per session,
+    shared by every test module)."""
+    make("bed", "shapes")
+    return os.path.join(CI, "config.json"), os.path.join(CI, "bed", "bed.txt"), os.path.join(CI, "shapes")
 
 
 def pytest_configure(config):

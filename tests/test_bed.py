@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, make
 
 sys.path.insert(0, os.path.join(ROOT, "yade_scripts"))
 import bedfile  # noqa: E402
@@ -17,7 +17,6 @@ pytestmark = pytest.mark.yade
 
 @pytest.fixture(scope="module")
 def bed(request):
-    from test_drag import make
     make("bed")
     d = os.path.join(ROOT, "results", "ci", "bed")
     cfg = json.load(open(os.path.join(ROOT, "results", "ci", "config.json")))

@@ -11,27 +11,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import ROOT, run_yade
+from conftest import CI, ROOT, make, run_yade
 
 sys.path.insert(0, os.path.join(ROOT, "yade_scripts"))
 import bedfile  # noqa: E402
 
 pytestmark = pytest.mark.yade
-CI = os.path.join(ROOT, "results", "ci")
-
-
-def make(*targets, check=True):
-    p = subprocess.run(["make", "--no-print-directory", "PROFILE=ci", *targets], cwd=ROOT, capture_output=True, text=True)
-    if check and p.returncode:
-        raise AssertionError(f"make {' '.join(targets)} failed:\n{p.stdout[-3000:]}\n{p.stderr[-3000:]}")
-    return p
-
-
-@pytest.fixture(scope="session")
-def ci_inputs():
-    """The ci profile's config, bed and shapes, built through the Makefile (once per session)."""
-    make("bed", "shapes")
-    return os.path.join(CI, "config.json"), os.path.join(CI, "bed", "bed.txt"), os.path.join(CI, "shapes")
 
 
 @pytest.fixture()

@@ -10,7 +10,6 @@ import pandas as pd
 import pytest
 
 from conftest import ROOT
-from test_drag import ci_inputs, make  # noqa: F401  (the ci bed and shapes, built through make)
 
 pytestmark = pytest.mark.liggghts
 sys.path.insert(0, ROOT)

@@ -38,11 +38,10 @@ from common import (O, ROOT, Progress, bed_material, headless, law_functors, law
 from intruder_contact import SurfaceContact, overlapping, read_ascii_stl
 
 sys.path.insert(0, ROOT)
-from analysis.steady import steady_mean  # numpy-only module shared with the analysis
+from analysis.steady import FORCE_COLUMNS, steady_mean  # numpy-only module shared with the analysis
 
 V_MAX = 100.0  # m/s: allowed velocity range is (0, V_MAX]
 FACET_SUM_EVERY = 10  # raw-facet mode: Python sum over thousands of facets, every 10th step only
-COLUMNS = ["t", "x", "F_d", "Fx", "Fy", "Fz", "Tx", "Ty", "Tz", "contacts", "KE_bed", "steps"]
 
 
 def parse(argv):
@@ -294,7 +293,7 @@ class DragRun:
         self.set_velocity(self.v)
         os.makedirs(self.out, exist_ok=True)
         self.csv = open(os.path.join(self.out, "force.csv.part"), "w")
-        self.csv.write(",".join(COLUMNS) + "\n")
+        self.csv.write(",".join(FORCE_COLUMNS) + "\n")
         self.progress = Progress(f"drag v={self.v:g}")
         self.wall0 = time.time()
         self.iter0 = O.iter
