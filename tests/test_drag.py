@@ -1,4 +1,4 @@
-"""Drag runs in YADE on the ci profile (issue 5) and the in-bed check of the single contact (issue 8)."""
+"""Drag runs in YADE on the ci profile (issue 5); the in-bed check of the contact (issue 8) is test_inbed.py."""
 import json
 import math
 import os
@@ -53,10 +53,12 @@ def test_empty_cell_feels_no_force(ci_inputs, free_cfg, tmp_path):
     assert json.load(open(out / "meta.json"))["F_d_mean"] == 0
 
 
-@pytest.mark.parametrize("contact", ["single", "sphere"])
+@pytest.mark.parametrize("contact", ["single", "sphere", "facets"])
 def test_head_on_rebound_is_elastic_for_cohfrictmat(ci_inputs, free_cfg, tmp_path, contact):
     """CohFrictPhys has no dashpot: a sphere hit head-on by the intruder at v leaves at (1 + e) v, e = 1.
-    Tolerance 0.5 %: the only dissipation is the integrator's (measured 0.9995)."""
+    Tolerance 0.5 %: the only dissipation is the integrator's (measured 0.9995). "facets" (raw
+    YADE facets, the measurement mode) is here because its collision masks once let spheres pass
+    through every facet unseen (F_d = 0 in the bed)."""
     cfg_path, cfg = free_cfg
     Lx, Ly, Lz = cfg["derived"]["cell"]
     x0 = cfg["drag"]["start_x_dp"] * cfg["bed"]["d_p"]
@@ -247,42 +249,3 @@ def test_killed_run_leaves_nothing_finished_and_reruns(ci_inputs, tmp_path):
     assert not (out / "meta.json").exists() and not (out / "force.csv").exists()
     run_yade(cmd[3:])
     assert (out / "meta.json").exists() and (out / "force.csv").exists()
-
-
-LOADING_D = 0.2  # end of the loading ramp (in D) over which the in-bed histories are compared
-
-
-@pytest.mark.parametrize("shift_dp", [0.0, 9.0])
-def test_facet_sphere_matches_sphere_body_in_the_bed(ci_inputs, tmp_path, shift_dp):
-    """Issue 8, in the bed: the meshed sphere with the single-surface contact against the
-    same intruder as one YADE sphere body (CohFrictMat's own law), same bed, same start,
-    v = 1 m/s, two starts (the bed shifted by 0 and 9 d_p along x).
-
-    Asserted: the mean F_d over the loading ramp, x <= 0.2 D, within 5 %. Measured on the
-    ci bed at shifts 0, 4, 9 d_p: +2.1 %, -1.3 %, -3.4 %.
-    Not asserted: the steady-window mean. In this jammed 2,250-sphere bed it is chaotic:
-    the histories part after the first slip (~0.3 D) and the window ratio single / sphere
-    body was 0.94, 1.21, 1.11 here and 1.28 on the CI machine's bed, far outside the
-    5-block standard error. It is written to results/ci/issue8_inbed.json and reported
-    in docs/benchmarks.md (issue 8), not hidden by a wide tolerance."""
-    cfg_path, bed, shapes = ci_inputs
-    stl = os.path.join(shapes, "sphere.stl")
-    D = json.load(open(cfg_path))["derived"]["D"]
-    res, hist = {}, {}
-    for contact in ("single", "sphere"):
-        out = tmp_path / contact
-        run_yade(["yade_scripts/drag.py", cfg_path, bed, stl, "1.0", out, "--contact", contact,
-                  "--shift-dp", str(shift_dp)])
-        res[contact] = json.load(open(out / "meta.json"))
-        hist[contact] = pd.read_csv(out / "force.csv")
-    assert res["single"]["removed"] == res["sphere"]["removed"]
-    ramp = {c: float(h.F_d[h.x <= LOADING_D * D + 1e-12].mean()) for c, h in hist.items()}
-    rel = ramp["single"] / ramp["sphere"] - 1
-    record = os.path.join(ROOT, "results", "ci", "issue8_inbed.json")
-    rows = json.load(open(record)) if os.path.isfile(record) else {}
-    rows[f"shift{shift_dp:g}"] = {
-        "loading_mean_N": ramp, "loading_rel_diff": rel,
-        "window": {c: {k: r[k] for k in ("F_d_mean", "F_d_stderr", "us_per_particle_step")} for c, r in res.items()}}
-    with open(record, "w") as fh:
-        json.dump(rows, fh, indent=1)
-    assert abs(rel) <= 0.05, (ramp, rel)

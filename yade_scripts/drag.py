@@ -6,7 +6,8 @@ Console:   yade yade_scripts/drag.py CONFIG.json BED.txt SHAPE.stl VELOCITY OUT_
 Options:   --contact single|facets|sphere   override drag.intruder_contact (facets = raw YADE
                                             facets, sphere = one YADE sphere body of radius D/2)
            --x0-dp X                        start x of the centroid in d_p (drag.start_x_dp)
-           --shift-dp S                     shift the bed along x by S d_p (periodic; tests)
+           --shift-dp S                     shift the bed along x by S d_p (periodic; realisations)
+           --shift-y-dp S                   shift the bed along y by S d_p (periodic; realisations)
            --law cohfrict|mindlin|matched   override drag.law (the bed must have been compressed
                                             under the same law); matched = the cross-check's law (docs/validation.md):
                                             constant kn, kt as LIGGGHTS hooke/stiffness, EPSD
@@ -41,6 +42,10 @@ sys.path.insert(0, ROOT)
 from analysis.steady import FORCE_COLUMNS, steady_mean  # numpy-only module shared with the analysis
 
 V_MAX = 100.0  # m/s: allowed velocity range is (0, V_MAX]
+# Collision masks. YADE pairs two bodies when their masks share a bit, except bodies of equal
+# masks sharing a bit with avoidSelfInteractionMask: spheres meet spheres, facets and the proxy;
+# facets never meet facets (the candidate pairs would triple the cost, solver notes) nor the proxy.
+MASK_SPHERE, MASK_FACET, MASK_PROXY, MASK_FACET_SELF = 0b101, 0b011, 0b100, 0b010
 FACET_SUM_EVERY = 10  # raw-facet mode: Python sum over thousands of facets, every 10th step only
 
 
@@ -51,6 +56,7 @@ def parse(argv):
     ap.add_argument("--contact", choices=["single", "facets", "sphere"])
     ap.add_argument("--x0-dp", type=float)
     ap.add_argument("--shift-dp", type=float, default=0.0)
+    ap.add_argument("--shift-y-dp", type=float, default=0.0)
     ap.add_argument("--law", choices=["cohfrict", "mindlin", "matched"])
     a = ap.parse_args(argv)
     try:
@@ -96,6 +102,7 @@ class DragRun:
         self.x0 = np.array([x0, 0.5 * Ly, 0.5 * (z0 + z1)])
         pos = np.array([s[:3] for s in spheres]).reshape(-1, 3)
         pos[:, 0] = (pos[:, 0] + a.shift_dp * d_p) % Lx
+        pos[:, 1] = (pos[:, 1] + a.shift_y_dp * d_p) % Ly
         rad = np.array([s[3] for s in spheres])
         fixed = np.array([s[4] for s in spheres], bool)
         # remove the spheres the intruder overlaps (before the first step: no erase in a live periodic scene)
@@ -113,7 +120,7 @@ class DragRun:
         self.sphere_ids = []
         for k in keep:
             b = utils.sphere(tuple(pos[k]), float(rad[k]), material=self._sphere_material(mat, rad[k]),
-                             fixed=bool(fixed[k]))
+                             fixed=bool(fixed[k]), mask=MASK_SPHERE)
             self.sphere_ids.append(O.bodies.append(b))
         self.free_ids = [i for i, k in zip(self.sphere_ids, keep) if not fixed[k]]
         self.radius = {i: float(rad[k]) for i, k in zip(self.sphere_ids, keep)}
@@ -135,13 +142,14 @@ class DragRun:
                                      isCohesive=False, momentRotationLaw=False, label="proxy")
             proxy_r = r_bound + cfg["derived"]["r_max"] + self.skin
         pmat = O.materials.append(pm)
-        self.proxy = O.bodies.append(utils.sphere(tuple(self.x0), proxy_r, material=pmat, fixed=True, wire=True))
+        self.proxy = O.bodies.append(utils.sphere(tuple(self.x0), proxy_r, material=pmat, fixed=True, wire=True,
+                                                  mask=MASK_PROXY))
         self.facets = []
         if self.contact == "facets" or not headless():
             # facet bodies: the contact surface in "facets" mode, the picture otherwise
             fs = [utils.facet([Vector3(*(self.x0 + v)) for v in t], fixed=True, material=mat) for t in tris]
             for f in fs:
-                f.groupMask = 2
+                f.groupMask = MASK_FACET
                 if self.contact != "facets":
                     f.bounded = False  # display only: no collision, no cost in the collider
             self.facets = list(O.bodies.append(fs))
@@ -161,7 +169,7 @@ class DragRun:
         O.engines = [
             wrapper.ForceResetter(),
             wrapper.InsertionSortCollider([wrapper.Bo1_Sphere_Aabb(), wrapper.Bo1_Facet_Aabb()],
-                                          avoidSelfInteractionMask=2, allowBiggerThanPeriod=True,  # the proxy can span half the cell
+                                          avoidSelfInteractionMask=MASK_FACET_SELF, allowBiggerThanPeriod=True,  # the proxy can span half the cell
                                           label="collider"),
             wrapper.InteractionLoop(
                 [wrapper.Ig2_Sphere_Sphere_ScGeom6D(), wrapper.Ig2_Facet_Sphere_ScGeom6D()],
@@ -319,7 +327,8 @@ class DragRun:
         drive_wall = time.time() - self.wall0
         meta = {
             "config": self.cfg, "shape": self.shape_info, "stl": self.a.stl, "bed": self.a.bed,
-            "velocity": self.v, "contact": self.contact, "law": self.law_name, "shift_dp": self.a.shift_dp, "provenance": provenance(),
+            "velocity": self.v, "contact": self.contact, "law": self.law_name, "shift_dp": self.a.shift_dp,
+            "shift_y_dp": self.a.shift_y_dp, "provenance": provenance(),
             "particles": len(self.sphere_ids), "free": len(self.free_ids), "removed": self.removed,
             "dt": O.dt, "steps_driven": O.iter - self.iter0, "steps_total": O.iter,
             "wall_time_s": wall, "drive_wall_time_s": drive_wall,
