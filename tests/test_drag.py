@@ -68,6 +68,25 @@ def test_head_on_rebound_is_elastic_for_cohfrictmat(ci_inputs, free_cfg, tmp_pat
     assert abs(r["v_after"][1]) < 1e-9 and abs(r["v_after"][2]) < 1e-9
 
 
+def test_sphere_ahead_is_hit_while_the_listed_spheres_ride_along(ci_inputs, free_cfg, tmp_path):
+    """Neighbour list of the single contact: sphere A beside the intruder moves with it (listed,
+    still relative to it), sphere B waits on the axis ahead, outside the proxy at the start. The
+    first version rebuilt only when a listed sphere moved skin/2 relative to the intruder, so
+    here it never rebuilt and the intruder passed through B (seen in the bed at 0.1 m/s, where
+    the spheres in front ride along: `missed` 1). B must leave at about 2 v (e = 1)."""
+    cfg_path, cfg = free_cfg
+    Lx, Ly, Lz = cfg["derived"]["cell"]
+    x0 = cfg["drag"]["start_x_dp"] * cfg["bed"]["d_p"]
+    R, r = cfg["derived"]["D"] / 2, 0.002
+    a = (x0, Ly / 2 + R + r + 0.15e-3, Lz / 2, r, False)  # 0.15 mm off the surface, inside the proxy
+    b = (x0 + 0.016, Ly / 2, Lz / 2, r, False)            # 4 mm ahead of the surface, outside it
+    bed = few_sphere_bed(tmp_path / "two.txt", cfg, [a, b])
+    res = probe("convoy", cfg_path, bed, os.path.join(ci_inputs[2], "sphere.stl"), "1.0", str(tmp_path / "o"),
+                contact="single")
+    assert res["b_vx_max"] > 1.9, res
+    assert res["missed"] == 0, res
+
+
 @pytest.mark.parametrize("contact", ["single", "sphere"])
 def test_head_on_rebound_has_restitution_e_for_mindlin(ci_inputs, free_cfg, tmp_path, contact):
     """drag.law mindlin (Hertz-Mindlin with Table 1's e = 0.9): the sphere leaves at (1 + e) v.

@@ -33,6 +33,17 @@ if check == "rebound":
     v_after = np.array(O.bodies[sid].state.vel)
     out = {"v_after": v_after.tolist(), "e": (v_after[0] - args.velocity) / args.velocity,
            "w_after": list(O.bodies[sid].state.angVel)}
+elif check == "convoy":
+    # free sphere A beside the intruder moving with it (listed, never moving relative to it),
+    # free sphere B at rest on the axis ahead, outside the proxy at the start: B must be hit
+    run.start_drive()
+    a_id, b_id = run.free_ids[0], run.free_ids[1]
+    O.bodies[a_id].state.vel = (args.velocity, 0, 0)
+    vmax = 0.0
+    for _ in range(int(run.travel / (args.velocity * O.dt))):
+        O.step()
+        vmax = max(vmax, O.bodies[b_id].state.vel[0])
+    out = {"b_vx_max": vmax, "missed": run.surface.missed, "rebuilds": run.surface.rebuilds}
 elif check == "balance":
     # spheres touching only the intruder: the force on them sums to minus the force on the intruder
     run.start_drive()

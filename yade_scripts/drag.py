@@ -191,6 +191,8 @@ class DragRun:
         self.tris = tris
         self.wall0 = None
         self._near = None  # neighbour list of the single-surface contact (sphere ids), set at each rebuild
+        self._reach = 0.0  # bound on how far any sphere outside that list has come towards the intruder
+        self.reach_limit = 0.5 * (cfg["derived"]["r_max"] + self.skin)
         return self
 
     def _sphere_material(self, shared, r):
@@ -274,11 +276,18 @@ class DragRun:
 
     def _single_contact(self, xi, vi):
         sc = self.surface
-        if self._near is None or sc.needs_rebuild(self._rel):
+        # A sphere not touching the proxy (radius R_max + r_max + skin) at the last rebuild was
+        # at least r_max + skin further from the intruder's centre than touching its surface
+        # needs: it cannot touch before it and the intruder together have closed that gap. Bound
+        # their approach by the fastest body's speed plus the intruder's
+        # (NewtonIntegrator.maxVelocitySq: the last step's, hence half the gap as the limit).
+        self._reach += (math.sqrt(O.engines[-1].maxVelocitySq) + abs(vi[0])) * O.dt
+        if self._near is None or self._reach > self.reach_limit or sc.needs_rebuild(self._rel):
             ids = self.near_ids()
             pos = np.array([tuple(O.bodies[i].state.pos) for i in ids]).reshape(-1, 3)
             sc.rebuild(ids, pos, xi)
             self._near = sc.near.tolist()
+            self._reach = 0.0
         bodies = [O.bodies[i] for i in self._near]
         pos = np.array([tuple(b.state.pos) for b in bodies]).reshape(-1, 3)
         self._rel = sc.minimum_image(pos - xi)

@@ -148,11 +148,18 @@ class SurfaceContact:
         return rel
 
     def rebuild(self, ids, pos, x_int):
-        """Neighbour list from candidate sphere ids and their positions (N,3)."""
+        """Neighbour list from candidate sphere ids and their positions (N,3).
+
+        Every candidate is kept and watched, also those beyond r_bound + r + skin: a sphere
+        dropped from the list here could close that gap before a listed sphere has moved skin/2
+        (a sphere pushed along with the intruder does not move relative to it). The caller
+        passes every sphere that can reach the surface before its next rebuild (drag.py: the
+        proxy's list, with the rebuild also forced once any sphere could have covered the
+        proxy's margin)."""
         rel = self.minimum_image(np.asarray(pos) - x_int)
         r = np.array([self.radius_of[i] for i in ids])
         dist_c = np.linalg.norm(rel, axis=1)
-        keep = dist_c < self.r_bound + r + self.skin
+        keep = np.ones(len(ids), bool)
         if self.near.size:
             listed = set(self.near.tolist())
             ov = dist_c < self.r_bound + r  # cheap bound; exact test below
