@@ -19,6 +19,7 @@ import numpy as np
 
 from analysis.steady import FORCE_COLUMNS, steady_mean
 from liggghts import deck
+from gitinfo import git_commit  # yade_scripts/ (stdlib only), on the path through deck
 
 ROOT = deck.ROOT
 INSTALL = "LIGGGHTS is not installed: run `make setup` (apt-get install -y liggghts, Debian 12)"
@@ -37,15 +38,6 @@ def liggghts_version():
         return out.stdout.strip() or "unknown"
     except OSError:
         return "unknown"
-
-
-def git_commit():
-    try:
-        c = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
-        dirty = bool(subprocess.run(["git", "status", "--porcelain"], cwd=ROOT, capture_output=True, text=True).stdout.strip())
-        return c or "unknown", dirty
-    except OSError:
-        return "unknown", None
 
 
 def read_force(path, info, velocity):

@@ -5,12 +5,13 @@ Runs inside YADE (Debian's python3 + numpy 1.24); stdlib and yade only.
 import json
 import math
 import os
-import subprocess
 import sys
 import time
 
 import yade
 from yade import wrapper
+
+from gitinfo import git_commit
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 O = yade.Omega()
@@ -33,12 +34,7 @@ def headless():
 def provenance():
     """YADE version, numpy version and path, git commit of the project."""
     import numpy
-    try:
-        commit = subprocess.run(["git", "-C", ROOT, "rev-parse", "HEAD"], capture_output=True, text=True).stdout.strip()
-        dirty = bool(subprocess.run(["git", "-C", ROOT, "status", "--porcelain", "--untracked-files=no"],
-                                    capture_output=True, text=True).stdout.strip())
-    except OSError:
-        commit, dirty = "unknown", None
+    commit, dirty = git_commit()
     return {"yade": yade.config.version, "python": sys.version.split()[0], "numpy": numpy.__version__,
             "numpy_path": os.path.dirname(numpy.__file__), "git_commit": commit, "git_dirty": dirty,
             "threads": O.numThreads, "host": os.uname().nodename}
