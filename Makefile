@@ -18,7 +18,7 @@ JOBS       ?= $(shell n=$$(( $$(nproc) / $(THREADS) )); [ $$n -ge 1 ] && echo $$
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:
 .SECONDARY:
-.PHONY: help setup config shapes figure2 bed runs figure3 figures test test-fast benchmark validate clean
+.PHONY: help setup config shapes figure2 bed runs figure3 figures test test-fast benchmark validate inbed clean
 
 ## help: list the targets (default)
 help:
@@ -115,6 +115,11 @@ $(R)/benchmark/benchmark.json: $(BED) $(R)/shapes/sphere.stl yade_scripts/drag.p
 validate: config
 	@$(SUB) $(BED) $(R)/shapes/sphere.stl
 	$(PY) -m analysis.validate --profile $(PROFILE) --jobs $$(nproc)
+
+## inbed: the facet intruder's contact against one YADE sphere body in the bed, over realisations (issue 8) -> results/<p>/inbed/report.md
+inbed: config
+	@$(SUB) $(BED) $(R)/shapes/sphere.stl
+	$(PY) -m analysis.inbed --profile $(PROFILE) --jobs $$(nproc)
 
 ## test: the test suite (installs everything first; uses the ci profile)
 test: setup

@@ -88,6 +88,14 @@ SCHEMA = {
     "validation.characteristic_velocity": ("float", POS, 100.0, "LIGGGHTS hooke characteristicVelocity (m/s)"),
     "validation.rolling_damping": ("float", 0.0, 1.0, "LIGGGHTS epsd coefficientRollingViscousDamping"),
     "validation.threads": ("int", 1, 1024, "YADE threads per validation run"),
+    "inbed.velocities": ("floats", POS, 100.0, "in-bed contact check velocities (m/s)"),
+    "inbed.shifts_x_dp": ("floats", 0.0, 1000.0, "bed shifts along x (d_p); realisations = x shifts times y shifts"),
+    "inbed.shifts_y_dp": ("floats", 0.0, 1000.0, "bed shifts along y (d_p)"),
+    "inbed.twin_dx_dp": ("float", POS, 0.1, "start offset of the twin sphere-body run (d_p)"),
+    "inbed.study_velocities": ("floats", POS, 100.0, "velocities of the raw-facet control and the mesh study (m/s)"),
+    "inbed.mesh_dp": ("floats", 0.01, 1.0, "extra intruder meshes of the study, edge in d_p"),
+    "inbed.study_realisations": ("int", 1, 10000, "realisations of the control and the mesh study (the first ones)"),
+    "inbed.threads": ("int", 1, 1024, "YADE threads per contact-check run"),
 }
 # Stability: dt must not exceed this fraction of sqrt(m_min / kn_max).
 DT_STABLE_FRACTION = 0.3

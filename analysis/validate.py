@@ -18,14 +18,13 @@ import argparse
 import json
 import math
 import os
-import subprocess
 import sys
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pandas as pd
 
 from analysis.config import ConfigError, resolve
+from analysis.pool import run_all
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 LOADING_D = 0.1      # the loading ramp, before the first slip (earliest seen on the ci bed: 0.16 D; docs/validation.md)
@@ -76,23 +75,10 @@ def command(cfg_path, bed, stl, solver, law, v, s, out, threads):
 
 
 def execute(cfg, cfg_path, base, bed, stl, jobs):
-    todo = [r for r in runs(cfg) if not os.path.isfile(os.path.join(run_dir(base, *r), "meta.json"))]
-    print(f"[validate] {len(runs(cfg)) - len(todo)} runs done, {len(todo)} to run, {jobs} at a time", flush=True)
     threads = cfg["validation"]["threads"]
-
-    def one(r):
-        out = run_dir(base, *r)
-        os.makedirs(os.path.dirname(out), exist_ok=True)
-        with open(out + ".log", "w") as log:
-            p = subprocess.run(command(cfg_path, bed, stl, *r, out, threads), cwd=ROOT, stdout=log,
-                               stderr=subprocess.STDOUT)
-        print(f"[validate] {'done' if p.returncode == 0 else 'FAILED'}: {r[0]} {r[1]} v={r[2]:g} shift={r[3]:g} "
-              f"(log {out}.log)", flush=True)
-        return p.returncode
-
-    with ThreadPoolExecutor(max_workers=jobs) as ex:
-        codes = list(ex.map(one, todo))
-    return sum(1 for c in codes if c != 0)
+    tasks = [(f"{r[0]} {r[1]} v={r[2]:g} shift={r[3]:g}", command(cfg_path, bed, stl, *r, run_dir(base, *r), threads),
+              run_dir(base, *r)) for r in runs(cfg)]
+    return run_all(tasks, jobs, "validate")
 
 
 def collect(cfg, base):

@@ -23,3 +23,9 @@ drag:
 
 validation:
   velocities: [1.0, 3.0]
+
+inbed:
+  velocities: [1.0]        # the test's check; 0.1 m/s costs ~8 min a facet-sphere run here (docs/intruder-contact.md)
+  shifts_x_dp: [0.0, 7.0, 3.5, 10.5]   # x-major order: the first 4 realisations (the study's) are 0, 7 x 0, 5.5
+  study_velocities: []   # the raw-facet control costs ~7 min a run here: measured by the study (docs/intruder-contact.md)
+  mesh_dp: []

@@ -69,3 +69,13 @@ validation:                # issue 7: the sphere case in LIGGGHTS and YADE (docs
   characteristic_velocity: 1.0  # project choice: LIGGGHTS hooke derives kn from it (not in the paper)
   rolling_damping: 0.3     # project choice: epsd rolling dashpot ratio (Eq. 1 has beta_r, no value)
   threads: 1               # YADE threads per validation run
+
+inbed:                     # issue 8, in the bed: facet sphere (single contact) vs one YADE sphere body (docs/intruder-contact.md)
+  velocities: [0.1, 1.0]   # issue 8 (m/s)
+  shifts_x_dp: [0.0, 7.0]  # project choice: realisations are the bed shifted in x and y (periodic);
+  shifts_y_dp: [0.0, 5.5]  #   the window mean is chaotic, so it is compared over realisations
+  twin_dx_dp: 1.0e-3       # project choice: the twin (sphere body started 4 um further) measures the chaos itself
+  study_velocities: [1.0]  # project choice: raw facets (the control the check must flag) and the mesh study
+  mesh_dp: [0.1, 0.05]     # issue 8: the mesh study (Table 1's 0.1 d_p and half of it)
+  study_realisations: 4    # project choice: the control and the mesh study on the first 4 (cost)
+  threads: 1               # YADE threads per contact-check run

@@ -1,0 +1,298 @@
+"""In-bed check of the intruder contact (issue 8): the meshed sphere with the single-surface
+contact against the same intruder as one YADE sphere body, compared over realisations.
+
+    python -m analysis.inbed --profile ci [--jobs 2] [--velocities V ...] [--mesh-dp H ...] [--report-only]
+
+A realisation is the bed shifted by (sx, sy) d_p (periodic; inbed.shifts_x_dp x inbed.shifts_y_dp):
+the steady-window mean of one run is chaotic (docs/intruder-contact.md), so one pair of runs
+cannot tell a contact bias from the bed's own spread. Variants, one run per velocity and realisation:
+  single       the profile's meshed sphere with the project's contact (yade_scripts/intruder_contact.py)
+  sphere       the same intruder as one YADE sphere body of radius D/2: the reference
+  twin         the sphere body started inbed.twin_dx_dp further along x: the reference's own chaos
+  facets       raw YADE facets (2-9x over-count, solver notes): the control the check must flag
+  single_m<h>  the single contact on the sphere meshed at h d_p (inbed.mesh_dp)
+               (these two: at inbed.study_velocities, on the first inbed.study_realisations)
+Runs are kept under results/<p>/inbed/bed-<checksum>/<variant>/v<v>_x<sx>_y<sy>/ (skipped when done:
+a rerun resumes; runs shared by every report of that bed). Written to results/<p>/inbed/ (or --out):
+inbed.csv (one row per run), summary.csv, comparison.json, report.md, inbed.png and the check's
+effective config.json.
+"""
+import argparse
+import json
+import math
+import os
+import sys
+
+import numpy as np
+import pandas as pd
+
+from analysis.config import ConfigError, resolve
+from analysis.pool import ROOT, run_all
+from analysis.validate import bed_tag
+
+REL_TOL = 0.03    # issue 8: F_d within 3 % ...
+SIGMA = 2.0       # ... or the combined standard error over realisations (2 SE: a 95 % two-sided test)
+LOADING_D = 0.2   # loading ramp compared run by run (x <= 0.2 D: before the histories part at 1 m/s)
+REFERENCE = "sphere"
+
+
+def realisations(cfg):
+    ib = cfg["inbed"]
+    return [(sx, sy) for sx in ib["shifts_x_dp"] for sy in ib["shifts_y_dp"]]  # x-major: list the far-apart x first
+
+
+CORE = ("single", "sphere", "twin")
+
+
+def study_variants(cfg):
+    return ["facets"] + [f"single_m{h:g}" for h in cfg["inbed"]["mesh_dp"] if h != cfg["intruder"]["mesh_dp"]]
+
+
+def runs(cfg):
+    """(variant, velocity, sx, sy) of every run of the check: the issue's comparison at every
+    velocity first, then the study (control and meshes) on its first study_realisations."""
+    ib = cfg["inbed"]
+    core = [(var, v, sx, sy) for v in ib["velocities"] for var in CORE for sx, sy in realisations(cfg)]
+    study = [(var, v, sx, sy) for v in ib["study_velocities"] for var in study_variants(cfg)
+             for sx, sy in realisations(cfg)[:ib["study_realisations"]]]
+    return core + study
+
+
+def run_dir(base, var, v, sx, sy):
+    return os.path.join(base, var, f"v{v:g}_x{sx:g}_y{sy:g}")
+
+
+def mesh_stl(cfg, base, h):
+    """The sphere meshed at h d_p (shapegen, as `make shapes` does for the profile's mesh)."""
+    from shapegen.__main__ import write_shape
+    from shapegen.mesh import make_shape
+    path = os.path.join(base, "shapes", f"sphere_m{h:g}.stl")
+    if not os.path.isfile(path):
+        i = cfg["intruder"]
+        shape = make_shape(None, 0.0, 1, cfg["bed"]["d_p"], i["diameter_dp"], h, i["harmonic_degree"])
+        write_shape(shape, os.path.dirname(path), f"sphere_m{h:g}")
+    return path
+
+
+def command(cfg, cfg_path, bed, stl, base, var, v, sx, sy, out):
+    contact, extra = var, []
+    if var == "twin":
+        contact, extra = "sphere", ["--x0-dp", repr(cfg["drag"]["start_x_dp"] + cfg["inbed"]["twin_dx_dp"])]
+    elif var.startswith("single_m"):
+        contact, stl = "single", os.path.relpath(mesh_stl(cfg, base, float(var[len("single_m"):])), ROOT)
+    return (["yade", f"-j{cfg['inbed']['threads']}", "-n", "-x", "yade_scripts/drag.py", cfg_path, bed, stl, repr(v), out,
+             "--contact", contact, "--shift-dp", repr(sx), "--shift-y-dp", repr(sy)] + extra)
+
+
+def collect(cfg, base):
+    D = cfg["derived"]["D"]
+    rows, hist = [], {}
+    for r in runs(cfg):
+        d = run_dir(base, *r)
+        if not os.path.isfile(os.path.join(d, "meta.json")):
+            continue
+        m = json.load(open(os.path.join(d, "meta.json")))
+        h = pd.read_csv(os.path.join(d, "force.csv"))
+        hist[r] = h
+        ic = m.get("intruder_contact") or {}
+        rows.append({"variant": r[0], "velocity": r[1], "shift_x_dp": r[2], "shift_y_dp": r[3],
+                     "F_d_mean": m["F_d_mean"], "F_d_stderr": m["F_d_stderr"],
+                     "loading_mean": float(h.F_d[h.x <= LOADING_D * D + 1e-12].mean()),
+                     "removed": m["removed"], "particles": m["particles"], "missed": ic.get("missed", 0),
+                     "wall_time_s": m["wall_time_s"], "us_per_particle_step": m["us_per_particle_step"]})
+    return pd.DataFrame(rows), hist
+
+
+def summarise(df):
+    out = []
+    for (var, v), g in df.groupby(["variant", "velocity"], sort=True):
+        k = len(g)
+        out.append({"variant": var, "velocity": v, "realisations": k, "F_d_mean": float(g.F_d_mean.mean()),
+                    "F_d_sd": float(g.F_d_mean.std(ddof=1)) if k > 1 else math.nan,
+                    "F_d_se": float(g.F_d_mean.std(ddof=1) / math.sqrt(k)) if k > 1 else math.nan,
+                    "us_per_particle_step": float(g.us_per_particle_step.mean()), "wall_time_s": float(g.wall_time_s.mean())})
+    return pd.DataFrame(out)
+
+
+def compare(df, summ):
+    """Every variant against the sphere body, per velocity: the issue's test on the means over
+    realisations, and the paired (same realisation) ratios and loading ramps."""
+    out = []
+    for v in sorted(set(summ.velocity)):
+        ref = summ[(summ.variant == REFERENCE) & (summ.velocity == v)]
+        if ref.empty:
+            continue
+        ref = ref.iloc[0]
+        for var in sorted(set(summ.variant) - {REFERENCE}):
+            s = summ[(summ.variant == var) & (summ.velocity == v)]
+            if s.empty:
+                continue
+            s = s.iloc[0]
+            pairs = df[(df.velocity == v) & (df.variant == var)].merge(
+                df[(df.velocity == v) & (df.variant == REFERENCE)], on=["shift_x_dp", "shift_y_dp"], suffixes=("", "_ref"))
+            ratio = (pairs.F_d_mean / pairs.F_d_mean_ref - 1).to_numpy()
+            ramp = (pairs.loading_mean / pairs.loading_mean_ref - 1).to_numpy()
+            diff = s.F_d_mean - ref.F_d_mean
+            se = math.hypot(s.F_d_se, ref.F_d_se)
+            tol = max(REL_TOL * abs(ref.F_d_mean), SIGMA * se) if math.isfinite(se) else math.nan
+            out.append({"velocity": v, "variant": var, "realisations": int(len(pairs)),
+                        "F_d_mean": s.F_d_mean, "F_d_se": s.F_d_se, "ref_mean": ref.F_d_mean, "ref_se": ref.F_d_se,
+                        "rel_diff": diff / ref.F_d_mean, "combined_se": se, "tolerance": tol,
+                        "within": bool(abs(diff) <= tol) if math.isfinite(tol) else None,
+                        "detectable_rel": (SIGMA * se / ref.F_d_mean) if math.isfinite(se) else math.nan,
+                        "paired_rel": ratio.tolist(), "paired_mean": float(ratio.mean()) if len(ratio) else math.nan,
+                        "paired_sd": float(ratio.std(ddof=1)) if len(ratio) > 1 else math.nan,
+                        "ramp_rel": ramp.tolist(), "ramp_max_abs": float(np.abs(ramp).max()) if len(ramp) else math.nan,
+                        "same_removed": bool((pairs.removed == pairs.removed_ref).all()),
+                        "missed": int(pairs.missed.sum()),
+                        "cost_ratio": float(s.us_per_particle_step / ref.us_per_particle_step)})
+    return out
+
+
+STYLE = {"single": ("C0", "o"), "sphere": ("k", "s"), "twin": ("0.55", "D"), "facets": ("C3", "v")}
+
+
+def style(var):
+    return STYLE.get(var, ("C2", "^"))
+
+
+def figure(cfg, df, summ, hist, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    D = cfg["derived"]["D"]
+    vs = sorted(set(df.velocity))
+    fig, axes = plt.subplots(1, len(vs) + 1, figsize=(4.6 * (len(vs) + 1), 4.2), squeeze=False)
+    for ax, v in zip(axes[0], vs):
+        names = [n for n in ["single", "sphere", "twin", "facets"] + sorted(set(df.variant)) if n in set(df[df.velocity == v].variant)]
+        names = list(dict.fromkeys(names))
+        for i, var in enumerate(names):
+            g = df[(df.velocity == v) & (df.variant == var)]
+            c, mk = style(var)
+            ax.plot(np.full(len(g), i) + np.linspace(-0.15, 0.15, len(g)), g.F_d_mean, mk, color=c, alpha=0.6, ms=5)
+            s = summ[(summ.velocity == v) & (summ.variant == var)].iloc[0]
+            ax.errorbar([i + 0.3], [s.F_d_mean], yerr=[SIGMA * s.F_d_se if math.isfinite(s.F_d_se) else 0],
+                        fmt="_", color=c, ms=14, capsize=4, lw=2)
+        ref = summ[(summ.velocity == v) & (summ.variant == REFERENCE)]
+        if len(ref):
+            ax.axhspan(ref.F_d_mean.iloc[0] * (1 - REL_TOL), ref.F_d_mean.iloc[0] * (1 + REL_TOL), color="k", alpha=0.1,
+                       label="sphere body ± 3 %")
+        ax.set_xticks(range(len(names)))
+        ax.set_xticklabels(names, rotation=30, fontsize=8)
+        ax.set_ylabel(r"$\bar F_d$ (N)")
+        ax.set_title(f"v = {v:g} m/s: each realisation, mean ± 2 SE", fontsize=10)
+        ax.legend(fontsize=7)
+    ax = axes[0][-1]
+    v_show = 1.0 if 1.0 in vs else vs[-1]
+    r0 = realisations(cfg)[0]
+    for var in ["sphere", "twin", "single", "facets"] + sorted(set(df.variant)):
+        h = hist.get((var, v_show) + r0)
+        if h is not None and var not in [l.get_label() for l in ax.get_lines()]:
+            c, _ = style(var)
+            ax.plot(h.x / D, h.F_d, color=c, lw=1.2 if var in ("sphere", "single") else 0.8, label=var)
+    w0, w1 = cfg["drag"]["window_D"]
+    ax.axvspan(w0, w1, color="g", alpha=0.1, label="steady window")
+    ax.axvline(LOADING_D, color="k", ls=":", lw=1, label="end of compared ramp")
+    ax.set_xlabel("displacement / D")
+    ax.set_ylabel("$F_d$ (N)")
+    ax.set_title(f"histories, v = {v_show:g} m/s, shift ({r0[0]:g}, {r0[1]:g}) d_p", fontsize=10)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def report(cfg, df, summ, comp, path, failed):
+    ib = cfg["inbed"]
+    L = ["# In-bed check of the intruder contact (issue 8)", "",
+         f"Profile `{cfg['profile']}`, mesh {cfg['intruder']['mesh_dp']:g} d_p, law {cfg['drag']['law']}, "
+         f"{len(realisations(cfg))} realisations (bed shifts x {ib['shifts_x_dp']} d_p, y {ib['shifts_y_dp']} d_p), "
+         f"twin start offset {ib['twin_dx_dp']:g} d_p. Test: |mean - mean(sphere body)| <= max({REL_TOL:.0%} of it, "
+         f"{SIGMA:g} combined SE over realisations)." + (f" **{failed} run(s) failed.**" if failed else ""), "",
+         "| v (m/s) | variant | n | F̄_d (N) | sphere body (N) | diff | tolerance | within | 2 SE / F̄ | paired mean ± sd | ramp max | missed | cost × |",
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for c in comp:
+        L.append(f"| {c['velocity']:g} | {c['variant']} | {c['realisations']} | {c['F_d_mean']:.4g} ± {c['F_d_se']:.2g} | "
+                 f"{c['ref_mean']:.4g} ± {c['ref_se']:.2g} | {c['rel_diff']:+.1%} | {c['tolerance']:.3g} N | {c['within']} | "
+                 f"{c['detectable_rel']:.1%} | {c['paired_mean']:+.1%} ± {c['paired_sd']:.1%} | {c['ramp_max_abs']:.1%} | "
+                 f"{c['missed']} | {c['cost_ratio']:.2f} |")
+    L += ["", "2 SE / F̄: the smallest bias these realisations can detect. paired: per realisation, variant / sphere body - 1; "
+          f"the twin's spread is the chaos of the reference itself. ramp: mean F_d over x <= {LOADING_D:g} D, per realisation. "
+          "cost ×: us per particle-step against the sphere body.", "", "## Runs", "",
+          "| v | variant | shift x, y (d_p) | F̄_d (N) | block SE | ramp (N) | removed | us/particle-step |", "|---|---|---|---|---|---|---|---|"]
+    for r in df.sort_values(["velocity", "variant", "shift_y_dp", "shift_x_dp"]).itertuples():
+        L.append(f"| {r.velocity:g} | {r.variant} | {r.shift_x_dp:g}, {r.shift_y_dp:g} | {r.F_d_mean:.4g} | {r.F_d_stderr:.2g} | "
+                 f"{r.loading_mean:.4g} | {r.removed} | {r.us_per_particle_step:.3g} |")
+    with open(path, "w") as fh:
+        fh.write("\n".join(L) + "\n")
+
+
+def _override(cfg, key, val, lo, hi, what, lo_incl=False):
+    bad = [x for x in val if not (math.isfinite(x) and (lo <= x if lo_incl else lo < x) and x <= hi)]
+    if bad:
+        sys.exit(f"error: --{key.replace('_', '-')} {bad[0]!r} is out of range "
+                 f"(allowed: {lo:g} {'<=' if lo_incl else '<'} {what} <= {hi:g})")
+    cfg["inbed"][key] = val
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--profile", required=True)
+    ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--report-only", action="store_true")
+    ap.add_argument("--velocities", type=float, nargs="+", help="override inbed.velocities (recorded in config.json)")
+    ap.add_argument("--study-velocities", type=float, nargs="*", help="override inbed.study_velocities")
+    ap.add_argument("--mesh-dp", type=float, nargs="*", help="override inbed.mesh_dp")
+    ap.add_argument("--out", help="folder of the report and the check's config.json (default results/<profile>/inbed; "
+                                  "the runs stay under results/<profile>/inbed/bed-<checksum>/, shared)")
+    a = ap.parse_args(argv)
+    try:
+        cfg = resolve(a.profile)
+    except ConfigError as e:
+        sys.exit(f"config error in profile {a.profile!r}: {e}")
+    if a.velocities:
+        _override(cfg, "velocities", a.velocities, 0, 100, "v")
+    if a.study_velocities is not None:
+        _override(cfg, "study_velocities", a.study_velocities, 0, 100, "v")
+    if a.mesh_dp is not None:
+        _override(cfg, "mesh_dp", a.mesh_dp, 0.01, 1, "mesh edge (d_p)", lo_incl=True)
+    res = os.path.join(ROOT, "results", a.profile)
+    bed, stl = os.path.join(res, "bed", "bed.txt"), os.path.join(res, "shapes", "sphere.stl")
+    for p, how in ((bed, "make bed"), (stl, "make shapes")):
+        if not os.path.isfile(p):
+            sys.exit(f"error: {p} is missing (build it with `{how} PROFILE={a.profile}`)")
+    base = os.path.join(res, "inbed", bed_tag(bed))
+    out = os.path.abspath(a.out) if a.out else os.path.join(res, "inbed")
+    os.makedirs(base, exist_ok=True)
+    os.makedirs(out, exist_ok=True)
+    cfg_path = os.path.join(out, "config.json")
+    text = json.dumps(cfg, indent=1, sort_keys=True)
+    if not os.path.isfile(cfg_path) or open(cfg_path).read() != text:
+        with open(cfg_path + ".tmp", "w") as fh:
+            fh.write(text)
+        os.replace(cfg_path + ".tmp", cfg_path)
+    rel = lambda p: os.path.relpath(p, ROOT)
+    failed = 0
+    if not a.report_only:
+        tasks = [(f"{r[0]} v={r[1]:g} shift=({r[2]:g}, {r[3]:g})",
+                  command(cfg, rel(cfg_path), rel(bed), rel(stl), base, *r, rel(run_dir(base, *r))), run_dir(base, *r))
+                 for r in runs(cfg)]
+        failed = run_all(tasks, a.jobs, "inbed")
+    df, hist = collect(cfg, base)
+    if df.empty:
+        sys.exit(f"error: no finished runs under {base}")
+    summ = summarise(df)
+    comp = compare(df, summ)
+    df.to_csv(os.path.join(out, "inbed.csv"), index=False)
+    summ.to_csv(os.path.join(out, "summary.csv"), index=False)
+    with open(os.path.join(out, "comparison.json"), "w") as fh:
+        json.dump(comp, fh, indent=1, default=float)
+    figure(cfg, df, summ, hist, os.path.join(out, "inbed.png"))
+    report(cfg, df, summ, comp, os.path.join(out, "report.md"), failed)
+    print(f"[inbed] wrote {out}/report.md, inbed.csv, summary.csv, comparison.json, inbed.png", flush=True)
+    if failed:
+        sys.exit(f"error: {failed} in-bed run(s) failed (logs beside their folders in {base})")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,25 @@
+"""Independent runs (YADE or LIGGGHTS processes), a few at a time, each skipped when its meta.json
+exists: a killed check resumes where it stopped and never loses a finished run."""
+import os
+import subprocess
+from concurrent.futures import ThreadPoolExecutor
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def run_all(tasks, jobs, tag):
+    """tasks: [(label, command, out_dir)]. Each run logs to out_dir + '.log'; returns the number failed."""
+    todo = [t for t in tasks if not os.path.isfile(os.path.join(t[2], "meta.json"))]
+    print(f"[{tag}] {len(tasks) - len(todo)} runs done, {len(todo)} to run, {jobs} at a time", flush=True)
+
+    def one(t):
+        label, cmd, out = t
+        os.makedirs(os.path.dirname(out), exist_ok=True)
+        with open(out + ".log", "w") as log:
+            p = subprocess.run(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT)
+        print(f"[{tag}] {'done' if p.returncode == 0 else 'FAILED'}: {label} (log {out}.log)", flush=True)
+        return p.returncode
+
+    with ThreadPoolExecutor(max_workers=max(1, jobs)) as ex:
+        codes = list(ex.map(one, todo))
+    return sum(1 for c in codes if c != 0)

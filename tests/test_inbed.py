@@ -1,0 +1,53 @@
+"""Issue 8 in the bed: the meshed sphere with the single-surface contact against the same intruder
+as one YADE sphere body, over realisations (analysis/inbed.py, `make inbed PROFILE=ci`)."""
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from conftest import CI, ROOT, make
+
+pytestmark = pytest.mark.yade
+
+
+@pytest.fixture(scope="module")
+def comparison(ci_inputs):
+    """ci: 1 m/s, 8 realisations (bed shifts x 0, 3.5, 7, 10.5 d_p times y 0, 5.5 d_p), variants
+    single, sphere body and twin (sphere body started 4 um further). The raw-facet control (that
+    the check flags a wrong contact) and 0.1 m/s cost too much for CI: they are the study of
+    docs/intruder-contact.md, run with `python -m analysis.inbed --velocities 1 0.1 ...`."""
+    make("inbed")
+    comp = json.load(open(os.path.join(CI, "inbed", "comparison.json")))
+    return {(c["variant"], c["velocity"]): c for c in comp}
+
+
+def test_single_contact_matches_the_sphere_body_over_realisations(comparison):
+    """The issue's test: mean F_d over realisations within 3 % or 2 combined SE (over realisations)
+    of the sphere body's; in every realisation the same spheres removed, none missed by the
+    neighbour search, and the loading ramp (x <= 0.2 D, before the histories part) within 5 %."""
+    c = comparison[("single", 1.0)]
+    assert c["realisations"] == 8
+    assert c["same_removed"] and c["missed"] == 0
+    assert c["ramp_max_abs"] <= 0.05, c["ramp_rel"]
+    assert c["within"], (c["rel_diff"], c["tolerance"], c["paired_rel"])
+
+
+def test_report_and_figure_are_written(comparison):
+    for f in ("report.md", "inbed.csv", "summary.csv", "inbed.png", "config.json"):
+        assert os.path.getsize(os.path.join(CI, "inbed", f)) > 0, f
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--velocities", "-1"], ["--velocities", "-1", "0 < v <= 100"]),
+    (["--mesh-dp", "0"], ["--mesh-dp", "0.0", "mesh edge"]),
+    (["--profile", "nope"], ["nope"]),
+])
+def test_bad_inputs_fail_clearly(args, words, tmp_path):
+    argv = ([] if "--profile" in args else ["--profile", "ci"]) + args
+    p = subprocess.run([sys.executable, "-m", "analysis.inbed", *argv, "--report-only"], cwd=ROOT,
+                       capture_output=True, text=True)
+    assert p.returncode != 0
+    for w in words:
+        assert w in p.stderr, p.stderr
