@@ -113,3 +113,40 @@ def test_figures_written_and_missing_runs_reported(tmp_path):
     assert not ((t["shape"] == "sphere") & (t["v"] == 2.0)).any()  # no invented point
     table, hist, missing = results.load(cfg, str(R))
     assert missing == ["sphere/v2"]
+
+
+def _inbed_frame(rng, n, means, sd):
+    """Synthetic in-bed runs: per realisation, each variant's F_d drawn around its mean."""
+    rows = []
+    for k in range(n):
+        for var, mu in means.items():
+            rows.append({"variant": var, "velocity": 1.0, "shift_x_dp": float(k), "shift_y_dp": 0.0,
+                         "F_d_mean": rng.normal(mu, sd), "F_d_stderr": 1.0, "loading_mean": 50.0,
+                         "removed": 100, "particles": 2000, "missed": 0, "wall_time_s": 1.0,
+                         "us_per_particle_step": 2.0 if var == "single" else 1.0})
+    return pd.DataFrame(rows)
+
+
+def test_inbed_comparison_passes_noise_and_flags_a_bias():
+    """analysis.inbed.compare: over 200 synthetic checks of 8 realisations with a 15 % spread,
+    an unbiased variant passes about 95 % of the time (2 SE), one biased by 40 % (about 4
+    detectable-bias units here) almost never does."""
+    from analysis import inbed
+    rng = np.random.default_rng(7)
+    passed_null = passed_bias = 0
+    for _ in range(200):
+        df = _inbed_frame(rng, 8, {"sphere": 200.0, "single": 200.0, "facets": 280.0}, 30.0)
+        comp = {c["variant"]: c for c in inbed.compare(df, inbed.summarise(df))}
+        passed_null += comp["single"]["within"]
+        passed_bias += comp["facets"]["within"]
+        assert comp["single"]["cost_ratio"] == pytest.approx(2.0)
+    assert 0.88 <= passed_null / 200 <= 0.99
+    assert passed_bias / 200 <= 0.05
+
+
+def test_inbed_comparison_uses_the_relative_floor_when_the_spread_is_small():
+    from analysis import inbed
+    df = _inbed_frame(np.random.default_rng(1), 4, {"sphere": 200.0, "single": 205.0}, 0.5)
+    c = inbed.compare(df, inbed.summarise(df))[0]
+    assert c["tolerance"] == pytest.approx(0.03 * c["ref_mean"])  # 3 % of the sphere body's
+    assert c["within"] and c["paired_mean"] == pytest.approx(0.025, abs=0.01)
