@@ -131,6 +131,7 @@ def compare(df, summ):
             pairs = df[(df.velocity == v) & (df.variant == var)].merge(
                 df[(df.velocity == v) & (df.variant == REFERENCE)], on=["shift_x_dp", "shift_y_dp"], suffixes=("", "_ref"))
             ratio = (pairs.F_d_mean / pairs.F_d_mean_ref - 1).to_numpy()
+            pdiff = (pairs.F_d_mean - pairs.F_d_mean_ref).to_numpy()  # the ratio is ill-conditioned where the reference is small
             ramp = (pairs.loading_mean / pairs.loading_mean_ref - 1).to_numpy()
             diff = s.F_d_mean - ref.F_d_mean
             se = math.hypot(s.F_d_se, ref.F_d_se)
@@ -142,6 +143,8 @@ def compare(df, summ):
                         "detectable_rel": (SIGMA * se / ref.F_d_mean) if math.isfinite(se) else math.nan,
                         "paired_rel": ratio.tolist(), "paired_mean": float(ratio.mean()) if len(ratio) else math.nan,
                         "paired_sd": float(ratio.std(ddof=1)) if len(ratio) > 1 else math.nan,
+                        "paired_diff_mean": float(pdiff.mean()) if len(pdiff) else math.nan,
+                        "paired_diff_sd": float(pdiff.std(ddof=1)) if len(pdiff) > 1 else math.nan,
                         "ramp_rel": ramp.tolist(), "ramp_max_abs": float(np.abs(ramp).max()) if len(ramp) else math.nan,
                         "same_removed": bool((pairs.removed == pairs.removed_ref).all()),
                         "missed": int(pairs.missed.sum()),
@@ -209,14 +212,16 @@ def report(cfg, df, summ, comp, path, failed):
          f"{len(realisations(cfg))} realisations (bed shifts x {ib['shifts_x_dp']} d_p, y {ib['shifts_y_dp']} d_p), "
          f"twin start offset {ib['twin_dx_dp']:g} d_p. Test: |mean - mean(sphere body)| <= max({REL_TOL:.0%} of it, "
          f"{SIGMA:g} combined SE over realisations)." + (f" **{failed} run(s) failed.**" if failed else ""), "",
-         "| v (m/s) | variant | n | F̄_d (N) | sphere body (N) | diff | tolerance | within | 2 SE / F̄ | paired mean ± sd | ramp max | missed | cost × |",
-         "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+         "| v (m/s) | variant | n | F̄_d (N) | sphere body (N) | diff | tolerance | within | 2 SE / F̄ | paired diff (N) mean ± sd | paired ratio mean ± sd | ramp max | missed | cost × |",
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in comp:
         L.append(f"| {c['velocity']:g} | {c['variant']} | {c['realisations']} | {c['F_d_mean']:.4g} ± {c['F_d_se']:.2g} | "
                  f"{c['ref_mean']:.4g} ± {c['ref_se']:.2g} | {c['rel_diff']:+.1%} | {c['tolerance']:.3g} N | {c['within']} | "
-                 f"{c['detectable_rel']:.1%} | {c['paired_mean']:+.1%} ± {c['paired_sd']:.1%} | {c['ramp_max_abs']:.1%} | "
+                 f"{c['detectable_rel']:.1%} | {c['paired_diff_mean']:+.3g} ± {c['paired_diff_sd']:.3g} | "
+                 f"{c['paired_mean']:+.1%} ± {c['paired_sd']:.1%} | {c['ramp_max_abs']:.1%} | "
                  f"{c['missed']} | {c['cost_ratio']:.2f} |")
-    L += ["", "2 SE / F̄: the smallest bias these realisations can detect. paired: per realisation, variant / sphere body - 1; "
+    L += ["", "2 SE / F̄: the smallest bias these realisations can detect. paired: per realisation, variant - sphere body "
+          "and variant / sphere body - 1; "
           f"the twin's spread is the chaos of the reference itself. ramp: mean F_d over x <= {LOADING_D:g} D, per realisation. "
           "cost ×: us per particle-step against the sphere body.", "", "## Runs", "",
           "| v | variant | shift x, y (d_p) | F̄_d (N) | block SE | ramp (N) | removed | us/particle-step |", "|---|---|---|---|---|---|---|---|"]
