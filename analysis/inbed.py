@@ -9,7 +9,7 @@ cannot tell a contact bias from the bed's own spread. Variants, one run per velo
   single       the profile's meshed sphere with the project's contact (yade_scripts/intruder_contact.py)
   sphere       the same intruder as one YADE sphere body of radius D/2: the reference
   twin         the sphere body started inbed.twin_dx_dp further along x: the reference's own chaos
-  facets       raw YADE facets (2-9x over-count, solver notes): the control the check must flag
+  facets       raw YADE facets (2-9x over-count, solver notes): the control, what the check can see
   single_m<h>  the single contact on the sphere meshed at h d_p (inbed.mesh_dp)
                (these two: at inbed.study_velocities, on the first inbed.study_realisations)
 Runs are kept under results/<p>/inbed/bed-<checksum>/<variant>/v<v>_x<sx>_y<sy>/ (skipped when done:
@@ -133,14 +133,21 @@ def compare(df, summ):
             ratio = (pairs.F_d_mean / pairs.F_d_mean_ref - 1).to_numpy()
             pdiff = (pairs.F_d_mean - pairs.F_d_mean_ref).to_numpy()  # the ratio is ill-conditioned where the reference is small
             ramp = (pairs.loading_mean / pairs.loading_mean_ref - 1).to_numpy()
-            diff = s.F_d_mean - ref.F_d_mean
-            se = math.hypot(s.F_d_se, ref.F_d_se)
-            tol = max(REL_TOL * abs(ref.F_d_mean), SIGMA * se) if math.isfinite(se) else math.nan
-            out.append({"velocity": v, "variant": var, "realisations": int(len(pairs)),
-                        "F_d_mean": s.F_d_mean, "F_d_se": s.F_d_se, "ref_mean": ref.F_d_mean, "ref_se": ref.F_d_se,
-                        "rel_diff": diff / ref.F_d_mean, "combined_se": se, "tolerance": tol,
+            # the ramp, paired: before the histories part it is nearly deterministic, the sharper test
+            ramp_mean = float(ramp.mean()) if len(ramp) else math.nan
+            ramp_se = float(ramp.std(ddof=1) / math.sqrt(len(ramp))) if len(ramp) > 1 else math.nan
+            # the reference over the same realisations as the variant (the study runs on a subset)
+            k = len(pairs)
+            ref_mean = float(pairs.F_d_mean_ref.mean())
+            ref_se = float(pairs.F_d_mean_ref.std(ddof=1) / math.sqrt(k)) if k > 1 else math.nan
+            diff = s.F_d_mean - ref_mean
+            se = math.hypot(s.F_d_se, ref_se)
+            tol = max(REL_TOL * abs(ref_mean), SIGMA * se) if math.isfinite(se) else math.nan
+            out.append({"velocity": v, "variant": var, "realisations": int(k),
+                        "F_d_mean": s.F_d_mean, "F_d_se": s.F_d_se, "ref_mean": ref_mean, "ref_se": ref_se,
+                        "rel_diff": diff / ref_mean, "combined_se": se, "tolerance": tol,
                         "within": bool(abs(diff) <= tol) if math.isfinite(tol) else None,
-                        "detectable_rel": (SIGMA * se / ref.F_d_mean) if math.isfinite(se) else math.nan,
+                        "detectable_rel": (SIGMA * se / ref_mean) if math.isfinite(se) else math.nan,
                         "paired_rel": ratio.tolist(), "paired_mean": float(ratio.mean()) if len(ratio) else math.nan,
                         "paired_sd": float(ratio.std(ddof=1)) if len(ratio) > 1 else math.nan,
                         "paired_diff_mean": float(pdiff.mean()) if len(pdiff) else math.nan,
@@ -148,7 +155,9 @@ def compare(df, summ):
                         "ramp_rel": ramp.tolist(), "ramp_max_abs": float(np.abs(ramp).max()) if len(ramp) else math.nan,
                         "same_removed": bool((pairs.removed == pairs.removed_ref).all()),
                         "missed": int(pairs.missed.sum()),
-                        "cost_ratio": float(s.us_per_particle_step / ref.us_per_particle_step)})
+                        "cost_ratio": float(s.us_per_particle_step / ref.us_per_particle_step),
+                        "ramp_mean": ramp_mean, "ramp_se": ramp_se,
+                        "ramp_within": bool(abs(ramp_mean) <= max(REL_TOL, SIGMA * ramp_se)) if math.isfinite(ramp_se) else None})
     return out
 
 
@@ -211,14 +220,17 @@ def report(cfg, df, summ, comp, path, failed):
          f"Profile `{cfg['profile']}`, mesh {cfg['intruder']['mesh_dp']:g} d_p, law {cfg['drag']['law']}, "
          f"{len(realisations(cfg))} realisations (bed shifts x {ib['shifts_x_dp']} d_p, y {ib['shifts_y_dp']} d_p), "
          f"twin start offset {ib['twin_dx_dp']:g} d_p. Test: |mean - mean(sphere body)| <= max({REL_TOL:.0%} of it, "
-         f"{SIGMA:g} combined SE over realisations)." + (f" **{failed} run(s) failed.**" if failed else ""), "",
-         "| v (m/s) | variant | n | F̄_d (N) | sphere body (N) | diff | tolerance | within | 2 SE / F̄ | paired diff (N) mean ± sd | paired ratio mean ± sd | ramp max | missed | cost × |",
-         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+         f"{SIGMA:g} combined SE over realisations); the same rule on the paired loading ramps "
+         f"(x <= {LOADING_D:g} D, mean over realisations of variant / sphere body - 1)."
+         + (f" **{failed} run(s) failed.**" if failed else ""), "",
+         "| v (m/s) | variant | n | F̄_d (N) | sphere body (N) | diff | tolerance | within | 2 SE / F̄ | paired diff (N) mean ± sd | paired ratio mean ± sd | ramp mean ± SE | ramp within | ramp max | missed | cost × |",
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in comp:
         L.append(f"| {c['velocity']:g} | {c['variant']} | {c['realisations']} | {c['F_d_mean']:.4g} ± {c['F_d_se']:.2g} | "
                  f"{c['ref_mean']:.4g} ± {c['ref_se']:.2g} | {c['rel_diff']:+.1%} | {c['tolerance']:.3g} N | {c['within']} | "
                  f"{c['detectable_rel']:.1%} | {c['paired_diff_mean']:+.3g} ± {c['paired_diff_sd']:.3g} | "
-                 f"{c['paired_mean']:+.1%} ± {c['paired_sd']:.1%} | {c['ramp_max_abs']:.1%} | "
+                 f"{c['paired_mean']:+.1%} ± {c['paired_sd']:.1%} | {c['ramp_mean']:+.1%} ± {c['ramp_se']:.1%} | "
+                 f"{c['ramp_within']} | {c['ramp_max_abs']:.1%} | "
                  f"{c['missed']} | {c['cost_ratio']:.2f} |")
     L += ["", "2 SE / F̄: the smallest bias these realisations can detect. paired: per realisation, variant - sphere body "
           "and variant / sphere body - 1; "

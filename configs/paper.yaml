@@ -75,7 +75,7 @@ inbed:                     # issue 8, in the bed: facet sphere (single contact) 
   shifts_x_dp: [0.0, 7.0]  # project choice: realisations are the bed shifted in x and y (periodic);
   shifts_y_dp: [0.0, 5.5]  #   the window mean is chaotic, so it is compared over realisations
   twin_dx_dp: 1.0e-3       # project choice: the twin (sphere body started 4 um further) measures the chaos itself
-  study_velocities: [1.0]  # project choice: raw facets (the control the check must flag) and the mesh study
+  study_velocities: [1.0]  # project choice: raw facets (the control: can the check see a 2-9x over-count?) and the mesh study
   mesh_dp: [0.1, 0.05]     # issue 8: the mesh study (Table 1's 0.1 d_p and half of it)
   study_realisations: 4    # project choice: the control and the mesh study on the first 4 (cost)
   threads: 1               # YADE threads per contact-check run

@@ -15,9 +15,9 @@ pytestmark = pytest.mark.yade
 @pytest.fixture(scope="module")
 def comparison(ci_inputs):
     """ci: 1 m/s, 8 realisations (bed shifts x 0, 3.5, 7, 10.5 d_p times y 0, 5.5 d_p), variants
-    single, sphere body and twin (sphere body started 4 um further). The raw-facet control (that
-    the check flags a wrong contact) and 0.1 m/s cost too much for CI: they are the study of
-    docs/intruder-contact.md, run with `python -m analysis.inbed --velocities 1 0.1 ...`."""
+    single, sphere body and twin (sphere body started 4 um further). The raw-facet control (what
+    the check can see: on this bed, not the 2-5x over-count) and 0.1 m/s cost too much for CI:
+    they are the study of docs/intruder-contact.md (`python -m analysis.inbed --velocities 1 0.1 ...`)."""
     make("inbed")
     comp = json.load(open(os.path.join(CI, "inbed", "comparison.json")))
     return {(c["variant"], c["velocity"]): c for c in comp}
@@ -25,12 +25,14 @@ def comparison(ci_inputs):
 
 def test_single_contact_matches_the_sphere_body_over_realisations(comparison):
     """The issue's test: mean F_d over realisations within 3 % or 2 combined SE (over realisations)
-    of the sphere body's; in every realisation the same spheres removed, none missed by the
-    neighbour search, and the loading ramp (x <= 0.2 D, before the histories part) within 5 %."""
+    of the sphere body's; the same rule on the paired loading ramps (x <= 0.2 D, before the
+    histories part: the sharp one. Measured here: single +0.4 +- 0.5 %, twin +1.0 +- 0.6 %, raw
+    facets +5.3 +- 0.8 %, flagged; the window cannot see the facets, +1.8 % with 2 SE = 23 %);
+    in every realisation the same spheres removed and none missed by the neighbour search."""
     c = comparison[("single", 1.0)]
     assert c["realisations"] == 8
     assert c["same_removed"] and c["missed"] == 0
-    assert c["ramp_max_abs"] <= 0.05, c["ramp_rel"]
+    assert c["ramp_within"], (c["ramp_mean"], c["ramp_se"], c["ramp_rel"])
     assert c["within"], (c["rel_diff"], c["tolerance"], c["paired_rel"])
 
 
