@@ -161,11 +161,12 @@ def compare(df, summ):
     return out
 
 
-STYLE = {"single": ("C0", "o"), "sphere": ("k", "s"), "twin": ("0.55", "D"), "facets": ("C3", "v")}
+STYLE = {"single": ("C0", "o"), "sphere": ("k", "s"), "twin": ("0.55", "D"), "facets": ("C3", "v"),
+         "single_m0.1": ("C2", "^"), "single_m0.05": ("C4", "<")}
 
 
 def style(var):
-    return STYLE.get(var, ("C2", "^"))
+    return STYLE.get(var, ("C5", "^"))
 
 
 def figure(cfg, df, summ, hist, path):
