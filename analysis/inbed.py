@@ -27,7 +27,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.config import ConfigError, resolve
-from analysis.pool import ROOT, run_all
+from analysis.pool import ROOT, read_run, run_all
 from analysis.validate import bed_tag
 
 REL_TOL = 0.03    # issue 8: F_d within 3 % ...
@@ -88,11 +88,10 @@ def collect(cfg, base):
     D = cfg["derived"]["D"]
     rows, hist = [], {}
     for r in runs(cfg):
-        d = run_dir(base, *r)
-        if not os.path.isfile(os.path.join(d, "meta.json")):
+        done = read_run(run_dir(base, *r))
+        if done is None:
             continue
-        m = json.load(open(os.path.join(d, "meta.json")))
-        h = pd.read_csv(os.path.join(d, "force.csv"))
+        m, h = done
         hist[r] = h
         ic = m.get("intruder_contact") or {}
         rows.append({"variant": r[0], "velocity": r[1], "shift_x_dp": r[2], "shift_y_dp": r[3],

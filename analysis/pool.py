@@ -1,8 +1,11 @@
 """Independent runs (YADE or LIGGGHTS processes), a few at a time, each skipped when its meta.json
 exists: a killed check resumes where it stopped and never loses a finished run."""
+import json
 import os
 import subprocess
 from concurrent.futures import ThreadPoolExecutor
+
+import pandas as pd
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -23,3 +26,12 @@ def run_all(tasks, jobs, tag):
     with ThreadPoolExecutor(max_workers=max(1, jobs)) as ex:
         codes = list(ex.map(one, todo))
     return sum(1 for c in codes if c != 0)
+
+
+def read_run(out_dir):
+    """(meta, force.csv as a DataFrame) of a finished run, None while meta.json is missing."""
+    meta = os.path.join(out_dir, "meta.json")
+    if not os.path.isfile(meta):
+        return None
+    with open(meta) as fh:
+        return json.load(fh), pd.read_csv(os.path.join(out_dir, "force.csv"))

@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.config import ConfigError, resolve
-from analysis.pool import run_all
+from analysis.pool import read_run, run_all
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 LOADING_D = 0.1      # the loading ramp, before the first slip (earliest seen on the ci bed: 0.16 D; docs/validation.md)
@@ -86,11 +86,10 @@ def collect(cfg, base):
     n_ramp = int(round(LOADING_D * D / cfg["derived"]["record_interval"]))  # the same rows in both solvers
     rows, hist = [], {}
     for r in runs(cfg):
-        d = run_dir(base, *r)
-        if not os.path.isfile(os.path.join(d, "meta.json")):
+        done = read_run(run_dir(base, *r))
+        if done is None:
             continue
-        m = json.load(open(os.path.join(d, "meta.json")))
-        h = pd.read_csv(os.path.join(d, "force.csv"))
+        m, h = done
         hist[r] = h
         rows.append({"solver": r[0], "law": r[1], "velocity": r[2], "shift_dp": r[3],
                      "F_d_mean": m["F_d_mean"], "F_d_stderr": m["F_d_stderr"],
