@@ -275,7 +275,9 @@ def main(argv=None):
     runs_base = os.path.join(base, bed_tag(bed))
     failed = 0 if a.report_only else execute(cfg, cfg_path, runs_base, os.path.relpath(bed, ROOT), os.path.relpath(stl, ROOT), a.jobs)
     df, hist = collect(cfg, runs_base)
-    summ = summarise(df) if len(df) else pd.DataFrame()
+    if df.empty:  # nothing to report (e.g. --report-only on a rebuilt bed): say so, write nothing
+        sys.exit(f"error: no finished validation runs under {runs_base}")
+    summ = summarise(df)
     comp = comparison_a(df, summ) if len(df) else []
     df.to_csv(os.path.join(base, "validation.csv"), index=False)
     summ.to_csv(os.path.join(base, "summary.csv"), index=False)
