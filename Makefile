@@ -18,7 +18,7 @@ JOBS       ?= $(shell n=$$(( $$(nproc) / $(THREADS) )); [ $$n -ge 1 ] && echo $$
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:
 .SECONDARY:
-.PHONY: help setup config shapes figure2 bed runs figure3 figures test test-fast benchmark validate inbed clean
+.PHONY: help setup config shapes figure2 bed runs figure3 figures test test-fast benchmark convergence validate inbed clean
 
 ## help: list the targets (default)
 help:
@@ -90,7 +90,7 @@ _runs: $(RUN_METAS)
 $(R)/runs/%/meta.json: $(BED) $(R)/config.runs.json analysis/steady.py yade_scripts/drag.py yade_scripts/common.py \
                        yade_scripts/intruder_contact.py $$(R)/shapes/$$(firstword $$(subst /, ,$$*)).stl
 	$(RUN_PREFIX) $(YADE) -j$(THREADS) -n -x yade_scripts/drag.py $(CONFIG) $(BED) $(R)/shapes/$(word 1,$(subst /, ,$*)).stl $(patsubst v%,%,$(word 2,$(subst /, ,$*))) $(R)/runs/$*
-	@$(PY) -m analysis.sweep $(CONFIG) $(R)
+	@$(PY) -m analysis.sweep $(CONFIG) $(R) --jobs $(JOBS)
 
 ## figure3: F_d histories and mean drag against velocity (the headline result)
 figure3: config
@@ -105,11 +105,15 @@ figures: config
 $(R)/summary.md: $(RUN_METAS) $(R)/figures/figure2.png $(wildcard analysis/*.py)
 	$(PY) -m analysis.figures --config $(CONFIG) --results $(R)
 
-## benchmark: speed against error of the intruder contacts (sphere, v = 1 m/s) -> results/<p>/benchmark/
+## benchmark: the performance table (bed alone, sphere body, single contact at 0.2/0.1/0.05 d_p, raw facets, LIGGGHTS; default and tiled bed; 1-2 threads) -> results/<p>/benchmark/table.md
 benchmark: config
-	@$(SUB) $(R)/benchmark/benchmark.json
-$(R)/benchmark/benchmark.json: $(BED) $(R)/shapes/sphere.stl yade_scripts/drag.py yade_scripts/intruder_contact.py
-	$(PY) -m analysis.benchmark --config $(CONFIG) --bed $(BED) --stl $(R)/shapes/sphere.stl --out $(R)/benchmark --threads $(THREADS)
+	@$(SUB) $(BED)
+	$(PY) -m analysis.benchmark --profile $(PROFILE) $(BENCH_ARGS)
+
+## convergence: one knob at a time (configs/studies/convergence.yaml), sphere body, over realisations (issue 15) -> results/<p>/convergence/report.md
+convergence: config
+	@$(SUB) $(BED) $(R)/shapes/sphere.stl
+	$(PY) -m analysis.convergence --profile $(PROFILE) --jobs $$(nproc) $(CONV_ARGS)
 
 ## validate: the sphere case in YADE and LIGGGHTS (issue 7) -> results/<p>/validation/report.md
 validate: config

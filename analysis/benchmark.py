@@ -1,12 +1,21 @@
-"""Speed against error of the intruder-contact options, on a profile's bed and sphere intruder.
+"""The project's performance table: what one step costs, case by case, on the profile's bed and a
+tiled bed several times larger, at 1 and 2 threads, median of repeats.
 
-python -m analysis.benchmark --config CONFIG.json --bed BED --stl SPHERE.stl --out DIR [--v 1.0]
+    python -m analysis.benchmark --profile P [--repeats 3] [--steps N] [--tiles NX NY] [--tiny]
 
-Runs drag.py three times (contact single, sphere body, raw facets) and writes
-DIR/benchmark.json and DIR/benchmark.csv: wall time of the driven phase,
-particle-steps, us per particle-step, F_d with its standard error, and the
-error of F_d against the sphere-body reference. Machine and provenance are
-recorded. Speed is measured here, never asserted in a test.
+Cases (sphere intruder, v = 1 m/s, `drag.py --bench-steps`: settle, then N driven steps with
+YADE's timing on; no result files):
+  bed            the bed alone (same law, no intruder): YADE's kernel on this scene
+  bed_vd<x>      the bed alone at other collider Verlet distances (drag.verlet_dist_dp = x)
+  sphere         the intruder as one YADE sphere body
+  single_m<h>    the single-surface contact on a sphere meshed at h d_p (0.2 / 0.1 / 0.05)
+  facets         raw YADE facets at the profile's mesh (the over-counting control)
+  liggghts       LIGGGHTS 3.8.0, same bed, the cross-check's matched law, one process
+                 (whole-run wall time over settle + drive steps: it includes reading the bed)
+Writes results/<p>/benchmark/: benchmark.csv (every repeat), table.csv and table.md (medians,
+overhead against the bed alone), engines.csv (YADE's per-engine breakdown), profile_*.txt (a
+Python profile of the intruder step), benchmark.png, machine.json. Speed is measured here,
+never asserted in a test; `--tiny` (CI) runs one repeat of a few cases to keep it working.
 """
 import argparse
 import json
@@ -17,36 +26,258 @@ import sys
 
 import pandas as pd
 
+from analysis.config import resolve
+from analysis.pool import ROOT
+
+sys.path.insert(0, os.path.join(ROOT, "yade_scripts"))
+import bedfile  # noqa: E402  (stdlib only)
+
+VELOCITY = 1.0
+MESHES = (0.2, 0.1, 0.05)
+VERLET = (0.025, 0.1, 0.2375)   # besides the profile's own drag.verlet_dist_dp
+
+
+def machine():
+    cpu = "unknown"
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    mem = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2 ** 30
+    yade = subprocess.run(["dpkg-query", "-W", "-f=${Version}", "yade"], capture_output=True, text=True).stdout
+    lig = subprocess.run(["dpkg-query", "-W", "-f=${Version}", "liggghts"], capture_output=True, text=True).stdout
+    return {"cpu": cpu, "cores": os.cpu_count(), "memory_GiB": round(mem, 1), "host": platform.node(),
+            "os": platform.platform(), "yade": yade or "unknown", "liggghts": lig or "unknown"}
+
+
+def sphere_stl(d, mesh_dp, cfg):
+    """A sphere intruder at mesh h (shapegen, the venv), cached under d/shapes/."""
+    out = os.path.join(d, "shapes", f"m{mesh_dp:g}")
+    stl = os.path.join(out, "sphere.stl")
+    if not os.path.isfile(stl):
+        from shapegen.__main__ import write_shape
+        from shapegen.mesh import make_shape
+        i = cfg["intruder"]
+        write_shape(make_shape(None, 0.0, 1, cfg["bed"]["d_p"], i["diameter_dp"], mesh_dp, i["harmonic_degree"]),
+                    out, "sphere")
+    return stl
+
+
+def tiled_bed(d, bed, nx, ny):
+    path = os.path.join(d, f"bed_x{nx}x{ny}", "bed.txt")
+    if not os.path.isfile(path):
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        cell, spheres = bedfile.read_bed(bed)
+        c2, s2 = bedfile.tile(cell, spheres, nx, ny)
+        bedfile.write_bed(path, c2, s2, profile=f"tiled {nx}x{ny} of {bed}")
+    return path
+
+
+def write_cfg(d, name, cfg):
+    path = os.path.join(d, "configs", name + ".json")
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    text = json.dumps(cfg, indent=1, sort_keys=True)
+    if not (os.path.isfile(path) and open(path).read() == text):
+        with open(path + ".tmp", "w") as fh:
+            fh.write(text)
+        os.replace(path + ".tmp", path)
+    return path
+
+
+def plan(profile, d, steps, tiles, tiny):
+    """[(case, bed label, threads, command, out_dir, result file)] for one repeat."""
+    cfg = resolve(profile)
+    bed = os.path.join(ROOT, "results", profile, "bed", "bed.txt")
+    beds = {"default": bed} if tiny else {"default": bed, f"x{tiles[0]}x{tiles[1]}": tiled_bed(d, bed, *tiles)}
+    base = write_cfg(d, "base", cfg)
+    settle = "50" if tiny else "200"
+    yade = os.environ.get("YADE", "yade")
+    cases = []
+
+    def yade_case(case, bedl, threads, cfgp, stl, contact, profile_step=False):
+        out = os.path.join(d, "runs", bedl, f"{case}_t{threads}")
+        cmd = [yade, f"-j{threads}", "-n", "-x", "yade_scripts/drag.py", cfgp, beds[bedl], stl, str(VELOCITY), out,
+               "--contact", contact, "--bench-steps", str(steps[bedl]), "--settle-steps", settle]
+        if profile_step:
+            cmd.append("--bench-profile")
+        cases.append((case, bedl, threads, cmd, out, "bench.json"))
+
+    prof_mesh = cfg["intruder"]["mesh_dp"]
+    meshes = (prof_mesh,) if tiny else MESHES
+    for bedl in beds:
+        big = bedl != "default"
+        for threads in ((1,) if tiny else (1, 2)):
+            yade_case("bed", bedl, threads, base, sphere_stl(d, prof_mesh, cfg), "none")
+            yade_case("sphere", bedl, threads, base, sphere_stl(d, prof_mesh, cfg), "sphere")
+            for h in ((0.1,) if big and not tiny else meshes):
+                yade_case(f"single_m{h:g}", bedl, threads, base, sphere_stl(d, h, cfg), "single")
+            if not big and not tiny:
+                yade_case("facets", bedl, threads, base, sphere_stl(d, prof_mesh, cfg), "facets")
+        if not big and not tiny:
+            for vd in VERLET:
+                if vd != cfg["drag"]["verlet_dist_dp"]:
+                    c = write_cfg(d, f"vd{vd:g}", resolve(profile, overrides={"drag.verlet_dist_dp": vd}))
+                    yade_case(f"bed_vd{vd:g}", bedl, 1, c, sphere_stl(d, prof_mesh, cfg), "none")
+    if not tiny:
+        # LIGGGHTS: a short run of the matched law (travel = the benchmark's steps), one process
+        n = steps["default"]
+        travel = n * VELOCITY * cfg["derived"]["dt"] / cfg["derived"]["D"]
+        lc = resolve(profile, overrides={"drag.travel_D": round(travel, 4), "drag.window_D": [0.0, round(travel, 4)],
+                                          "drag.record_interval_D": round(travel / 10, 5), "drag.settle_steps": int(settle),
+                                          "drag.settle_damping": 0.0})
+        lcp = write_cfg(d, "liggghts", lc)
+        out = os.path.join(d, "runs", "default", "liggghts_t1")
+        cases.append(("liggghts", "default", 1, [sys.executable, "-m", "liggghts.run", lcp, bed,
+                                                 sphere_stl(d, prof_mesh, cfg), str(VELOCITY), out, "--law", "matched"],
+                      out, "meta.json"))
+        # the YADE run of the same law and length, for the ratio
+        yade_case("single_matched", "default", 1, lcp, sphere_stl(d, prof_mesh, cfg), "single")
+        cases[-1][3].extend(["--law", "matched"])
+    # one Python profile of the intruder step at the paper's mesh (slower: not a timing row)
+    yade_case("profile_single_m0.1" if not tiny else f"profile_single_m{prof_mesh:g}", "default", 1, base,
+              sphere_stl(d, 0.1 if not tiny else prof_mesh, cfg), "single", profile_step=True)
+    return cfg, cases
+
+
+def run_case(cmd, out, result):
+    if os.path.isfile(os.path.join(out, result)):
+        return True
+    os.makedirs(os.path.dirname(out), exist_ok=True)
+    with open(out + ".log", "w") as log:
+        p = subprocess.run(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT)
+    if p.returncode:
+        print(f"[benchmark] FAILED: {' '.join(cmd)} (log {out}.log)", file=sys.stderr)
+    return p.returncode == 0
+
+
+def read_case(case, bedl, threads, out, result, rep):
+    m = json.load(open(os.path.join(out, result)))
+    if result == "meta.json":   # LIGGGHTS: whole-run wall over settle + drive steps
+        steps = m["steps_driven"] + m["config"]["drag"]["settle_steps"]
+        return {"case": case, "bed": bedl, "threads": threads, "repeat": rep, "particles": m["particles"],
+                "steps": steps, "wall_s": m["wall_time_s"], "us_per_particle_step": m["us_per_particle_step"],
+                "maxrss_MiB": float("nan"), "intruder_s": float("nan"), "interaction_loop_s": float("nan"),
+                "collider_s": float("nan"), "collider_runs": float("nan"), "pairs": float("nan")}
+    eng = {e["engine"]: e for e in m["engines"]}
+    return {"case": case, "bed": bedl, "threads": threads, "repeat": rep, "particles": m["particles"],
+            "steps": m["steps"], "wall_s": m["wall_s"], "us_per_particle_step": m["us_per_particle_step"],
+            "maxrss_MiB": m["maxrss_MiB"], "intruder_s": eng["intruder"]["s"],
+            "interaction_loop_s": eng["InteractionLoop"]["s"], "collider_s": eng["collider"]["s"],
+            "collider_runs": eng["collider"]["count"], "pairs": m["pairs"]}
+
+
+def table(rows):
+    t = pd.DataFrame(rows)
+    med = t.groupby(["bed", "case", "threads"], sort=False).agg(
+        particles=("particles", "first"), steps=("steps", "first"), repeats=("repeat", "count"),
+        us_per_particle_step=("us_per_particle_step", "median"),
+        us_min=("us_per_particle_step", "min"), us_max=("us_per_particle_step", "max"),
+        ms_per_step=("wall_s", "median"), intruder_ms_per_step=("intruder_s", "median"),
+        maxrss_MiB=("maxrss_MiB", "median")).reset_index()
+    med["ms_per_step"] = 1e3 * med["ms_per_step"] / med["steps"]
+    med["intruder_ms_per_step"] = 1e3 * med["intruder_ms_per_step"] / med["steps"]
+    ref = med[med.case == "bed"].set_index(["bed", "threads"])["ms_per_step"]
+    med["overhead_vs_bed"] = [row.ms_per_step / ref.get((row.bed, row.threads), float("nan")) - 1
+                              if row.case != "liggghts" else float("nan") for row in med.itertuples()]
+    return t, med
+
+
+def write_md(path, med, mach, profile):
+    lines = [f"# Benchmark, profile `{profile}`", "",
+             f"Machine: {mach['cpu']}, {mach['cores']} cores, {mach['memory_GiB']} GiB; YADE {mach['yade']}, "
+             f"LIGGGHTS {mach['liggghts']}. Sphere intruder at v = {VELOCITY:g} m/s, first driven steps after "
+             "a short settle; medians over the repeats (min-max in brackets). `overhead` is the step time "
+             "against the bed alone on the same bed and threads.", "",
+             "| bed | case | threads | spheres | steps | µs / particle-step | ms / step | intruder ms / step | overhead | peak RSS MiB |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in med.itertuples():
+        lines.append(f"| {r.bed} | {r.case} | {r.threads} | {r.particles} | {r.steps} | {r.us_per_particle_step:.3g} "
+                     f"[{r.us_min:.3g}-{r.us_max:.3g}] | {r.ms_per_step:.3g} | {r.intruder_ms_per_step:.3g} | "
+                     f"{r.overhead_vs_bed:+.0%} | {r.maxrss_MiB:.0f} |")
+    with open(path + ".tmp", "w") as fh:
+        fh.write("\n".join(lines).replace("nan", "–").replace("+nan%", "–") + "\n")
+    os.replace(path + ".tmp", path)
+
+
+def plot(path, med):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    for ax, bedl in zip(axes, med.bed.unique()):
+        s = med[med.bed == bedl]
+        labels = s.case.unique().tolist()
+        for k, th in enumerate(sorted(s.threads.unique())):
+            v = s[s.threads == th].set_index("case").reindex(labels)["us_per_particle_step"]
+            ax.bar([i + 0.4 * k for i in range(len(labels))], v, width=0.4, label=f"{th} thread(s)")
+        ax.set_xticks([i + 0.2 for i in range(len(labels))]); ax.set_xticklabels(labels, rotation=45, ha="right")
+        ax.set_ylabel("µs per particle-step"); ax.set_title(f"bed {bedl} ({int(s.particles.max())} spheres)")
+        ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
 
 def main(argv=None):
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--config", required=True); ap.add_argument("--bed", required=True)
-    ap.add_argument("--stl", required=True); ap.add_argument("--out", required=True)
-    ap.add_argument("--v", type=float, default=1.0); ap.add_argument("--threads", type=int, default=1)
+    ap = argparse.ArgumentParser(description="the project's performance table")
+    ap.add_argument("--profile", required=True)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--steps", type=int, default=1500, help="driven steps on the profile's bed")
+    ap.add_argument("--big-steps", type=int, default=400, help="driven steps on the tiled bed")
+    ap.add_argument("--tiles", type=int, nargs=2, default=[2, 3], metavar=("NX", "NY"))
+    ap.add_argument("--tiny", action="store_true", help="CI: one repeat of a few cases on the profile's bed")
+    ap.add_argument("--out")
     a = ap.parse_args(argv)
-    rows = []
-    for contact in ("sphere", "single", "facets"):
-        out = os.path.join(a.out, f"{contact}_v{a.v:g}")
-        if not os.path.isfile(os.path.join(out, "meta.json")):
-            subprocess.run(["yade", f"-j{a.threads}", "-n", "-x", "yade_scripts/drag.py", a.config, a.bed, a.stl,
-                            str(a.v), out, "--contact", contact], check=True)
-        m = json.load(open(os.path.join(out, "meta.json")))
-        rows.append({"contact": contact, "v": a.v, "F_d": m["F_d_mean"], "F_d_se": m["F_d_stderr"],
-                     "drive_wall_s": m["drive_wall_time_s"], "steps": m["steps_driven"], "particles": m["particles"],
-                     "particle_steps": m["steps_driven"] * m["particles"],
-                     "us_per_particle_step": m["us_per_particle_step"], "threads": a.threads})
-    t = pd.DataFrame(rows)
-    ref = float(t.loc[t.contact == "sphere", "F_d"].iloc[0])
-    t["rel_error_vs_sphere_body"] = t["F_d"] / ref - 1
-    t["cost_vs_sphere_body"] = t["drive_wall_s"] / float(t.loc[t.contact == "sphere", "drive_wall_s"].iloc[0])
-    os.makedirs(a.out, exist_ok=True)
-    t.to_csv(os.path.join(a.out, "benchmark.csv"), index=False)
-    info = {"machine": {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
-                        "host": platform.node(), "python": sys.version.split()[0]},
-            "config": a.config, "rows": rows}
-    with open(os.path.join(a.out, "benchmark.json"), "w") as fh:
-        json.dump(info, fh, indent=1)
-    print(t.to_string(index=False))
+    for k in ("repeats", "steps", "big_steps"):
+        if getattr(a, k) < 1:
+            sys.exit(f"error: --{k.replace('_', '-')} {getattr(a, k)} is out of range (allowed: an integer >= 1)")
+    if min(a.tiles) < 1 or a.tiles[0] * a.tiles[1] < 2:
+        sys.exit(f"error: --tiles {a.tiles} out of range (allowed: integers >= 1, at least 2 tiles)")
+    d = a.out or os.path.join(ROOT, "results", a.profile, "benchmark")
+    os.makedirs(d, exist_ok=True)
+    repeats = 1 if a.tiny else a.repeats
+    steps = {"default": a.steps, f"x{a.tiles[0]}x{a.tiles[1]}": a.big_steps}
+    cfg, cases = plan(a.profile, d, steps, a.tiles, a.tiny)
+    rows, failed = [], 0
+    total = len(cases) * repeats
+    for rep in range(repeats):   # repeats outermost: a slow spell of the machine spreads over cases
+        for k, (case, bedl, threads, cmd, out, result) in enumerate(cases):
+            if case.startswith("profile_") and rep:
+                continue
+            o = f"{out}_r{rep}" if not case.startswith("profile_") else out
+            cmd = [c if c != out else o for c in cmd]
+            print(f"[benchmark] {rep * len(cases) + k + 1}/{total}: {bedl} {case} {threads} thread(s), repeat {rep + 1}",
+                  flush=True)
+            if not run_case(cmd, o, result):
+                failed += 1
+                continue
+            if not case.startswith("profile_"):
+                rows.append(read_case(case, bedl, threads, o, result, rep))
+            else:
+                with open(os.path.join(o, "bench_profile.txt")) as fh, \
+                        open(os.path.join(d, f"{case}.txt"), "w") as g:
+                    g.write(fh.read())
+    if failed:
+        sys.exit(f"error: {failed} benchmark runs failed (logs beside their folders under {d}/runs); "
+                 "the table is not written")
+    t, med = table(rows)
+    mach = machine()
+    t.to_csv(os.path.join(d, "benchmark.csv"), index=False)
+    med.to_csv(os.path.join(d, "table.csv"), index=False)
+    eng = []
+    for case, bedl, threads, cmd, out, result in cases:
+        if result == "bench.json" and not case.startswith("profile_"):
+            m = json.load(open(os.path.join(f"{out}_r0", "bench.json")))
+            eng += [{"bed": bedl, "case": case, "threads": threads, "engine": e["engine"], "s": e["s"],
+                     "ms_per_step": 1e3 * e["s"] / m["steps"], "count": e["count"]} for e in m["engines"]]
+    pd.DataFrame(eng).to_csv(os.path.join(d, "engines.csv"), index=False)
+    with open(os.path.join(d, "machine.json"), "w") as fh:
+        json.dump(dict(mach, profile=a.profile, repeats=repeats, steps=steps), fh, indent=1)
+    write_md(os.path.join(d, "table.md"), med, mach, a.profile)
+    plot(os.path.join(d, "benchmark.png"), med)
+    print(open(os.path.join(d, "table.md")).read())
     return 0
 
 

@@ -79,6 +79,7 @@ SCHEMA = {
     "drag.settle_steps": ("int", 0, None, "steps with the intruder at rest before it is driven"),
     "drag.settle_damping": ("float", 0.0, 0.99, "Cundall damping of the settle phase only"),
     "drag.skin_dp": ("float", POS, 2.0, "neighbour-list skin of the intruder contact, in d_p"),
+    "drag.verlet_dist_dp": ("float", POS, 1.0, "collider Verlet distance (InsertionSortCollider.verletDist), in d_p"),
     "drag.start_x_dp": ("float", 0.0, None, "start position of the intruder centroid along x, in d_p"),
     "drag.vtk_at_D": ("floats", 0.0, 100.0, "VTK snapshots, displacement in D"),
     "validation.velocities": ("floats", POS, 100.0, "cross-solver check velocities (m/s)"),
@@ -307,8 +308,19 @@ def velocity_tag(v):
     return f"v{v:g}"
 
 
-def resolve(name, config_dir=None):
-    cfg = validate(load_raw(name, config_dir))
+def resolve(name, config_dir=None, overrides=None):
+    """Effective config of profile `name`; `overrides` ({"drag.law": "mindlin", ...}, dotted keys)
+    are applied over the profile before validation, so a variant is checked like a profile."""
+    raw = load_raw(name, config_dir)
+    for key, v in (overrides or {}).items():
+        if key not in SCHEMA:
+            raise ConfigError(f"override {key!r} is not a config key (known: see analysis/config.py SCHEMA)")
+        node = raw
+        *path, last = key.split(".")
+        for part in path:
+            node = node.setdefault(part, {})
+        node[last] = v
+    cfg = validate(raw)
     cfg.pop("inherits", None)
     cfg["derived"] = derived(cfg)
     return cfg
@@ -318,10 +330,10 @@ def resolve(name, config_dir=None):
 # change elsewhere in the profile (a velocity, a plot window) does not rebuild the bed or the shapes.
 STAGE_KEYS = {
     "shapes": ["bed.d_p", "intruder.diameter_dp", "intruder.mesh_dp", "intruder.harmonic_degree"],
-    "bed": ["material", "gravity", "bed", "intruder.diameter_dp", "drag.dt_fraction", "drag.law"],
+    "bed": ["material", "gravity", "bed", "intruder.diameter_dp", "drag.law"],  # bed.py reads no drag dt
     "runs": ["material", "gravity", "bed", "intruder.diameter_dp", "intruder.mesh_dp", "intruder.harmonic_degree",
              "drag.dt", "drag.dt_fraction", "drag.law", "drag.intruder_contact", "drag.travel_D", "drag.window_D",
-             "drag.record_interval_D", "drag.settle_steps", "drag.settle_damping", "drag.skin_dp",
+             "drag.record_interval_D", "drag.settle_steps", "drag.settle_damping", "drag.skin_dp", "drag.verlet_dist_dp",
              "drag.start_x_dp", "drag.vtk_at_D"],
 }
 

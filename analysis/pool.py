@@ -10,9 +10,10 @@ import pandas as pd
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
-def run_all(tasks, jobs, tag):
-    """tasks: [(label, command, out_dir)]. Each run logs to out_dir + '.log'; returns the number failed."""
-    todo = [t for t in tasks if not os.path.isfile(os.path.join(t[2], "meta.json"))]
+def run_all(tasks, jobs, tag, done_file="meta.json"):
+    """tasks: [(label, command, out_dir)], each done once out_dir/done_file exists (written last).
+    Each run logs to out_dir + '.log'; returns the number failed."""
+    todo = [t for t in tasks if not os.path.isfile(os.path.join(t[2], done_file))]
     print(f"[{tag}] {len(tasks) - len(todo)} runs done, {len(todo)} to run, {jobs} at a time", flush=True)
 
     def one(t):

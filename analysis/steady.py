@@ -28,3 +28,25 @@ def steady_mean(x, F, weights, window, blocks=BLOCKS):
     parts = np.array_split(np.arange(len(xs)), blocks)
     bm = np.array([np.sum(Fs[p] * ws[p]) / np.sum(ws[p]) for p in parts])
     return mean, float(bm.std(ddof=1) / math.sqrt(blocks)), blocks
+
+
+def window_trend(x, F, weights, window, blocks=BLOCKS):
+    """(relative change of F over the window, its t statistic): a straight line fitted to the
+    window's block means (so neighbouring rows' correlation does not inflate t). A steady window
+    has a change near 0; a run still climbing shows a large change at a large t."""
+    x, F, weights = (np.asarray(a, float) for a in (x, F, weights))
+    m = (x > window[0]) & (x <= window[1] * (1 + 1e-9))
+    if m.sum() < blocks or blocks < 3:
+        return float("nan"), float("nan")
+    xs, Fs, ws = x[m], F[m], weights[m]
+    parts = np.array_split(np.arange(len(xs)), blocks)
+    bx = np.array([np.sum(xs[p] * ws[p]) / np.sum(ws[p]) for p in parts])
+    bF = np.array([np.sum(Fs[p] * ws[p]) / np.sum(ws[p]) for p in parts])
+    A = np.vstack([bx - bx.mean(), np.ones(blocks)]).T
+    (slope, mean), res, *_ = np.linalg.lstsq(A, bF, rcond=None)
+    resid = bF - A @ np.array([slope, mean])
+    s2 = float(resid @ resid) / (blocks - 2)
+    se = math.sqrt(s2 / float(((bx - bx.mean()) ** 2).sum()))
+    change = slope * (window[1] - window[0]) / mean if mean else float("nan")
+    t = slope / se if se > 0 else (float("inf") if slope else 0.0)
+    return float(change), float(t)

@@ -209,7 +209,7 @@ def servo_run(h, cfg, label, max_steps, chunk=100, relax=1.0):
     b = cfg["bed"]
     p = b["pressure"]
     Lx, Ly, H = cfg["derived"]["cell"]
-    prog = Progress(f"bed {label}")
+    prog = Progress(f"bed {label}", known_end=False)
     h["plate_ctl"].active = True
     steps = 0
     ok_count = 0
@@ -234,7 +234,7 @@ def servo_run(h, cfg, label, max_steps, chunk=100, relax=1.0):
 def pour(h, cfg, max_steps, chunk=200):
     """Let the cloud settle under gravity without the plate, then bring the plate down onto it."""
     b = cfg["bed"]
-    prog = Progress("bed pour")
+    prog = Progress("bed pour", known_end=False)
     steps = 0
     while steps < max_steps:
         O.run(chunk, True)

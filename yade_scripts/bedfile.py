@@ -76,3 +76,15 @@ def read_bed(path):
     if not (Lx > 0 and Ly > 0 and z1 > z0):
         raise BedFileError(f"bed file {path!r}: bad cell {cell}")
     return cell, spheres
+
+
+def tile(cell, spheres, nx, ny):
+    """The bed repeated nx times along x and ny times along y: (cell, spheres) of a periodic bed
+    nx*Lx by ny*Ly. Every contact across the old periodic boundary is a contact between tiles,
+    so the tiled bed is in the same equilibrium (a bed with period Lx, Ly inside a larger cell:
+    for benchmarks and the box study, never a substitute for an independently built bed)."""
+    if not (isinstance(nx, int) and isinstance(ny, int) and nx >= 1 and ny >= 1):
+        raise ValueError(f"tile counts {nx!r}, {ny!r}: allowed integers >= 1")
+    Lx, Ly, z0, z1 = cell
+    out = [(x + i * Lx, y + j * Ly, z, r, f) for j in range(ny) for i in range(nx) for x, y, z, r, f in spheres]
+    return (nx * Lx, ny * Ly, z0, z1), out

@@ -6,12 +6,12 @@ import json
 import math
 import os
 import sys
-import time
 
 import yade
 from yade import wrapper
 
 from gitinfo import git_commit
+from progress import Progress  # noqa: F401  (stdlib only; re-exported for the scenes)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 O = yade.Omega()
@@ -105,19 +105,3 @@ def critical_time(cfg, young):
     """sqrt(m_min / kn_max) of a sphere-sphere contact at Young's modulus `young`."""
     d = cfg["derived"]
     return math.sqrt(d["m_min"] / (young * d["r_max"]))
-
-
-class Progress:
-    """Console progress lines: at most one every `every` seconds of wall time."""
-
-    def __init__(self, label, every=10.0):
-        self.label, self.every, self.t0, self.last = label, every, time.time(), 0.0
-
-    def __call__(self, fraction, text, force=False):
-        now = time.time()
-        if not force and now - self.last < self.every:
-            return
-        self.last = now
-        el = now - self.t0
-        eta = el * (1 - fraction) / fraction if fraction > 1e-9 else float("nan")
-        print(f"[{self.label}] {100 * fraction:5.1f} %  {text}  elapsed {el:6.0f} s  ETA {eta:6.0f} s", flush=True)

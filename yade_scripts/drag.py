@@ -3,8 +3,9 @@
 Headless:  yade -jN -n -x yade_scripts/drag.py CONFIG.json BED.txt SHAPE.stl VELOCITY OUT_DIR [options]
 Console:   yade yade_scripts/drag.py CONFIG.json BED.txt SHAPE.stl VELOCITY OUT_DIR
            (scene built and ready to step: O.step(), O.run(); RUN.finish() writes the results)
-Options:   --contact single|facets|sphere   override drag.intruder_contact (facets = raw YADE
-                                            facets, sphere = one YADE sphere body of radius D/2)
+Options:   --contact single|facets|sphere|none   override drag.intruder_contact (facets = raw YADE
+                                            facets, sphere = one YADE sphere body of radius D/2,
+                                            none = the bed alone, for benchmarks)
            --x0-dp X                        start x of the centroid in d_p (drag.start_x_dp)
            --shift-dp S                     shift the bed along x by S d_p (periodic; realisations)
            --shift-y-dp S                   shift the bed along y by S d_p (periodic; realisations)
@@ -12,6 +13,12 @@ Options:   --contact single|facets|sphere   override drag.intruder_contact (face
                                             under the same law); matched = the cross-check's law (docs/validation.md):
                                             constant kn, kt as LIGGGHTS hooke/stiffness, EPSD
                                             rolling with LIGGGHTS' R*, the mesh a flat wall
+           --bench-steps N                  benchmark: drive N steps with YADE's timing on and write
+                                            OUT_DIR/bench.json (cost, engine breakdown, memory) only;
+                                            no force.csv/meta.json (not a result)
+           --bench-profile                  with --bench-steps: also a Python profile of the intruder
+                                            step (OUT_DIR/bench_profile.txt; slows the run)
+           --settle-steps N                 override drag.settle_steps
 
 The intruder contact is yade_scripts/intruder_contact.py (one contact per sphere
 against the true surface). A zero-stiffness "proxy" sphere of radius
@@ -47,17 +54,23 @@ V_MAX = 100.0  # m/s: allowed velocity range is (0, V_MAX]
 # facets never meet facets (the candidate pairs would triple the cost, solver notes) nor the proxy.
 MASK_SPHERE, MASK_FACET, MASK_PROXY, MASK_FACET_SELF = 0b101, 0b011, 0b100, 0b010
 FACET_SUM_EVERY = 10  # raw-facet mode: Python sum over thousands of facets, every 10th step only
+# bookkeeping that needs no per-step value (bed kinetic energy, the sphere body's contact count)
+# is sampled every SAMPLE_EVERY steps; the force is summed every step
+SAMPLE_EVERY = 10
 
 
 def parse(argv):
     ap = argparse.ArgumentParser(prog="drag.py")
     ap.add_argument("config"); ap.add_argument("bed"); ap.add_argument("stl")
     ap.add_argument("velocity"); ap.add_argument("out")
-    ap.add_argument("--contact", choices=["single", "facets", "sphere"])
+    ap.add_argument("--contact", choices=["single", "facets", "sphere", "none"])
     ap.add_argument("--x0-dp", type=float)
     ap.add_argument("--shift-dp", type=float, default=0.0)
     ap.add_argument("--shift-y-dp", type=float, default=0.0)
     ap.add_argument("--law", choices=["cohfrict", "mindlin", "matched"])
+    ap.add_argument("--bench-steps", type=int)
+    ap.add_argument("--settle-steps", type=int)
+    ap.add_argument("--bench-profile", action="store_true")
     a = ap.parse_args(argv)
     try:
         a.velocity = float(a.velocity)
@@ -65,6 +78,10 @@ def parse(argv):
         sys.exit(f"error: velocity {a.velocity!r} is not a number (allowed: 0 < v <= {V_MAX} m/s)")
     if not (math.isfinite(a.velocity) and 0 < a.velocity <= V_MAX):
         sys.exit(f"error: velocity {a.velocity!r} m/s is out of range (allowed: 0 < v <= {V_MAX} m/s)")
+    for k in ("bench_steps", "settle_steps"):
+        n = getattr(a, k)
+        if n is not None and not (n >= (1 if k == "bench_steps" else 0)):
+            sys.exit(f"error: --{k.replace('_', '-')} {n} is out of range (allowed: an integer >= {1 if k == 'bench_steps' else 0})")
     if not os.path.isfile(a.stl):
         sys.exit(f"error: intruder STL {a.stl!r} does not exist (build it with `make shapes`)")
     return a
@@ -108,7 +125,7 @@ class DragRun:
         # remove the spheres the intruder overlaps (before the first step: no erase in a live periodic scene)
         rel = pos - self.x0
         rel[:, :2] -= np.array([Lx, Ly]) * np.round(rel[:, :2] / np.array([Lx, Ly]))
-        gone = overlapping(tris, rel, rad)
+        gone = overlapping(tris, rel, rad) if self.contact != "none" else np.zeros(len(rad), bool)
         self.removed = int(gone.sum())
         if np.any(gone & fixed):
             sys.exit(f"error: the intruder overlaps {int((gone & fixed).sum())} fixed spheres: the bed is too thin for it")
@@ -142,8 +159,10 @@ class DragRun:
                                      isCohesive=False, momentRotationLaw=False, label="proxy")
             proxy_r = r_bound + cfg["derived"]["r_max"] + self.skin
         pmat = O.materials.append(pm)
+        # bed only (benchmarks): the proxy is still made, but collides with nothing (mask 0)
+        self.proxy_r = proxy_r
         self.proxy = O.bodies.append(utils.sphere(tuple(self.x0), proxy_r, material=pmat, fixed=True, wire=True,
-                                                  mask=MASK_PROXY))
+                                                  mask=MASK_PROXY if self.contact != "none" else 0))
         self.facets = []
         if self.contact == "facets" or not headless():
             # facet bodies: the contact surface in "facets" mode, the picture otherwise
@@ -170,11 +189,12 @@ class DragRun:
             wrapper.ForceResetter(),
             wrapper.InsertionSortCollider([wrapper.Bo1_Sphere_Aabb(), wrapper.Bo1_Facet_Aabb()],
                                           avoidSelfInteractionMask=MASK_FACET_SELF, allowBiggerThanPeriod=True,  # the proxy can span half the cell
-                                          label="collider"),
+                                          verletDist=cfg["drag"]["verlet_dist_dp"] * d_p, label="collider"),
             wrapper.InteractionLoop(
                 [wrapper.Ig2_Sphere_Sphere_ScGeom6D(), wrapper.Ig2_Facet_Sphere_ScGeom6D()],
                 *law_functors(cfg, law=self.law_name)),
-            wrapper.PyRunner(iterPeriod=1, initRun=True, command="_drag_run.step()", label="intruder"),
+            wrapper.PyRunner(iterPeriod=1, initRun=True, command="_drag_run.step()", label="intruder",
+                             dead=self.contact == "none"),
             wrapper.NewtonIntegrator(damping=cfg["drag"]["settle_damping"], gravity=(0, 0, -cfg["gravity"]),
                                      label="newton"),
         ]
@@ -184,7 +204,7 @@ class DragRun:
         O.dt = self.dt
         self.phase = "settle"
         self.t_drive = None
-        self.acc = np.zeros(9); self.acc_n = 0; self.acc_c = 0; self.acc_ke = 0.0
+        self.acc = np.zeros(9); self.acc_n = 0; self.acc_s = 0; self.acc_c = 0; self.acc_ke = 0.0
         self.rows = []
         self.next_record = self.interval
         self.vtk_at = sorted(x * self.D for x in cfg["drag"]["vtk_at_D"])  # snapshots for ParaView
@@ -222,16 +242,19 @@ class DragRun:
         """Called by the PyRunner after the InteractionLoop: intruder forces, bookkeeping."""
         xi = self.intruder_x()
         vi = np.array([self.v if self.phase == "drive" else 0.0, 0, 0])
+        sample = self.acc_n % SAMPLE_EVERY == 0  # the first step of every row is sampled
         if self.contact == "single":
             F, T, nc = self._single_contact(xi, vi)
         elif self.contact == "sphere":
             F = np.array(O.forces.f(self.proxy)); T = np.array(O.forces.t(self.proxy))
-            nc = sum(1 for i in O.bodies[self.proxy].intrs() if i.isReal and i.phys.normalForce.norm() > 0)
+            nc = sum(1 for i in O.bodies[self.proxy].intrs() if i.isReal and i.phys.normalForce.norm() > 0) \
+                if sample and self.phase == "drive" else 0
         else:
             if O.iter % FACET_SUM_EVERY:
                 return
             # raw-facet mode (a measurement mode): sampled every FACET_SUM_EVERY steps;
             # the "steps" column of force.csv then counts samples
+            sample = True
             F = np.zeros(3); T = np.zeros(3); nc = 0
             for f in self.facets:
                 ff = np.array(O.forces.f(f))
@@ -241,21 +264,30 @@ class DragRun:
         self._last_F = F
         if self.phase != "drive":
             return
-        self.acc[:3] += F; self.acc[3:6] += T; self.acc_n += 1; self.acc_c += nc
-        self.acc_ke += utils.kineticEnergy()
+        self.acc[:3] += F; self.acc[3:6] += T; self.acc_n += 1
+        if sample:
+            self.acc_s += 1; self.acc_c += nc; self.acc_ke += utils.kineticEnergy()
         x = self.v * (O.time - self.t_drive)
         if x >= self.next_record - 1e-12:
-            n = self.acc_n
+            n, ns = self.acc_n, self.acc_s
             Fm, Tm = self.acc[:3] / n, self.acc[3:6] / n
-            self.rows.append([O.time - self.t_drive, x, -Fm[0], *Fm, *Tm, self.acc_c / n, self.acc_ke / n, n])
+            # contacts and KE_bed: means over the row's samples (every SAMPLE_EVERY steps)
+            self.rows.append([O.time - self.t_drive, x, -Fm[0], *Fm, *Tm, self.acc_c / ns, self.acc_ke / ns, n])
             self.csv.write(",".join("%.9g" % v for v in self.rows[-1]) + "\n"); self.csv.flush()
-            self.acc[:] = 0; self.acc_n = 0; self.acc_c = 0; self.acc_ke = 0.0
+            self.acc[:] = 0; self.acc_n = 0; self.acc_s = 0; self.acc_c = 0; self.acc_ke = 0.0
             self.next_record += self.interval
             self.progress(min(x / self.travel, 1.0), f"x {x / self.D:5.2f} D  F_d {-Fm[0]:9.4g} N  contacts {self.rows[-1][9]:5.1f}")
             if x >= self.travel - 1e-12:
                 O.pause()
         while self.vtk_at and x >= self.vtk_at[0] - 1e-12:
             self.write_vtk(self.vtk_at.pop(0), xi)
+
+    def profiled_step(self):
+        self._prof.enable()
+        try:
+            self.step()
+        finally:
+            self._prof.disable()
 
     def write_vtk(self, x_at, xi):
         """OUT/vtk/bed-spheres-<k>.vtk (YADE's VTKExporter: radius, velocity, fixed) and
@@ -285,21 +317,27 @@ class DragRun:
         if self._near is None or self._reach > self.reach_limit or sc.needs_rebuild(self._rel):
             ids = self.near_ids()
             pos = np.array([tuple(O.bodies[i].state.pos) for i in ids]).reshape(-1, 3)
+            # the collider lists the proxy's box; watch only the spheres touching the proxy sphere
+            # itself (the others are r_max + skin from reaching the surface, the margin _reach guards)
+            r = np.array([sc.radius_of[i] for i in ids])
+            touch = np.linalg.norm(sc.minimum_image(pos - xi), axis=1) < self.proxy_r + r
+            ids, pos = [i for i, t in zip(ids, touch) if t], pos[touch]
             sc.rebuild(ids, pos, xi)
             self._near = sc.near.tolist()
+            self._states = [O.bodies[i].state for i in self._near]  # looked up once per rebuild
+            self._active = [(k, self._states[k]) for k in np.nonzero(sc.pair_count > 0)[0]]
             self._reach = 0.0
-        bodies = [O.bodies[i] for i in self._near]
-        pos = np.array([tuple(b.state.pos) for b in bodies]).reshape(-1, 3)
+        # minieigen's Vector3: indexing is ~7x cheaper than tuple(); addF takes a plain list
+        pos = np.array([(p[0], p[1], p[2]) for p in (st.pos for st in self._states)]).reshape(-1, 3)
         self._rel = sc.minimum_image(pos - xi)
-        active = np.nonzero(sc.pair_count > 0)[0]
         vel = np.zeros_like(self._rel); w = np.zeros_like(self._rel)
-        for k in active:
-            st = bodies[k].state
-            vel[k] = tuple(st.vel); w[k] = tuple(st.angVel)
+        for k, st in self._active:   # only spheres with candidate triangles can touch
+            u, o = st.vel, st.angVel
+            vel[k] = (u[0], u[1], u[2]); w[k] = (o[0], o[1], o[2])
         idx, Fk, Tk, Fint, Tint = sc.forces(self._rel, vel, w, vi, O.dt)
-        for j, k in enumerate(idx):
-            i = self._near[k]
-            O.forces.addF(i, Vector3(*Fk[j])); O.forces.addT(i, Vector3(*Tk[j]))
+        near = self._near
+        for k, f, t in zip(idx.tolist(), Fk.tolist(), Tk.tolist()):
+            O.forces.addF(near[k], f); O.forces.addT(near[k], t)
         return Fint, Tint, sc.contacts_last
 
     # ------------------------------------------------------------------------- phases
@@ -316,8 +354,10 @@ class DragRun:
         self.iter0 = O.iter
 
     def run(self):
+        if self.a.bench_steps:
+            return self.bench(self.a.bench_steps)
         t0 = time.time()
-        settle = self.cfg["drag"]["settle_steps"]
+        settle = self.cfg["drag"]["settle_steps"] if self.a.settle_steps is None else self.a.settle_steps
         if settle:
             print(f"[drag] settling {settle} steps with the intruder at rest ({self.removed} spheres removed)", flush=True)
             O.run(settle, True)
@@ -325,6 +365,54 @@ class DragRun:
         steps = int(math.ceil(self.travel / (self.v * O.dt))) + 10
         O.run(steps, True)
         self.finish(time.time() - t0)
+
+    def bench(self, n):
+        """Benchmark: settle, drive n steps with YADE's timing on, write OUT/bench.json only."""
+        import resource
+        from yade import timing
+        settle = self.cfg["drag"]["settle_steps"] if self.a.settle_steps is None else self.a.settle_steps
+        O.run(settle, True)
+        self.start_drive()
+        if self.a.bench_profile:
+            import cProfile
+            self._prof = cProfile.Profile()
+            O.engines[3].command = "_drag_run.profiled_step()"
+        O.timingEnabled = True
+        timing.reset()
+        t0 = time.time()
+        O.run(n, True)
+        wall = time.time() - t0
+        engines = []
+        for e in O.engines:
+            row = {"engine": e.label or type(e).__name__, "type": type(e).__name__, "s": e.execTime * 1e-9,
+                   "count": e.execCount}
+            engines.append(row)
+        import contextlib, io
+        buf = io.StringIO()
+        with contextlib.redirect_stdout(buf):
+            timing.stats()   # YADE's own table (per engine; per functor when YADE has detailed timing)
+        if self.a.bench_profile:
+            import pstats
+            pbuf = io.StringIO()
+            pstats.Stats(self._prof, stream=pbuf).sort_stats("tottime").print_stats(25)
+            with open(os.path.join(self.out, "bench_profile.txt"), "w") as fh:
+                fh.write(pbuf.getvalue())
+        self.csv.close()
+        os.remove(os.path.join(self.out, "force.csv.part"))  # a benchmark writes no result rows
+        res = {"contact": self.contact, "law": self.law_name, "velocity": self.v, "threads": O.numThreads,
+               "particles": len(self.sphere_ids), "steps": n, "wall_s": wall,
+               "us_per_particle_step": 1e6 * wall / (n * len(self.sphere_ids)),
+               "maxrss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+               "engines": engines, "timing_stats": buf.getvalue(), "interactions": len(O.interactions),
+               "verlet_dist_dp": self.cfg["drag"]["verlet_dist_dp"], "dt": O.dt,
+               "collider_runs": O.engines[1].numAction if hasattr(O.engines[1], "numAction") else None,
+               "mesh_faces": len(self.tris), "pairs": None if self.surface is None else int(self.surface.pair_tri.size),
+               "rebuilds": None if self.surface is None else self.surface.rebuilds,
+               "bed": self.a.bed, "stl": self.a.stl, "provenance": provenance()}
+        write_json_atomic(os.path.join(self.out, "bench.json"), res)
+        print(f"[bench] {self.contact}: {res['us_per_particle_step']:.3g} us/particle-step "
+              f"({n} steps, {len(self.sphere_ids)} spheres, {O.numThreads} threads, {wall:.1f} s)", flush=True)
+        return res
 
     def finish(self, wall=None):
         self.csv.close()

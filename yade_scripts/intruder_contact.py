@@ -69,17 +69,30 @@ def cross(u, v):
                      u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]], axis=1)
 
 
-def closest_point_on_triangles(p, a, b, c, interior=False):
-    """Closest points q (N,3) on triangles (a,b,c) to points p (N,3). Ericson, RTCD 5.1.5.
+def triangle_table(a, b, c):
+    """Per-triangle constants of the closest-point test (F rows): a, ab, ac and the dot
+    products ab.ab, ac.ac, ab.ac. Computed once per mesh (or per pair at a rebuild), so a
+    step needs two dot products per pair instead of six."""
+    ab, ac = b - a, c - a
+    return {"a": a, "ab": ab, "ac": ac, "abab": np.einsum("ij,ij->i", ab, ab),
+            "acac": np.einsum("ij,ij->i", ac, ac), "abac": np.einsum("ij,ij->i", ab, ac)}
+
+
+def take_table(T, idx):
+    return {k: v[idx] for k, v in T.items()}
+
+
+def closest_point_table(p, T, interior=False):
+    """Closest points q (N,3) on the triangles of table T (triangle_table) to points p (N,3).
+    Ericson, RTCD 5.1.5, with bp = ap - ab and cp = ap - ac so that d3..d6 follow from d1, d2.
 
     With interior=True also returns a mask: q lies strictly inside its triangle (not on
     an edge or a vertex), i.e. p projects into the face."""
-    ab, ac, ap = b - a, c - a, p - a
+    a, ab, ac = T["a"], T["ab"], T["ac"]
+    ap = p - a
     d1 = np.einsum("ij,ij->i", ab, ap); d2 = np.einsum("ij,ij->i", ac, ap)
-    bp = p - b
-    d3 = np.einsum("ij,ij->i", ab, bp); d4 = np.einsum("ij,ij->i", ac, bp)
-    cp = p - c
-    d5 = np.einsum("ij,ij->i", ab, cp); d6 = np.einsum("ij,ij->i", ac, cp)
+    d3 = d1 - T["abab"]; d4 = d2 - T["abac"]
+    d5 = d1 - T["abac"]; d6 = d2 - T["acac"]
     va = d3 * d6 - d5 * d4
     vb = d5 * d2 - d1 * d6
     vc = d1 * d4 - d3 * d2
@@ -87,26 +100,27 @@ def closest_point_on_triangles(p, a, b, c, interior=False):
     with np.errstate(divide="ignore", invalid="ignore"):
         v = vb / denom
         w = vc / denom
-    q = a + ab * v[:, None] + ac * w[:, None]  # interior (default)
-    # edge and vertex regions, applied from the most general to the most specific
-    m = (vc <= 0) & (d1 >= 0) & (d3 <= 0)
+    # barycentric (v along ab, w along ac): interior first, then edge and vertex regions,
+    # from the most general to the most specific (later masks win, as in Ericson's order)
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = d1 / (d1 - d3)
-    q[m] = a[m] + ab[m] * t[m, None]
-    m = (vb <= 0) & (d2 >= 0) & (d6 <= 0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = d2 / (d2 - d6)
-    q[m] = a[m] + ac[m] * t[m, None]
-    m = (va <= 0) & ((d4 - d3) >= 0) & ((d5 - d6) >= 0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (d4 - d3) / ((d4 - d3) + (d5 - d6))
-    q[m] = b[m] + (c[m] - b[m]) * t[m, None]
-    m = (d1 <= 0) & (d2 <= 0); q[m] = a[m]
-    m = (d3 >= 0) & (d4 <= d3); q[m] = b[m]
-    m = (d6 >= 0) & (d5 <= d6); q[m] = c[m]
+        m = (vc <= 0) & (d1 >= 0) & (d3 <= 0)              # edge ab
+        t = d1 / (d1 - d3); v = np.where(m, t, v); w = np.where(m, 0.0, w)
+        m = (vb <= 0) & (d2 >= 0) & (d6 <= 0)              # edge ac
+        t = d2 / (d2 - d6); v = np.where(m, 0.0, v); w = np.where(m, t, w)
+        m = (va <= 0) & ((d4 - d3) >= 0) & ((d5 - d6) >= 0)  # edge bc
+        t = (d4 - d3) / ((d4 - d3) + (d5 - d6)); v = np.where(m, 1.0 - t, v); w = np.where(m, t, w)
+    m = (d1 <= 0) & (d2 <= 0); v = np.where(m, 0.0, v); w = np.where(m, 0.0, w)   # vertex a
+    m = (d3 >= 0) & (d4 <= d3); v = np.where(m, 1.0, v); w = np.where(m, 0.0, w)  # vertex b
+    m = (d6 >= 0) & (d5 <= d6); v = np.where(m, 0.0, v); w = np.where(m, 1.0, w)  # vertex c
+    q = a + ab * v[:, None] + ac * w[:, None]
     if interior:
         return q, (va > 0) & (vb > 0) & (vc > 0)
     return q
+
+
+def closest_point_on_triangles(p, a, b, c, interior=False):
+    """Closest points q (N,3) on triangles (a,b,c) to points p (N,3) (see closest_point_table)."""
+    return closest_point_table(p, triangle_table(a, b, c), interior)
 
 
 PATCH_ANGLE = 45.0  # deg: triangles whose normals differ more belong to distinct patches (a crease)
@@ -125,9 +139,17 @@ class SurfaceContact:
     def __init__(self, tris, radii, law, cell, skin):
         self.verts, self.faces = index_mesh(np.asarray(tris, float))
         self.tri = self.verts[self.faces]  # (F,3,3)
+        self.table = triangle_table(self.tri[:, 0], self.tri[:, 1], self.tri[:, 2])
         self.centroid = self.tri.mean(1)
         self.circ = float(np.linalg.norm(self.tri - self.centroid[:, None, :], axis=2).max())
         self.r_bound = float(np.linalg.norm(self.verts, axis=1).max())
+        # triangle centroids binned on a grid of cells no smaller than the largest candidate
+        # reach (r_max + skin + circumradius): a sphere's candidates lie in its 27 cells
+        self.cell_h = max(radii.values(), default=0.0) + skin + self.circ
+        keys = np.floor(self.centroid / self.cell_h).astype(int)
+        order = np.lexsort(keys.T[::-1])
+        ks, first = np.unique(keys[order], axis=0, return_index=True)
+        self.bins = {tuple(k): np.sort(g) for k, g in zip(ks.tolist(), np.split(order, first[1:]))}
         self.law = law
         self.cell = np.array([cell[0], cell[1]], float)
         self.skin = skin
@@ -159,39 +181,47 @@ class SurfaceContact:
         rel = self.minimum_image(np.asarray(pos) - x_int)
         r = np.array([self.radius_of[i] for i in ids])
         dist_c = np.linalg.norm(rel, axis=1)
-        keep = np.ones(len(ids), bool)
         if self.near.size:
             listed = set(self.near.tolist())
-            ov = dist_c < self.r_bound + r  # cheap bound; exact test below
-            for k in np.nonzero(ov & keep)[0]:
-                if ids[k] not in listed:
-                    pk = np.repeat(rel[k:k + 1], len(self.tri), axis=0)
-                    qk = closest_point_on_triangles(pk, self.tri[:, 0], self.tri[:, 1], self.tri[:, 2])
-                    if np.linalg.norm(pk - qk, axis=1).min() < r[k]:
-                        self.missed += 1
-        self.near = np.asarray(ids)[keep]
-        self.rel0 = rel[keep]
-        self.r_near = r[keep]
-        # candidate triangles per sphere: centroid within r + skin + circumradius
-        lim = self.r_near + self.skin + self.circ
-        cands = []
-        for k0 in range(0, len(self.near), 64):  # blocks keep the distance matrix small
-            d2 = ((self.rel0[k0:k0 + 64, None, :] - self.centroid[None]) ** 2).sum(-1)
-            cands += [np.nonzero(row < l * l)[0] for row, l in zip(d2, lim[k0:k0 + 64])]
-        # keep only triangles truly within r + skin (exact closest point), so each step
-        # tests few pairs
-        for k, c in enumerate(cands):
-            if len(c):
-                t = self.tri[c]
-                pk = np.repeat(self.rel0[k:k + 1], len(c), axis=0)
-                dk = np.linalg.norm(pk - closest_point_on_triangles(pk, t[:, 0], t[:, 1], t[:, 2]), axis=1)
-                cands[k] = c[dk < self.r_near[k] + self.skin]
-        counts = np.array([len(c) for c in cands], int)
-        self.pair_sphere = np.repeat(np.arange(len(self.near)), counts)
-        self.pair_tri = np.concatenate(cands) if cands else np.zeros(0, int)
-        self.pair_start = np.concatenate([[0], np.cumsum(counts)[:-1]]) if len(cands) else np.zeros(0, int)
-        self.pair_count = counts
+            new = [k for k in np.nonzero(dist_c < self.r_bound + r)[0] if ids[k] not in listed]  # cheap bound
+            if new:
+                sk, tk = self._near_triangles(rel[new], r[new])   # every triangle closer than r is here
+                dk = np.linalg.norm(rel[new][sk] - closest_point_table(rel[new][sk], take_table(self.table, tk)), axis=1)
+                inside = np.zeros(len(new), bool)
+                inside[sk[dk < r[new][sk]]] = True
+                self.missed += int(inside.sum())
+        self.near = np.asarray(ids)
+        self.rel0 = rel
+        self.r_near = r
+        # candidate triangles per sphere: centroid within r + skin + circumradius, then only
+        # those truly within r + skin (exact closest point), so each step tests few pairs
+        ps, pt = self._near_triangles(rel, r + self.skin)
+        if ps.size:
+            d = np.linalg.norm(rel[ps] - closest_point_table(rel[ps], take_table(self.table, pt)), axis=1)
+            keep = d < (r + self.skin)[ps]
+            ps, pt = ps[keep], pt[keep]
+        self.pair_sphere, self.pair_tri = ps, pt
+        self.pair_table = take_table(self.table, pt)
+        self.pair_count = np.bincount(ps, minlength=len(self.near)) if len(self.near) else np.zeros(0, int)
         self.rebuilds += 1
+
+    def _near_triangles(self, rel, reach):
+        """(sphere index, triangle index) pairs, sphere-major and ascending, of the triangles
+        whose centroid lies within reach + circumradius of each point rel (n,3)."""
+        S, T = [], []
+        keys = np.floor(rel / self.cell_h).astype(int).tolist()
+        for k, (i, j, l) in enumerate(keys):
+            got = [self.bins[c] for c in ((i + a, j + b, l + e) for a in (-1, 0, 1) for b in (-1, 0, 1)
+                                          for e in (-1, 0, 1)) if c in self.bins]
+            if not got:
+                continue
+            c = np.sort(np.concatenate(got))
+            lim = reach[k] + self.circ
+            c = c[((self.centroid[c] - rel[k]) ** 2).sum(1) < lim * lim]
+            S.append(np.full(len(c), k)); T.append(c)
+        if not S:
+            return np.zeros(0, int), np.zeros(0, int)
+        return np.concatenate(S), np.concatenate(T)
 
     def needs_rebuild(self, rel):
         if not self.near.size:
@@ -213,8 +243,7 @@ class SurfaceContact:
         if self.pair_tri.size == 0:
             return none
         p = rel[self.pair_sphere]
-        t = self.tri[self.pair_tri]
-        qq, inside = closest_point_on_triangles(p, t[:, 0], t[:, 1], t[:, 2], interior=True)
+        qq, inside = closest_point_table(p, self.pair_table, interior=True)
         dd = np.linalg.norm(p - qq, axis=1)
         pen = dd < self.r_near[self.pair_sphere]
         if not pen.any():

@@ -1,0 +1,276 @@
+"""The convergence study of issue 15: how F_d of the sphere moves when one knob of the scene changes.
+
+    python -m analysis.convergence --profile P [--study configs/studies/convergence.yaml]
+                                   [--jobs N] [--variants A B ...] [--report-only]
+
+The study file lists variants of the base profile (overrides of config keys, validated as a
+profile is, and optionally the bed tiled in x and y). For each variant: its bed (compressed under
+its own config; shared by variants whose bed keys agree; tiled from that bed when asked), then
+one run per velocity and realisation (the bed shifted periodically), the sphere as one YADE
+sphere body. Every bed and run is a file kept under results/<p>/convergence/ and skipped when
+done, so a killed study resumes. Written: convergence.csv (one row per run, with the window
+trend), summary.csv (per variant and velocity: mean over realisations, its standard error, n,
+cost, change against the base with its uncertainty), report.md and convergence.png (F_d per
+knob and the cost against the change).
+"""
+import argparse
+import hashlib
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from analysis.config import STAGE_KEYS, ConfigError, _pick, resolve
+from analysis.pool import ROOT, read_run, run_all
+from analysis.steady import window_trend
+
+sys.path.insert(0, os.path.join(ROOT, "yade_scripts"))
+import bedfile  # noqa: E402  (stdlib only)
+
+STUDY = os.path.join(ROOT, "configs", "studies", "convergence.yaml")
+CLIMB = 0.10     # a run whose F_d changes by more than 10 % over its window ...
+CLIMB_T = 3.0    # ... at more than 3 standard errors of the trend is flagged "not steady"
+
+
+def load_study(path):
+    if not os.path.isfile(path):
+        sys.exit(f"error: study file {path!r} does not exist")
+    s = yaml.safe_load(open(path))
+    for key in ("velocities", "realisations", "variants"):
+        if key not in s:
+            sys.exit(f"error: {path}: missing key {key!r}")
+    names = [v.get("name") for v in s["variants"]]
+    if len(set(names)) != len(names) or None in names:
+        sys.exit(f"error: {path}: every variant needs a unique name (got {names})")
+    for v in s["velocities"]:
+        if not (isinstance(v, (int, float)) and 0 < v <= 100):
+            sys.exit(f"error: {path}: velocity {v!r} out of range (allowed: 0 < v <= 100 m/s)")
+    for var in s["variants"]:
+        t = var.get("tiles")
+        if t is not None and not (len(t) == 2 and all(isinstance(k, int) and k >= 1 for k in t)):
+            sys.exit(f"error: {path}: variant {var['name']}: tiles {t!r} (allowed: [nx, ny], integers >= 1)")
+    return s
+
+
+def write_text(path, text):
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    if os.path.isfile(path) and open(path).read() == text:
+        return path
+    with open(path + ".tmp", "w") as fh:
+        fh.write(text)
+    os.replace(path + ".tmp", path)
+    return path
+
+
+def bed_key(cfg):
+    """The bed's identity: a hash of the config keys bed.py reads."""
+    text = json.dumps(_pick(cfg, STAGE_KEYS["bed"]), sort_keys=True)
+    return hashlib.sha1(text.encode()).hexdigest()[:10]
+
+
+def prepare(profile, study, base):
+    """Variants with their configs written and their bed paths: [(var, cfg, cfg_path, bed_dir, bed_path)]."""
+    out = []
+    own = bed_key(resolve(profile))   # a variant with the profile's own bed keys uses `make bed`'s bed
+    for var in study["variants"]:
+        try:
+            cfg = resolve(profile, overrides=var.get("overrides") or {})
+        except ConfigError as e:
+            sys.exit(f"error: variant {var['name']}: {e}")
+        cfgp = write_text(os.path.join(base, "configs", var["name"] + ".json"), json.dumps(cfg, indent=1, sort_keys=True))
+        key = bed_key(cfg)
+        bdir = os.path.join(ROOT, "results", profile, "bed") if key == own else os.path.join(base, "beds", key)
+        bed = os.path.join(bdir, "bed.txt")
+        if var.get("tiles"):
+            nx, ny = var["tiles"]
+            bed = os.path.join(bdir, f"tiled_{nx}x{ny}", "bed.txt")
+        out.append((var, cfg, cfgp, bdir, bed))
+    return out
+
+
+def build_beds(prepared, jobs):
+    """Each distinct bed once (bed.py under that config), then the tiled ones."""
+    yade = os.environ.get("YADE", "yade")
+    todo = {}
+    for var, cfg, cfgp, bdir, bed in prepared:
+        if not os.path.isfile(os.path.join(bdir, "bed.txt")):
+            todo.setdefault(bdir, (var["name"], [yade, f"-j1", "-n", "-x", "yade_scripts/bed.py", cfgp, bdir], bdir))
+    tasks = list(todo.values())
+    # bed.py writes bed.txt last; run_all skips a run by its meta.json, so beds get their own marker
+    failed = 0
+    if tasks:
+        print(f"[convergence] building {len(tasks)} beds, {jobs} at a time", flush=True)
+        failed = run_all([(n, c, d) for n, c, d in tasks], jobs, "convergence bed", done_file="bed.txt")
+    for var, cfg, cfgp, bdir, bed in prepared:
+        if var.get("tiles") and not os.path.isfile(bed) and os.path.isfile(os.path.join(bdir, "bed.txt")):
+            cell, spheres = bedfile.read_bed(os.path.join(bdir, "bed.txt"))
+            c2, s2 = bedfile.tile(cell, spheres, *var["tiles"])
+            os.makedirs(os.path.dirname(bed), exist_ok=True)
+            bedfile.write_bed(bed, c2, s2, profile=f"{cfg['profile']} tiled {var['tiles']}")
+    return failed
+
+
+def run_dir(base, name, v, sx, sy):
+    return os.path.join(base, "runs", name, f"v{v:g}_x{sx:g}_y{sy:g}")
+
+
+def realisations(study):
+    r = study["realisations"]
+    return [(sx, sy) for sx in r["shifts_x_dp"] for sy in r["shifts_y_dp"]]
+
+
+def run_tasks(prepared, study, base, stl):
+    yade = os.environ.get("YADE", "yade")
+    tasks = []
+    # realisation-major: a study stopped early has every variant at its first realisations
+    for sx, sy in realisations(study):
+        for v in study["velocities"]:
+            for var, cfg, cfgp, bdir, bed in prepared:
+                out = run_dir(base, var["name"], v, sx, sy)
+                cmd = [yade, f"-j{cfg['drag']['threads']}", "-n", "-x", "yade_scripts/drag.py", cfgp, bed, stl, repr(v), out,
+                       "--contact", "sphere", "--shift-dp", repr(sx), "--shift-y-dp", repr(sy)]
+                tasks.append((f"{var['name']} v={v:g} ({sx:g}, {sy:g})", cmd, out))
+    return tasks
+
+
+def collect(prepared, study, base):
+    rows = []
+    for var, cfg, cfgp, bdir, bed in prepared:
+        for sx, sy in realisations(study):
+            for v in study["velocities"]:
+                done = read_run(run_dir(base, var["name"], v, sx, sy))
+                if done is None:
+                    continue
+                m, h = done
+                rel, t = window_trend(h.x, h.F_d, h.steps, m["window"])
+                rows.append({"variant": var["name"], "knob": var["knob"], "value": str(var["value"]), "velocity": v,
+                             "shift_x_dp": sx, "shift_y_dp": sy, "F_d": m["F_d_mean"], "F_d_block_se": m["F_d_stderr"],
+                             "trend_rel": rel, "trend_t": t,
+                             "steady": not (abs(rel) > CLIMB and abs(t) > CLIMB_T),
+                             "particles": m["particles"], "steps": m["steps_driven"], "dt": m["dt"],
+                             "wall_time_s": m["wall_time_s"], "us_per_particle_step": m["us_per_particle_step"],
+                             "particle_steps_per_s": m["particles"] * m["steps_driven"] / max(m["drive_wall_time_s"], 1e-9)})
+    return pd.DataFrame(rows)
+
+
+def summarise(df):
+    out = []
+    for (name, v), g in df.groupby(["variant", "velocity"], sort=False):
+        k = len(g)
+        out.append({"variant": name, "knob": g.knob.iloc[0], "value": g.value.iloc[0], "velocity": v, "n": k,
+                    "F_d": float(g.F_d.mean()), "F_d_se": float(g.F_d.std(ddof=1) / math.sqrt(k)) if k > 1 else math.nan,
+                    "F_d_sd": float(g.F_d.std(ddof=1)) if k > 1 else math.nan,
+                    "not_steady": int((~g.steady).sum()), "particles": int(g.particles.iloc[0]),
+                    "wall_time_s": float(g.wall_time_s.mean()), "us_per_particle_step": float(g.us_per_particle_step.mean())})
+    s = pd.DataFrame(out)
+    # change against the base variant, same velocity, with the combined standard error
+    for col in ("rel_change", "rel_change_se"):
+        s[col] = math.nan
+    for i, r in s.iterrows():
+        b = s[(s.variant == "base") & (s.velocity == r.velocity)]
+        if b.empty or r.variant == "base":
+            continue
+        b = b.iloc[0]
+        s.loc[i, "rel_change"] = r.F_d / b.F_d - 1
+        s.loc[i, "rel_change_se"] = (r.F_d / b.F_d) * math.hypot(r.F_d_se / r.F_d, b.F_d_se / b.F_d)
+    return s
+
+
+def report(path, s, df, profile, study_path, mach):
+    lines = [f"# Convergence study, base profile `{profile}`", "",
+             f"Study: `{os.path.relpath(study_path, ROOT)}`. Machine: {mach}. The sphere as one YADE sphere body; "
+             "F_d is the steady-window mean of each run, averaged over realisations (the bed shifted); "
+             "SE is the standard error over realisations (not one run's block error). `change` is against "
+             "the base variant at the same velocity, with its combined SE. A run is `not steady` when its "
+             f"F_d changes by more than {CLIMB:.0%} over the window at more than {CLIMB_T:g} SE of the trend.", "",
+             "| variant | knob | value | v (m/s) | n | F_d (N) | SE (N) | change | not steady | spheres | wall per run (s) | µs / particle-step |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in s.itertuples():
+        ch = "" if not math.isfinite(r.rel_change) else f"{r.rel_change:+.1%} ± {r.rel_change_se:.1%}"
+        lines.append(f"| {r.variant} | {r.knob} | {r.value} | {r.velocity:g} | {r.n} | {r.F_d:.4g} | {r.F_d_se:.2g} | "
+                     f"{ch} | {r.not_steady} | {r.particles} | {r.wall_time_s:.0f} | {r.us_per_particle_step:.3g} |")
+    lines += ["", "Runs (one row per realisation): convergence.csv. Figure: convergence.png."]
+    write_text(path, "\n".join(lines).replace("| nan |", "| – |") + "\n")
+
+
+def plot(path, s, df):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    vels = sorted(s.velocity.unique())
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
+    ax = axes[0]
+    names = list(dict.fromkeys(s.variant))
+    for k, v in enumerate(vels):
+        g = s[s.velocity == v].set_index("variant").reindex(names)
+        x = np.arange(len(names)) + 0.25 * k
+        ax.errorbar(x, g.F_d, yerr=g.F_d_se, fmt="o", capsize=3, label=f"v = {v:g} m/s")
+        d = df[df.velocity == v]
+        for i, n in enumerate(names):
+            pts = d[d.variant == n]
+            ax.plot(np.full(len(pts), x[i] + 0.08), pts.F_d, ".", color="0.6", ms=4)
+    ax.set_xticks(np.arange(len(names)) + 0.125 * (len(vels) - 1)); ax.set_xticklabels(names, rotation=30, ha="right")
+    ax.set_ylabel("F̄_d (N): mean ± SE over realisations (grey: runs)"); ax.set_yscale("log"); ax.legend()
+    ax = axes[1]
+    for k, v in enumerate(vels):
+        g = s[(s.velocity == v) & s.rel_change.notna()]
+        ax.errorbar(g.wall_time_s, 100 * g.rel_change, yerr=100 * g.rel_change_se, fmt="o", capsize=3, label=f"v = {v:g} m/s")
+        for r in g.itertuples():
+            ax.annotate(r.variant, (r.wall_time_s, 100 * r.rel_change), fontsize=7, xytext=(3, 3), textcoords="offset points")
+    ax.axhline(0, color="k", lw=0.5)
+    ax.set_xscale("log"); ax.set_xlabel("wall time per run (s)"); ax.set_ylabel("change of F̄_d against base (%)")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description="convergence study (issue 15)")
+    ap.add_argument("--profile", required=True)
+    ap.add_argument("--study", default=STUDY)
+    ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--variants", nargs="*", help="only these variants (default: all)")
+    ap.add_argument("--report-only", action="store_true")
+    ap.add_argument("--out")
+    a = ap.parse_args(argv)
+    study = load_study(a.study)
+    if a.variants:
+        unknown = set(a.variants) - {v["name"] for v in study["variants"]}
+        if unknown:
+            sys.exit(f"error: unknown variants {sorted(unknown)} (the study has {[v['name'] for v in study['variants']]})")
+        study["variants"] = [v for v in study["variants"] if v["name"] in a.variants or v["name"] == "base"]
+    base = a.out or os.path.join(ROOT, "results", a.profile, "convergence")
+    prepared = prepare(a.profile, study, base)
+    stl = os.path.join(ROOT, "results", a.profile, "shapes", "sphere.stl")
+    if not os.path.isfile(stl):
+        sys.exit(f"error: {stl} does not exist (make shapes PROFILE={a.profile})")
+    failed = 0
+    if not a.report_only:
+        failed += build_beds(prepared, a.jobs)
+        ready = [p for p in prepared if os.path.isfile(p[4])]
+        failed += run_all(run_tasks(ready, study, base, stl), a.jobs, "convergence")
+    df = collect(prepared, study, base)
+    if df.empty:
+        sys.exit("error: no finished convergence runs yet: nothing to report (run without --report-only)")
+    s = summarise(df)
+    df.to_csv(os.path.join(base, "convergence.csv.tmp"), index=False)
+    os.replace(os.path.join(base, "convergence.csv.tmp"), os.path.join(base, "convergence.csv"))
+    s.to_csv(os.path.join(base, "summary.csv.tmp"), index=False)
+    os.replace(os.path.join(base, "summary.csv.tmp"), os.path.join(base, "summary.csv"))
+    cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "?")
+    report(os.path.join(base, "report.md"), s, df, a.profile, a.study, f"{cpu}, {os.cpu_count()} cores")
+    plot(os.path.join(base, "convergence.png"), s, df)
+    print(open(os.path.join(base, "report.md")).read())
+    if failed:
+        sys.exit(f"error: {failed} beds or runs failed (logs beside their folders under {base})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,19 @@
+# The convergence study of issue 15: from a base profile, one knob at a time.
+# `make convergence PROFILE=<base>` (analysis/convergence.py). Each variant is the base profile with
+# `overrides` (dotted config keys, validated like a profile) and optionally its bed tiled
+# `tiles: [nx, ny]` times in x and y (a periodic bed repeated: the footprint knob at equal height;
+# measured against independent builds before it is trusted). Every variant's bed is compressed at
+# 1 kPa under its own config (own E, own law), shared by the variants whose bed keys agree.
+# A run is the sphere as one YADE sphere body (exact for the sphere, 2-3x cheaper than the mesh;
+# the single contact matches it in the bed: docs/intruder-contact.md) at each velocity and each
+# realisation (the bed shifted periodically by (sx, sy) d_p).
+velocities: [1.0, 3.0]
+realisations:
+  shifts_x_dp: [0.0, 7.0, 3.5, 10.5]
+  shifts_y_dp: [0.0]
+variants:
+  - {name: base,     knob: base,      value: "profile"}
+  - {name: dt0.2,    knob: dt,        value: "0.2 sqrt(m/k)",   overrides: {drag.dt_fraction: 0.2}}
+  - {name: E1e9,     knob: stiffness, value: "E = 1e9 Pa",       overrides: {material.young: 1.0e+9}}
+  - {name: tile2x2,  knob: footprint, value: "2x2 tiles",        tiles: [2, 2]}
+  - {name: tall30,   knob: height,    value: "Lz = 30 d_p",      overrides: {bed.size_dp: [20, 14, 30]}}
