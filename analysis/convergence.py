@@ -88,7 +88,7 @@ def prepare(profile, study, base):
         bed = os.path.join(bdir, "bed.txt")
         if var.get("tiles"):
             nx, ny = var["tiles"]
-            bed = os.path.join(bdir, f"tiled_{nx}x{ny}", "bed.txt")
+            bed = os.path.join(base, "beds", key, f"tiled_{nx}x{ny}", "bed.txt")   # always under the study
         out.append((var, cfg, cfgp, bdir, bed))
     return out
 

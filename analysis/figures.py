@@ -88,8 +88,11 @@ def figure3(cfg, table, hist, missing, out_dir, ftab):
         df, rr = g["D_f"].iloc[0], g["R_r"].iloc[0]
         b.errorbar(g["v"], g["F_d"], yerr=g["F_d_se"], fmt=MARKERS.get(df, "o"), color=colour(rr, rrs), ms=5,
                    capsize=2, label=shape)
+        ns = g[~g["steady"].astype(bool)]   # still climbing over the window: an open white centre marks it
+        b.plot(ns["v"], ns["F_d"], MARKERS.get(df, "o"), color="white", ms=2.5, zorder=5)
     fit_lines(b, ftab, (("sphere", "black"), (example, "purple")), lambda f: (f["v0"], table["v"].max()), 1.0)
-    b.set_xlabel("v (m/s)"); b.set_ylabel("mean F_d (N)"); b.set_title("(b) mean drag, Eq. 2 (--) and Eq. 3 (:)")
+    b.set_xlabel("v (m/s)"); b.set_ylabel("mean F_d (N)")
+    b.set_title("(b) mean drag, Eq. 2 (--) and Eq. 3 (:); hollow: not steady in the window", fontsize=9)
     b.legend(fontsize=6, ncol=2)
     ins = b.inset_axes([0.12, 0.5, 0.35, 0.35])
     sub = table[(table["v"] >= 0.1) & (table["v"] <= 2.0)]
@@ -160,6 +163,12 @@ def summary(cfg, table, ftab, cdt, missing, path):
     L = [f"# Summary - profile `{cfg['profile']}`", ""]
     L.append(f"Runs: {len(table)} finished, {len(missing)} missing" + (f" ({', '.join(missing)})" if missing else "") + ".")
     L.append(f"F_0 is taken at the profile's lowest velocity, {min(cfg['drag']['velocities']):g} m/s (the paper: 0.01 m/s).")
+    ns = table[~table["steady"].astype(bool)]
+    L.append(f"Steady window: {len(table) - len(ns)} of {len(table)} runs steady; not steady (F_d changes by more than "
+             f"10 % over the window at more than 3 SE of its trend, hollow in Figure 3): "
+             + (", ".join(f"{r.shape} v={r.v:g} ({r.trend_rel:+.0%})" for r in ns.itertuples()) or "none") + ".")
+    L.append("Error bars are one run's block standard error: on the small beds the realisation spread is several "
+             "times larger (docs/convergence.md).")
     L.append("")
     L.append("| claim (paper) | this profile | agrees? |")
     L.append("|---|---|---|")

@@ -9,6 +9,11 @@ import os
 import pandas as pd
 
 from .config import parse_shape_name, velocity_tag
+from .steady import window_trend
+
+# a run is not steady when F_d changes by more than CLIMB over the window at more than CLIMB_T
+# standard errors of the fitted trend (analysis/steady.window_trend): flagged, never silently averaged
+CLIMB, CLIMB_T = 0.10, 3.0
 
 
 def expected_runs(cfg):
@@ -28,14 +33,17 @@ def load(cfg, results_dir):
             meta = json.load(fh)
         side = meta.get("shape") or {}
         df, rr, seed = parse_shape_name(shape)
+        h = pd.read_csv(csv_p)
+        trend, trend_t = window_trend(h["x"], h["F_d"], h["steps"], meta.get("window") or cfg["derived"]["window"])
         rows.append({
             "shape": shape, "D_f": df, "R_r": rr, "seed": seed, "v": v,
             "F_d": meta["F_d_mean"], "F_d_se": meta["F_d_stderr"],
             "A_p": side.get("A_p"), "wall_time_s": meta.get("wall_time_s"),
             "us_per_particle_step": meta.get("us_per_particle_step"), "particles": meta.get("particles"),
-            "removed": meta.get("removed"),
+            "removed": meta.get("removed"), "trend_rel": trend, "trend_t": trend_t,
+            "steady": not (abs(trend) > CLIMB and abs(trend_t) > CLIMB_T),
         })
-        hist[(shape, v)] = pd.read_csv(csv_p)
+        hist[(shape, v)] = h
     table = pd.DataFrame(rows, columns=["shape", "D_f", "R_r", "seed", "v", "F_d", "F_d_se", "A_p", "wall_time_s",
-                                        "us_per_particle_step", "particles", "removed"])
+                                        "us_per_particle_step", "particles", "removed", "trend_rel", "trend_t", "steady"])
     return table, hist, missing

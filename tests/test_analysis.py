@@ -150,3 +150,21 @@ def test_inbed_comparison_uses_the_relative_floor_when_the_spread_is_small():
     c = inbed.compare(df, inbed.summarise(df))[0]
     assert c["tolerance"] == pytest.approx(0.03 * c["ref_mean"])  # 3 % of the sphere body's
     assert c["within"] and c["paired_mean"] == pytest.approx(0.025, abs=0.01)
+
+
+def test_a_climbing_run_is_flagged_not_averaged_silently(tmp_path):
+    cfg = resolve("quick")
+    R = _fake_results(tmp_path, cfg)
+    d = R / "runs" / "sphere" / velocity_tag(0.1)
+    h = pd.read_csv(d / "force.csv")
+    h["F_d"] = 1.0 + 100.0 * h["x"]                     # +1.2 N over the 0.012 m window, mean ~2.4 N
+    h.to_csv(d / "force.csv", index=False)
+    cfg_path = tmp_path / "config.json"
+    cfg_path.write_text(json.dumps(cfg))
+    assert figures.main(["--config", str(cfg_path), "--results", str(R), "--only", "figure3"]) == 0
+    t = pd.read_csv(R / "figures" / "figure3.csv")
+    flagged = t[~t.steady.astype(bool)]
+    assert list(zip(flagged["shape"], flagged["v"])) == [("sphere", 0.1)]
+    assert flagged.trend_rel.iloc[0] == pytest.approx(1.2 / 2.4, rel=0.05)
+    assert figures.main(["--config", str(cfg_path), "--results", str(R)]) == 0
+    assert "not steady" in (R / "summary.md").read_text() and "sphere v=0.1 (+50%)" in (R / "summary.md").read_text()
