@@ -79,6 +79,7 @@ SCHEMA = {
     "drag.settle_steps": ("int", 0, None, "steps with the intruder at rest before it is driven"),
     "drag.settle_damping": ("float", 0.0, 0.99, "Cundall damping of the settle phase only"),
     "drag.skin_dp": ("float", POS, 2.0, "neighbour-list skin of the intruder contact, in d_p"),
+    "drag.boundary": ("str:fixed|lid", None, None, "top boundary during the runs: fixed layer (Section 2.1) or a lid at bed.pressure"),
     "drag.verlet_dist_dp": ("float", POS, 1.0, "collider Verlet distance (InsertionSortCollider.verletDist), in d_p"),
     "drag.start_x_dp": ("float", 0.0, None, "start position of the intruder centroid along x, in d_p"),
     "drag.vtk_at_D": ("floats", 0.0, 100.0, "VTK snapshots, displacement in D"),
@@ -333,7 +334,7 @@ STAGE_KEYS = {
     "bed": ["material", "gravity", "bed", "intruder.diameter_dp", "drag.law"],  # bed.py reads no drag dt
     "runs": ["material", "gravity", "bed", "intruder.diameter_dp", "intruder.mesh_dp", "intruder.harmonic_degree",
              "drag.dt", "drag.dt_fraction", "drag.law", "drag.intruder_contact", "drag.travel_D", "drag.window_D",
-             "drag.record_interval_D", "drag.settle_steps", "drag.settle_damping", "drag.skin_dp", "drag.verlet_dist_dp",
+             "drag.record_interval_D", "drag.settle_steps", "drag.settle_damping", "drag.skin_dp", "drag.verlet_dist_dp", "drag.boundary",
              "drag.start_x_dp", "drag.vtk_at_D"],
 }
 

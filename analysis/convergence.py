@@ -244,16 +244,17 @@ def main(argv=None):
         unknown = set(a.variants) - {v["name"] for v in study["variants"]}
         if unknown:
             sys.exit(f"error: unknown variants {sorted(unknown)} (the study has {[v['name'] for v in study['variants']]})")
-        study["variants"] = [v for v in study["variants"] if v["name"] in a.variants or v["name"] == "base"]
     base = a.out or os.path.join(ROOT, "results", a.profile, "convergence")
     prepared = prepare(a.profile, study, base)
+    # --variants: run only those; the report covers every variant with finished runs
+    selected = [p for p in prepared if not a.variants or p[0]["name"] in a.variants]
     stl = os.path.join(ROOT, "results", a.profile, "shapes", "sphere.stl")
     if not os.path.isfile(stl):
         sys.exit(f"error: {stl} does not exist (make shapes PROFILE={a.profile})")
     failed = 0
     if not a.report_only:
-        failed += build_beds(prepared, a.jobs)
-        ready = [p for p in prepared if os.path.isfile(p[4])]
+        failed += build_beds(selected, a.jobs)
+        ready = [p for p in selected if os.path.isfile(p[4])]
         failed += run_all(run_tasks(ready, study, base, stl), a.jobs, "convergence")
     df = collect(prepared, study, base)
     if df.empty:

@@ -58,6 +58,7 @@ drag:
   settle_steps: 2000       # project choice: let the cavity relax before driving
   settle_damping: 0.5      # project choice: Cundall damping of the settle phase (0 while driven)
   skin_dp: 0.05            # project choice: intruder-contact neighbour skin (cost only, not physics)
+  boundary: fixed          # Section 2.1: top and bottom layers fixed ("lid": the top layer held at bed.pressure instead)
   verlet_dist_dp: 0.05     # project choice: collider Verlet distance (cost only; YADE default 0.2375 = half r_min): docs/benchmarks.md
   start_x_dp: 5.0          # project choice: initial x of the intruder centroid
   vtk_at_D: []             # displacements (in D) at which to write VTK; empty = none

@@ -57,6 +57,11 @@ FACET_SUM_EVERY = 10  # raw-facet mode: Python sum over thousands of facets, eve
 # bookkeeping that needs no per-step value (bed kinetic energy, the sphere body's contact count)
 # is sampled every SAMPLE_EVERY steps; the force is summed every step
 SAMPLE_EVERY = 10
+# watchdog: the bed's kinetic energy can only come from the intruder's work (and the little elastic
+# energy of a bed at rest); far more than that, or a non-finite force, is an unstable integration
+ENERGY_WATCHDOG = 10.0
+
+
 
 
 def parse(argv):
@@ -135,11 +140,24 @@ class DragRun:
         mat = O.materials.append(law_material(cfg, law=self.law_name))
         keep = np.nonzero(~gone)[0]
         self.sphere_ids = []
+        # drag.boundary "lid": the top fixed layer is one rigid body free along z only, loaded by
+        # p Lx Ly (a measured alternative to the paper's fixed layers: the bed may dilate)
+        lid = cfg["drag"]["boundary"] == "lid"
+        top = fixed & (pos[:, 2] > 0.5 * (z0 + z1))
+        lid_ids = []
         for k in keep:
             b = utils.sphere(tuple(pos[k]), float(rad[k]), material=self._sphere_material(mat, rad[k]),
-                             fixed=bool(fixed[k]), mask=MASK_SPHERE)
+                             fixed=bool(fixed[k]) and not (lid and top[k]), mask=MASK_SPHERE)
             self.sphere_ids.append(O.bodies.append(b))
+            if lid and top[k]:
+                lid_ids.append(self.sphere_ids[-1])
         self.free_ids = [i for i, k in zip(self.sphere_ids, keep) if not fixed[k]]
+        self.lid = None
+        if lid:
+            self.lid = O.bodies.clump(lid_ids)
+            O.bodies[self.lid].state.blockedDOFs = "xyXYZ"
+            O.forces.setPermF(self.lid, Vector3(0, 0, -cfg["bed"]["pressure"] * Lx * Ly))  # gravity adds its weight
+            self.lid_z0 = O.bodies[self.lid].state.pos[2]
         self.radius = {i: float(rad[k]) for i, k in zip(self.sphere_ids, keep)}
         r_bound = float(np.linalg.norm(tris.reshape(-1, 3), axis=1).max())
         self.skin = cfg["drag"]["skin_dp"] * d_p
@@ -210,6 +228,9 @@ class DragRun:
         self.vtk_at = sorted(x * self.D for x in cfg["drag"]["vtk_at_D"])  # snapshots for ParaView
         self.tris = tris
         self.wall0 = None
+        self.failed = None
+        # energy scale of a bed at rest: lifting every sphere by one diameter
+        self.ke_scale = sum(O.bodies[i].state.mass for i in self.free_ids) * 9.81 * d_p  # Earth g even if gravity is off
         self._near = None  # neighbour list of the single-surface contact (sphere ids), set at each rebuild
         self._reach = 0.0  # bound on how far any sphere outside that list has come towards the intruder
         self.reach_limit = 0.5 * (cfg["derived"]["r_max"] + self.skin)
@@ -262,11 +283,26 @@ class DragRun:
                 T += np.cross(np.array(O.bodies[f].state.pos) - xi, ff) + np.array(O.forces.t(f))
                 nc += sum(1 for i in O.bodies[f].intrs() if i.isReal)
         self._last_F = F
+        if not np.all(np.isfinite(F)):
+            return self.abort(f"non-finite intruder force {F.tolist()} at step {O.iter}")
         if self.phase != "drive":
+            if O.iter % SAMPLE_EVERY == 0:
+                ke = utils.kineticEnergy()
+                if not math.isfinite(ke) or ke > ENERGY_WATCHDOG * self.ke_scale:
+                    self.abort(f"bed kinetic energy {ke:.3g} J at step {O.iter} of the settle (intruder at rest) exceeds "
+                               f"{ENERGY_WATCHDOG:g} N m g d_p = {ENERGY_WATCHDOG * self.ke_scale:.3g} J: {self._dt_text()}")
             return
         self.acc[:3] += F; self.acc[3:6] += T; self.acc_n += 1
+        # the intruder's work on the bed (drag times its travel; raw facets are summed every FACET_SUM_EVERY steps)
+        self.work += -F[0] * self.v * O.dt * (FACET_SUM_EVERY if self.contact == "facets" else 1)
         if sample:
-            self.acc_s += 1; self.acc_c += nc; self.acc_ke += utils.kineticEnergy()
+            ke = utils.kineticEnergy()
+            bound = ENERGY_WATCHDOG * (self.ke0 + max(self.work, 0.0) + self.ke_scale)
+            if not math.isfinite(ke) or ke > bound:
+                return self.abort(f"bed kinetic energy {ke:.3g} J at step {O.iter} exceeds {ENERGY_WATCHDOG:g}x the "
+                                  f"intruder's work ({self.work:.3g} J) plus the start's ({self.ke0:.3g} J) and "
+                                  f"N m g d_p ({self.ke_scale:.3g} J): {self._dt_text()}")
+            self.acc_s += 1; self.acc_c += nc; self.acc_ke += ke
         x = self.v * (O.time - self.t_drive)
         if x >= self.next_record - 1e-12:
             n, ns = self.acc_n, self.acc_s
@@ -352,6 +388,16 @@ class DragRun:
         self.progress = Progress(f"drag v={self.v:g}")
         self.wall0 = time.time()
         self.iter0 = O.iter
+        self.work, self.ke0 = 0.0, utils.kineticEnergy()
+
+    def _dt_text(self):
+        return (f"the integration is unstable (dt = {O.dt:.3g} s = {O.dt / self.cfg['derived']['t_c']:.3g} "
+                f"sqrt(m_min/kn_max); the config allows at most 0.3)")
+
+    def abort(self, why):
+        """Stop a blown-up run: pause; run() then exits non-zero with no force.csv or meta.json."""
+        self.failed = why
+        O.pause()
 
     def run(self):
         if self.a.bench_steps:
@@ -361,10 +407,19 @@ class DragRun:
         if settle:
             print(f"[drag] settling {settle} steps with the intruder at rest ({self.removed} spheres removed)", flush=True)
             O.run(settle, True)
+            self.stop_if_failed()
         self.start_drive()
         steps = int(math.ceil(self.travel / (self.v * O.dt))) + 10
         O.run(steps, True)
+        self.stop_if_failed()
         self.finish(time.time() - t0)
+
+    def stop_if_failed(self):
+        if self.failed:
+            if getattr(self, "csv", None):
+                self.csv.close()
+            print(f"error: the run is unstable and was stopped, no result written: {self.failed}", file=sys.stderr, flush=True)
+            os._exit(3)   # not sys.exit: YADE's simulation thread would abort the interpreter's shutdown
 
     def bench(self, n):
         """Benchmark: settle, drive n steps with YADE's timing on, write OUT/bench.json only."""
@@ -372,6 +427,7 @@ class DragRun:
         from yade import timing
         settle = self.cfg["drag"]["settle_steps"] if self.a.settle_steps is None else self.a.settle_steps
         O.run(settle, True)
+        self.stop_if_failed()
         self.start_drive()
         if self.a.bench_profile:
             import cProfile
@@ -382,6 +438,7 @@ class DragRun:
         t0 = time.time()
         O.run(n, True)
         wall = time.time() - t0
+        self.stop_if_failed()
         engines = []
         for e in O.engines:
             row = {"engine": e.label or type(e).__name__, "type": type(e).__name__, "s": e.execTime * 1e-9,
@@ -431,6 +488,8 @@ class DragRun:
             "wall_time_s": wall, "drive_wall_time_s": drive_wall,
             "us_per_particle_step": 1e6 * drive_wall / max(particle_steps, 1),
             "F_d_mean": Fbar, "F_d_stderr": se, "F_d_blocks": nb, "window": self.window, "travel": self.travel,
+            "boundary": self.cfg["drag"]["boundary"],
+            "lid_rise_dp": None if self.lid is None else (O.bodies[self.lid].state.pos[2] - self.lid_z0) / self.cfg["bed"]["d_p"],
             "intruder_contact": None if self.surface is None else {
                 "rebuilds": self.surface.rebuilds, "missed": self.surface.missed,
                 "multi_patch_contact_steps": self.surface.multi_patch,

@@ -17,3 +17,4 @@ variants:
   - {name: E1e9,     knob: stiffness, value: "E = 1e9 Pa",       overrides: {material.young: 1.0e+9}}
   - {name: tile2x2,  knob: footprint, value: "2x2 tiles",        tiles: [2, 2]}
   - {name: tall30,   knob: height,    value: "Lz = 30 d_p",      overrides: {bed.size_dp: [20, 14, 30]}}
+  - {name: lid,      knob: boundary,  value: "lid at 1 kPa",     overrides: {drag.boundary: lid}}
