@@ -11,6 +11,9 @@ PY         := $(VENV)/bin/python
 R          := results/$(PROFILE)
 CONFIG     := $(R)/config.json
 SUB        := $(MAKE) --no-print-directory PROFILE=$(PROFILE)
+# the Python-driven studies (validate, inbed, benchmark, convergence) build their solver commands in
+# analysis/solver.py from these, so RUN_PREFIX wraps their runs as it wraps `make runs`
+export YADE RUN_PREFIX
 # runs are independent: the verbs below run JOBS of them at once, nproc / drag.threads by
 # default, so runs do not oversubscribe the cores (override: JOBS=1)
 JOBS       ?= $(shell n=$$(( $$(nproc) / $(THREADS) )); [ $$n -ge 1 ] && echo $$n || echo 1)

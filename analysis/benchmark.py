@@ -27,6 +27,7 @@ import sys
 import pandas as pd
 
 from analysis.config import resolve
+from analysis import solver
 from analysis.pool import ROOT
 
 sys.path.insert(0, os.path.join(ROOT, "yade_scripts"))
@@ -94,13 +95,12 @@ def plan(profile, d, steps, tiles, tiny):
     beds = {"default": bed} if tiny else {"default": bed, f"x{tiles[0]}x{tiles[1]}": tiled_bed(d, bed, *tiles)}
     base = write_cfg(d, "base", cfg)
     settle = "50" if tiny else "200"
-    yade = os.environ.get("YADE", "yade")
     cases = []
 
     def yade_case(case, bedl, threads, cfgp, stl, contact, profile_step=False):
         out = os.path.join(d, "runs", bedl, f"{case}_t{threads}")
-        cmd = [yade, f"-j{threads}", "-n", "-x", "yade_scripts/drag.py", cfgp, beds[bedl], stl, str(VELOCITY), out,
-               "--contact", contact, "--bench-steps", str(steps[bedl]), "--settle-steps", settle]
+        cmd = solver.yade("yade_scripts/drag.py", [cfgp, beds[bedl], stl, VELOCITY, out, "--contact", contact,
+                                                   "--bench-steps", steps[bedl], "--settle-steps", settle], threads)
         if profile_step:
             cmd.append("--bench-profile")
         cases.append((case, bedl, threads, cmd, out, "bench.json"))
@@ -130,9 +130,8 @@ def plan(profile, d, steps, tiles, tiny):
                                           "drag.settle_damping": 0.0})
         lcp = write_cfg(d, "liggghts", lc)
         out = os.path.join(d, "runs", "default", "liggghts_t1")
-        cases.append(("liggghts", "default", 1, [sys.executable, "-m", "liggghts.run", lcp, bed,
-                                                 sphere_stl(d, prof_mesh, cfg), str(VELOCITY), out, "--law", "matched"],
-                      out, "meta.json"))
+        cases.append(("liggghts", "default", 1, solver.liggghts_run([lcp, bed, sphere_stl(d, prof_mesh, cfg), VELOCITY, out,
+                                                                       "--law", "matched"]), out, "meta.json"))
         # the YADE run of the same law and length, for the ratio
         yade_case("single_matched", "default", 1, lcp, sphere_stl(d, prof_mesh, cfg), "single")
         cases[-1][3].extend(["--law", "matched"])

@@ -26,6 +26,7 @@ import pandas as pd
 import yaml
 
 from analysis.config import STAGE_KEYS, ConfigError, _pick, resolve
+from analysis import solver
 from analysis.pool import ROOT, read_run, run_all
 from analysis.steady import window_trend
 
@@ -95,11 +96,10 @@ def prepare(profile, study, base):
 
 def build_beds(prepared, jobs):
     """Each distinct bed once (bed.py under that config), then the tiled ones."""
-    yade = os.environ.get("YADE", "yade")
     todo = {}
     for var, cfg, cfgp, bdir, bed in prepared:
         if not os.path.isfile(os.path.join(bdir, "bed.txt")):
-            todo.setdefault(bdir, (var["name"], [yade, f"-j1", "-n", "-x", "yade_scripts/bed.py", cfgp, bdir], bdir))
+            todo.setdefault(bdir, (var["name"], solver.yade("yade_scripts/bed.py", [cfgp, bdir], 1), bdir))
     tasks = list(todo.values())
     # bed.py writes bed.txt last; run_all skips a run by its meta.json, so beds get their own marker
     failed = 0
@@ -125,15 +125,14 @@ def realisations(study):
 
 
 def run_tasks(prepared, study, base, stl):
-    yade = os.environ.get("YADE", "yade")
     tasks = []
     # realisation-major: a study stopped early has every variant at its first realisations
     for sx, sy in realisations(study):
         for v in study["velocities"]:
             for var, cfg, cfgp, bdir, bed in prepared:
                 out = run_dir(base, var["name"], v, sx, sy)
-                cmd = [yade, f"-j{cfg['drag']['threads']}", "-n", "-x", "yade_scripts/drag.py", cfgp, bed, stl, repr(v), out,
-                       "--contact", "sphere", "--shift-dp", repr(sx), "--shift-y-dp", repr(sy)]
+                cmd = solver.yade("yade_scripts/drag.py", [cfgp, bed, stl, repr(v), out, "--contact", "sphere",
+                                                           "--shift-dp", repr(sx), "--shift-y-dp", repr(sy)], cfg["drag"]["threads"])
                 tasks.append((f"{var['name']} v={v:g} ({sx:g}, {sy:g})", cmd, out))
     return tasks
 

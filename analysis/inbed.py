@@ -27,6 +27,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.config import ConfigError, resolve
+from analysis import solver
 from analysis.pool import ROOT, read_run, run_all
 from analysis.validate import bed_tag
 
@@ -80,8 +81,8 @@ def command(cfg, cfg_path, bed, stl, base, var, v, sx, sy, out):
         contact, extra = "sphere", ["--x0-dp", repr(cfg["drag"]["start_x_dp"] + cfg["inbed"]["twin_dx_dp"])]
     elif var.startswith("single_m"):
         contact, stl = "single", os.path.relpath(mesh_stl(cfg, base, float(var[len("single_m"):])), ROOT)
-    return (["yade", f"-j{cfg['inbed']['threads']}", "-n", "-x", "yade_scripts/drag.py", cfg_path, bed, stl, repr(v), out,
-             "--contact", contact, "--shift-dp", repr(sx), "--shift-y-dp", repr(sy)] + extra)
+    return solver.yade("yade_scripts/drag.py", [cfg_path, bed, stl, repr(v), out, "--contact", contact,
+                                                "--shift-dp", repr(sx), "--shift-y-dp", repr(sy)] + extra, cfg["inbed"]["threads"])
 
 
 def collect(cfg, base):

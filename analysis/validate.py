@@ -24,6 +24,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.config import ConfigError, resolve
+from analysis import solver as solver_cmd
 from analysis.pool import read_run, run_all
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -69,9 +70,9 @@ def run_dir(base, solver, law, v, s):
 
 def command(cfg_path, bed, stl, solver, law, v, s, out, threads):
     if solver == "yade":
-        return ["yade", f"-j{threads}", "-n", "-x", "yade_scripts/drag.py", cfg_path, bed, stl, str(v), out,
-                "--contact", "single", "--law", law, "--shift-dp", str(s)]
-    return [sys.executable, "-m", "liggghts.run", cfg_path, bed, stl, str(v), out, "--law", law, "--shift-dp", str(s)]
+        return solver_cmd.yade("yade_scripts/drag.py", [cfg_path, bed, stl, v, out, "--contact", "single", "--law", law,
+                                                        "--shift-dp", s], threads)
+    return solver_cmd.liggghts_run([cfg_path, bed, stl, v, out, "--law", law, "--shift-dp", s])
 
 
 def execute(cfg, cfg_path, base, bed, stl, jobs):

@@ -155,9 +155,16 @@ class DragRun:
         self.lid = None
         if lid:
             self.lid = O.bodies.clump(lid_ids)
-            O.bodies[self.lid].state.blockedDOFs = "xyXYZ"
-            O.forces.setPermF(self.lid, Vector3(0, 0, -cfg["bed"]["pressure"] * Lx * Ly))  # gravity adds its weight
-            self.lid_z0 = O.bodies[self.lid].state.pos[2]
+            st = O.bodies[self.lid].state
+            st.blockedDOFs = "xyXYZ"
+            # the lid's inertia is that of the bed it confines (as bed.py's plate): a lid as light as
+            # its own spheres is launched by the start-up shock of a jammed bed and leaves it unconfined
+            # (measured on ci: it rose 1.4 d_p). Its weight stays its own spheres': the permanent force
+            # takes back the extra weight the larger mass would add under gravity.
+            m_own = st.mass
+            st.mass = sum(O.bodies[i].state.mass for i in self.free_ids)
+            O.forces.setPermF(self.lid, Vector3(0, 0, -cfg["bed"]["pressure"] * Lx * Ly + (st.mass - m_own) * cfg["gravity"]))
+            self.lid_z0 = st.pos[2]
         self.radius = {i: float(rad[k]) for i, k in zip(self.sphere_ids, keep)}
         r_bound = float(np.linalg.norm(tris.reshape(-1, 3), axis=1).max())
         self.skin = cfg["drag"]["skin_dp"] * d_p

@@ -1,0 +1,38 @@
+"""Every Python-driven study builds its solver commands in analysis/solver.py, honouring YADE and
+RUN_PREFIX as the Makefile's runs do (issue 13)."""
+import pytest
+
+from analysis import convergence, inbed, solver, validate
+from analysis.config import resolve
+
+
+@pytest.fixture()
+def env(monkeypatch):
+    monkeypatch.setenv("YADE", "/opt/yade-test/bin/yade")
+    monkeypatch.setenv("RUN_PREFIX", "srun --exclusive -c 4")
+
+
+def test_prefix_and_executable(env):
+    assert solver.yade("yade_scripts/drag.py", ["a", 1.5], 4) == \
+        ["srun", "--exclusive", "-c", "4", "/opt/yade-test/bin/yade", "-j4", "-n", "-x", "yade_scripts/drag.py", "a", "1.5"]
+    assert solver.liggghts_run(["c"])[:4] == ["srun", "--exclusive", "-c", "4"]
+
+
+def test_no_prefix_by_default(monkeypatch):
+    monkeypatch.delenv("RUN_PREFIX", raising=False)
+    monkeypatch.delenv("YADE", raising=False)
+    assert solver.yade("s.py", [], 1)[:2] == ["yade", "-j1"]
+
+
+def test_every_study_uses_it(env, tmp_path):
+    cfg = resolve("ci")
+    cmds = [validate.command("c.json", "b.txt", "s.stl", "yade", "matched", 1.0, 0.0, "out", 2),
+            validate.command("c.json", "b.txt", "s.stl", "liggghts", "matched", 1.0, 0.0, "out", 2),
+            inbed.command(cfg, "c.json", "b.txt", "s.stl", str(tmp_path), "sphere", 1.0, 0.0, 0.0, "out")]
+    study = {"velocities": [1.0], "realisations": {"shifts_x_dp": [0.0], "shifts_y_dp": [0.0]},
+             "variants": [{"name": "base", "knob": "base", "value": "p"}]}
+    prepared = convergence.prepare("ci", study, str(tmp_path))
+    cmds += [t[1] for t in convergence.run_tasks(prepared, study, str(tmp_path), "s.stl")]
+    for c in cmds:
+        assert c[:4] == ["srun", "--exclusive", "-c", "4"], c
+    assert "/opt/yade-test/bin/yade" in cmds[0] and "/opt/yade-test/bin/yade" in cmds[2]
