@@ -112,9 +112,10 @@ def plan(profile, d, steps, tiles, tiny):
         for threads in ((1,) if tiny else (1, 2)):
             yade_case("bed", bedl, threads, base, sphere_stl(d, prof_mesh, cfg), "none")
             yade_case("sphere", bedl, threads, base, sphere_stl(d, prof_mesh, cfg), "sphere")
-            for h in ((0.1,) if big and not tiny else meshes):
+            # every mesh at 1 thread on the profile's bed; the paper's 0.1 d_p everywhere
+            for h in (meshes if threads == 1 and not big else (0.1,) if not tiny else meshes):
                 yade_case(f"single_m{h:g}", bedl, threads, base, sphere_stl(d, h, cfg), "single")
-            if not big and not tiny:
+            if not big and not tiny and threads == 1:
                 yade_case("facets", bedl, threads, base, sphere_stl(d, prof_mesh, cfg), "facets")
         if not big and not tiny:
             for vd in VERLET:
@@ -223,8 +224,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description="the project's performance table")
     ap.add_argument("--profile", required=True)
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--steps", type=int, default=1500, help="driven steps on the profile's bed")
-    ap.add_argument("--big-steps", type=int, default=400, help="driven steps on the tiled bed")
+    ap.add_argument("--steps", type=int, default=1000, help="driven steps on the profile's bed")
+    ap.add_argument("--big-steps", type=int, default=300, help="driven steps on the tiled bed")
     ap.add_argument("--tiles", type=int, nargs=2, default=[2, 3], metavar=("NX", "NY"))
     ap.add_argument("--tiny", action="store_true", help="CI: one repeat of a few cases on the profile's bed")
     ap.add_argument("--out")

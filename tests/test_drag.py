@@ -268,3 +268,24 @@ def test_killed_run_leaves_nothing_finished_and_reruns(ci_inputs, tmp_path):
     assert not (out / "meta.json").exists() and not (out / "force.csv").exists()
     run_yade(cmd[3:])
     assert (out / "meta.json").exists() and (out / "force.csv").exists()
+
+
+def test_lid_boundary_holds_the_pressure_at_rest_and_lets_the_bed_dilate(ci_inputs, tmp_path):
+    """drag.boundary lid: at rest (settle) the lid stays where the fixed layer was; driven, the
+    jammed bed dilates and lifts it (measured on ci at 1 m/s: 1.4 d_p over 0.6 D, F_d ~1 N against
+    ~160-300 N with the fixed layer; docs/convergence.md)."""
+    from analysis.config import resolve
+    cfg = resolve("ci", overrides={"drag.boundary": "lid"})
+    p = tmp_path / "cfg.json"
+    p.write_text(json.dumps(cfg))
+    _, bed, shapes = ci_inputs
+    out = tmp_path / "lid"
+    run_yade(["yade_scripts/drag.py", p, bed, os.path.join(shapes, "sphere.stl"), "1.0", out, "--contact", "sphere"])
+    m = json.load(open(out / "meta.json"))
+    assert m["boundary"] == "lid"
+    assert m["lid_rise_dp"] > 0.1
+    settle = tmp_path / "settle"   # the same scene, the intruder at rest for the whole settle only
+    run_yade(["yade_scripts/drag.py", p, bed, os.path.join(shapes, "sphere.stl"), "0.001", settle, "--contact", "sphere",
+              "--bench-steps", "1", "--settle-steps", "2000"])
+    b = json.load(open(settle / "bench.json"))
+    assert abs(b["lid_rise_dp"]) < 0.01

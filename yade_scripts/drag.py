@@ -469,6 +469,7 @@ class DragRun:
                "maxrss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
                "engines": engines, "timing_stats": buf.getvalue(), "interactions": len(O.interactions),
                "verlet_dist_dp": self.cfg["drag"]["verlet_dist_dp"], "dt": O.dt,
+               "lid_rise_dp": None if self.lid is None else (O.bodies[self.lid].state.pos[2] - self.lid_z0) / self.cfg["bed"]["d_p"],
                "collider_runs": O.engines[1].numAction if hasattr(O.engines[1], "numAction") else None,
                "mesh_faces": len(self.tris), "pairs": None if self.surface is None else int(self.surface.pair_tri.size),
                "rebuilds": None if self.surface is None else self.surface.rebuilds,
