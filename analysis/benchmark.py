@@ -11,7 +11,8 @@ YADE's timing on; no result files):
   single_m<h>    the single-surface contact on a sphere meshed at h d_p (0.2 / 0.1 / 0.05)
   facets         raw YADE facets at the profile's mesh (the over-counting control)
   liggghts       LIGGGHTS 3.8.0, same bed, the cross-check's matched law, one process
-                 (whole-run wall time over settle + drive steps: it includes reading the bed)
+                 (its own "Loop time" lines over settle + drive: reading the bed excluded)
+  single_matched the YADE run of that law and length, for the ratio
 Writes results/<p>/benchmark/: benchmark.csv (every repeat), table.csv and table.md (medians,
 overhead against the bed alone), engines.csv (YADE's per-engine breakdown), profile_*.txt (a
 Python profile of the intruder step), benchmark.png, machine.json. Speed is measured here,
@@ -94,15 +95,17 @@ def plan(profile, d, steps, tiles, tiny):
     bed = os.path.join(ROOT, "results", profile, "bed", "bed.txt")
     beds = {"default": bed} if tiny else {"default": bed, f"x{tiles[0]}x{tiles[1]}": tiled_bed(d, bed, *tiles)}
     base = write_cfg(d, "base", cfg)
-    settle = "50" if tiny else "200"
+    settle = "50" if tiny else "100"   # the cavity's first relaxation; the cost is measured after it
     cases = []
 
-    def yade_case(case, bedl, threads, cfgp, stl, contact, profile_step=False):
+    def yade_case(case, bedl, threads, cfgp, stl, contact, profile_step=False, pair=False):
         out = os.path.join(d, "runs", bedl, f"{case}_t{threads}")
         cmd = solver.yade("yade_scripts/drag.py", [cfgp, beds[bedl], stl, VELOCITY, out, "--contact", contact,
                                                    "--bench-steps", steps[bedl], "--settle-steps", settle], threads)
         if profile_step:
             cmd.append("--bench-profile")
+        if pair:   # two such processes at once (as `make -j2 runs` does): the throughput of the cores
+            cmd = ("pair", cmd)
         cases.append((case, bedl, threads, cmd, out, "bench.json"))
 
     prof_mesh = cfg["intruder"]["mesh_dp"]
@@ -117,6 +120,7 @@ def plan(profile, d, steps, tiles, tiny):
                 yade_case(f"single_m{h:g}", bedl, threads, base, sphere_stl(d, h, cfg), "single")
             if not big and not tiny and threads == 1:
                 yade_case("facets", bedl, threads, base, sphere_stl(d, prof_mesh, cfg), "facets")
+                yade_case("bed_2procs", bedl, threads, base, sphere_stl(d, prof_mesh, cfg), "none", pair=True)
         if not big and not tiny:
             for vd in VERLET:
                 if vd != cfg["drag"]["verlet_dist_dp"]:
@@ -143,22 +147,33 @@ def plan(profile, d, steps, tiles, tiny):
 
 
 def run_case(cmd, out, result):
-    if os.path.isfile(os.path.join(out, result)):
+    """One benchmark process, or ("pair", cmd): the same process twice at once (out, out + "_b")."""
+    pair = isinstance(cmd, tuple)
+    outs = [out, out + "_b"] if pair else [out]
+    if all(os.path.isfile(os.path.join(o, result)) for o in outs):
         return True
     os.makedirs(os.path.dirname(out), exist_ok=True)
-    with open(out + ".log", "w") as log:
-        p = subprocess.run(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT)
-    if p.returncode:
-        print(f"[benchmark] FAILED: {' '.join(cmd)} (log {out}.log)", file=sys.stderr)
-    return p.returncode == 0
+    cmds = [[c if c != out else o for c in cmd[1]] for o in outs] if pair else [cmd]
+    logs = [open(o + ".log", "w") for o in outs]
+    procs = [subprocess.Popen(c, cwd=ROOT, stdout=lg, stderr=subprocess.STDOUT) for c, lg in zip(cmds, logs)]
+    codes = [p.wait() for p in procs]
+    for lg in logs:
+        lg.close()
+    for c, o, code in zip(cmds, outs, codes):
+        if code:
+            print(f"[benchmark] FAILED: {' '.join(c)} (log {o}.log)", file=sys.stderr)
+    return not any(codes)
 
 
 def read_case(case, bedl, threads, out, result, rep):
     m = json.load(open(os.path.join(out, result)))
-    if result == "meta.json":   # LIGGGHTS: whole-run wall over settle + drive steps
-        steps = m["steps_driven"] + m["config"]["drag"]["settle_steps"]
-        return {"case": case, "bed": bedl, "threads": threads, "repeat": rep, "particles": m["particles"],
-                "steps": steps, "wall_s": m["wall_time_s"], "us_per_particle_step": m["us_per_particle_step"],
+    if result == "meta.json":   # LIGGGHTS: its own loop times ("Loop time of T on P procs for S steps with N atoms")
+        loops = [l.split() for l in open(os.path.join(out, "log.liggghts")) if l.startswith("Loop time of")]
+        wall = sum(float(l[3]) for l in loops)
+        steps = sum(int(l[8]) for l in loops)
+        atoms = int(loops[-1][11]) if loops else m["particles"]
+        return {"case": case, "bed": bedl, "threads": threads, "repeat": rep, "particles": atoms,
+                "steps": steps, "wall_s": wall, "us_per_particle_step": 1e6 * wall / max(steps * atoms, 1),
                 "maxrss_MiB": float("nan"), "intruder_s": float("nan"), "interaction_loop_s": float("nan"),
                 "collider_s": float("nan"), "collider_runs": float("nan"), "pairs": float("nan")}
     eng = {e["engine"]: e for e in m["engines"]}
@@ -244,16 +259,18 @@ def main(argv=None):
     total = len(cases) * repeats
     for rep in range(repeats):   # repeats outermost: a slow spell of the machine spreads over cases
         for k, (case, bedl, threads, cmd, out, result) in enumerate(cases):
-            if case.startswith("profile_") and rep:
-                continue
+            if (case.startswith("profile_") or case == "facets") and rep:
+                continue   # the profile is not a timing row; raw facets cost ~20x a step: one repeat
             o = f"{out}_r{rep}" if not case.startswith("profile_") else out
-            cmd = [c if c != out else o for c in cmd]
+            cmd = ("pair", [c if c != out else o for c in cmd[1]]) if isinstance(cmd, tuple) else [c if c != out else o for c in cmd]
             print(f"[benchmark] {rep * len(cases) + k + 1}/{total}: {bedl} {case} {threads} thread(s), repeat {rep + 1}",
                   flush=True)
             if not run_case(cmd, o, result):
                 failed += 1
                 continue
-            if not case.startswith("profile_"):
+            if isinstance(cmd, tuple):   # both processes of a pair are rows (their mean is the pair's cost)
+                rows += [read_case(case, bedl, threads, oo, result, rep) for oo in (o, o + "_b")]
+            elif not case.startswith("profile_"):
                 rows.append(read_case(case, bedl, threads, o, result, rep))
             else:
                 with open(os.path.join(o, "bench_profile.txt")) as fh, \

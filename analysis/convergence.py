@@ -222,8 +222,10 @@ def plot(path, s, df):
         for r in g.itertuples():
             ax.annotate(r.variant, (r.wall_time_s, 100 * r.rel_change), fontsize=7, xytext=(3, 3), textcoords="offset points")
     ax.axhline(0, color="k", lw=0.5)
-    ax.set_xscale("log"); ax.set_xlabel("wall time per run (s)"); ax.set_ylabel("change of F̄_d against base (%)")
-    ax.legend()
+    if s.rel_change.notna().any():   # nothing to compare before the base has runs
+        ax.set_xscale("log")
+        ax.legend()
+    ax.set_xlabel("wall time per run (s)"); ax.set_ylabel("change of F̄_d against base (%)")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
