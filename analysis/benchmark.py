@@ -179,7 +179,7 @@ def read_case(case, bedl, threads, out, result, rep):
     eng = {e["engine"]: e for e in m["engines"]}
     return {"case": case, "bed": bedl, "threads": threads, "repeat": rep, "particles": m["particles"],
             "steps": m["steps"], "wall_s": m["wall_s"], "us_per_particle_step": m["us_per_particle_step"],
-            "maxrss_MiB": m["maxrss_MiB"], "intruder_s": eng["intruder"]["s"],
+            "maxrss_MiB": m.get("peak_rss_MiB") or float("nan"), "intruder_s": eng["intruder"]["s"],
             "interaction_loop_s": eng["InteractionLoop"]["s"], "collider_s": eng["collider"]["s"],
             "collider_runs": eng["collider"]["count"], "pairs": m["pairs"]}
 
@@ -197,6 +197,10 @@ def table(rows):
     ref = med[med.case == "bed"].set_index(["bed", "threads"])["ms_per_step"]
     med["overhead_vs_bed"] = [row.ms_per_step / ref.get((row.bed, row.threads), float("nan")) - 1
                               if row.case != "liggghts" else float("nan") for row in med.itertuples()]
+    # the intruder's own engine time over the bed-alone step: the same quantity, without the
+    # repeat-to-repeat noise of two whole-step medians (±20 % on this machine)
+    med["intruder_share"] = [row.intruder_ms_per_step / ref.get((row.bed, row.threads), float("nan"))
+                             if row.case != "liggghts" else float("nan") for row in med.itertuples()]
     return t, med
 
 
@@ -205,15 +209,16 @@ def write_md(path, med, mach, profile):
              f"Machine: {mach['cpu']}, {mach['cores']} cores, {mach['memory_GiB']} GiB; YADE {mach['yade']}, "
              f"LIGGGHTS {mach['liggghts']}. Sphere intruder at v = {VELOCITY:g} m/s, first driven steps after "
              "a short settle; medians over the repeats (min-max in brackets). `overhead` is the step time "
-             "against the bed alone on the same bed and threads.", "",
-             "| bed | case | threads | spheres | steps | µs / particle-step | ms / step | intruder ms / step | overhead | peak RSS MiB |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "against the bed alone on the same bed and threads; `intruder share` is the intruder's own engine "
+             "time (YADE's timing of its PyRunner) over the bed-alone step, the sharper number.", "",
+             "| bed | case | threads | spheres | steps | µs / particle-step | ms / step | intruder ms / step | overhead | intruder share | peak RSS MiB |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in med.itertuples():
         lines.append(f"| {r.bed} | {r.case} | {r.threads} | {r.particles} | {r.steps} | {r.us_per_particle_step:.3g} "
                      f"[{r.us_min:.3g}-{r.us_max:.3g}] | {r.ms_per_step:.3g} | {r.intruder_ms_per_step:.3g} | "
-                     f"{r.overhead_vs_bed:+.0%} | {r.maxrss_MiB:.0f} |")
+                     f"{r.overhead_vs_bed:+.0%} | {r.intruder_share:.0%} | {r.maxrss_MiB:.0f} |")
     with open(path + ".tmp", "w") as fh:
-        fh.write("\n".join(lines).replace("nan", "–").replace("+nan%", "–") + "\n")
+        fh.write("\n".join(lines).replace("+nan%", "–").replace("nan%", "–").replace("nan", "–") + "\n")
     os.replace(path + ".tmp", path)
 
 

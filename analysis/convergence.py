@@ -148,6 +148,7 @@ def collect(prepared, study, base):
                 m, h = done
                 rel, t = window_trend(h.x, h.F_d, h.steps, m["window"])
                 rows.append({"variant": var["name"], "knob": var["knob"], "value": str(var["value"]), "velocity": v,
+                             "bed": os.path.relpath(bed, ROOT),
                              "shift_x_dp": sx, "shift_y_dp": sy, "F_d": m["F_d_mean"], "F_d_block_se": m["F_d_stderr"],
                              "trend_rel": rel, "trend_t": t,
                              "steady": not (abs(rel) > CLIMB and abs(t) > CLIMB_T),
@@ -168,7 +169,7 @@ def summarise(df):
                     "wall_time_s": float(g.wall_time_s.mean()), "us_per_particle_step": float(g.us_per_particle_step.mean())})
     s = pd.DataFrame(out)
     # change against the base variant, same velocity, with the combined standard error
-    for col in ("rel_change", "rel_change_se"):
+    for col in ("rel_change", "rel_change_se", "paired_change", "paired_change_se", "pairs"):
         s[col] = math.nan
     for i, r in s.iterrows():
         b = s[(s.variant == "base") & (s.velocity == r.velocity)]
@@ -177,6 +178,17 @@ def summarise(df):
         b = b.iloc[0]
         s.loc[i, "rel_change"] = r.F_d / b.F_d - 1
         s.loc[i, "rel_change_se"] = (r.F_d / b.F_d) * math.hypot(r.F_d_se / r.F_d, b.F_d_se / b.F_d)
+        # paired, realisation by realisation, where the variant runs on the base's own bed (same start
+        # positions in the same packing): the bed's spread cancels, the knob's own effect remains
+        mine = df[(df.variant == r.variant) & (df.velocity == r.velocity)]
+        ref = df[(df.variant == "base") & (df.velocity == r.velocity)]
+        pr = mine.merge(ref, on=["shift_x_dp", "shift_y_dp"], suffixes=("", "_b"))
+        pr = pr[pr.bed == pr.bed_b]
+        if len(pr):
+            ratio = (pr.F_d / pr.F_d_b - 1).to_numpy()
+            s.loc[i, "pairs"] = len(ratio)
+            s.loc[i, "paired_change"] = float(ratio.mean())
+            s.loc[i, "paired_change_se"] = float(ratio.std(ddof=1) / math.sqrt(len(ratio))) if len(ratio) > 1 else math.nan
     return s
 
 
@@ -187,12 +199,18 @@ def report(path, s, df, profile, study_path, mach):
              "SE is the standard error over realisations (not one run's block error). `change` is against "
              "the base variant at the same velocity, with its combined SE. A run is `not steady` when its "
              f"F_d changes by more than {CLIMB:.0%} over the window at more than {CLIMB_T:g} SE of the trend.", "",
-             "| variant | knob | value | v (m/s) | n | F_d (N) | SE (N) | change | not steady | spheres | wall per run (s) | µs / particle-step |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| variant | knob | value | v (m/s) | n | F_d (N) | SE (N) | change | paired change (same bed) | not steady | spheres | wall per run (s) | µs / particle-step |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+
+    def pm(x, se, n=None):
+        if not math.isfinite(x):
+            return ""
+        tail = f" ± {se:.1%}" if math.isfinite(se) else " (one realisation on a side: no SE)"
+        return f"{x:+.1%}{tail}" + (f", {int(n)} pairs" if n is not None and math.isfinite(n) else "")
     for r in s.itertuples():
-        ch = "" if not math.isfinite(r.rel_change) else f"{r.rel_change:+.1%} ± {r.rel_change_se:.1%}"
         lines.append(f"| {r.variant} | {r.knob} | {r.value} | {r.velocity:g} | {r.n} | {r.F_d:.4g} | {r.F_d_se:.2g} | "
-                     f"{ch} | {r.not_steady} | {r.particles} | {r.wall_time_s:.0f} | {r.us_per_particle_step:.3g} |")
+                     f"{pm(r.rel_change, r.rel_change_se)} | {pm(r.paired_change, r.paired_change_se, r.pairs)} | "
+                     f"{r.not_steady} | {r.particles} | {r.wall_time_s:.0f} | {r.us_per_particle_step:.3g} |")
     lines += ["", "Runs (one row per realisation): convergence.csv. Figure: convergence.png."]
     write_text(path, "\n".join(lines).replace("| nan |", "| – |") + "\n")
 

@@ -92,6 +92,18 @@ def parse(argv):
     return a
 
 
+def peak_rss_mib():
+    """This process's peak resident memory (VmHWM; getrusage's ru_maxrss read the same 912 MiB for
+    every run here, whatever the bed)."""
+    try:
+        for line in open("/proc/self/status"):
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return None
+
+
 class DragRun:
     """Scene and bookkeeping of one run. build() makes the scene; run() drives it to the end."""
 
@@ -430,7 +442,6 @@ class DragRun:
 
     def bench(self, n):
         """Benchmark: settle, drive n steps with YADE's timing on, write OUT/bench.json only."""
-        import resource
         from yade import timing
         settle = self.cfg["drag"]["settle_steps"] if self.a.settle_steps is None else self.a.settle_steps
         O.run(settle, True)
@@ -466,7 +477,7 @@ class DragRun:
         res = {"contact": self.contact, "law": self.law_name, "velocity": self.v, "threads": O.numThreads,
                "particles": len(self.sphere_ids), "steps": n, "wall_s": wall,
                "us_per_particle_step": 1e6 * wall / (n * len(self.sphere_ids)),
-               "maxrss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+               "peak_rss_MiB": peak_rss_mib(),
                "engines": engines, "timing_stats": buf.getvalue(), "interactions": len(O.interactions),
                "verlet_dist_dp": self.cfg["drag"]["verlet_dist_dp"], "dt": O.dt,
                "lid_rise_dp": None if self.lid is None else (O.bodies[self.lid].state.pos[2] - self.lid_z0) / self.cfg["bed"]["d_p"],
