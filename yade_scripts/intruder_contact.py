@@ -27,7 +27,9 @@ intruder; the caller reads their state from YADE and applies the forces.
 
 Search (exact): a neighbour list of spheres within (R_max + r + skin) of the
 centroid and, per listed sphere, every triangle whose centroid lies within
-r + skin + (largest triangle circumradius) of the sphere's centre. It is
+r + skin + (largest triangle circumradius) of the sphere's centre, found in the
+27 cells around it of a grid of triangle centroids (cells no smaller than that
+reach; tests/test_performance.py checks the pairs against brute force). It is
 rebuilt when any listed sphere has moved by skin/2 relative to the intruder,
 so every triangle closer than r is always a candidate and the closest point
 over the candidates is the closest point of the whole mesh.
