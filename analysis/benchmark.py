@@ -27,7 +27,7 @@ import sys
 
 import pandas as pd
 
-from analysis.config import resolve
+from analysis.config import resolve, write_if_changed
 from analysis import solver
 from analysis.pool import ROOT
 
@@ -56,36 +56,20 @@ def machine():
 
 
 def sphere_stl(d, mesh_dp, cfg):
-    """A sphere intruder at mesh h (shapegen, the venv), cached under d/shapes/."""
-    out = os.path.join(d, "shapes", f"m{mesh_dp:g}")
-    stl = os.path.join(out, "sphere.stl")
-    if not os.path.isfile(stl):
-        from shapegen.__main__ import write_shape
-        from shapegen.mesh import make_shape
-        i = cfg["intruder"]
-        write_shape(make_shape(None, 0.0, 1, cfg["bed"]["d_p"], i["diameter_dp"], mesh_dp, i["harmonic_degree"]),
-                    out, "sphere")
-    return stl
+    """A sphere intruder meshed at h d_p, cached under d/shapes/ (inbed's helper)."""
+    from analysis.inbed import mesh_stl
+    return mesh_stl(cfg, d, mesh_dp)
 
 
 def tiled_bed(d, bed, nx, ny):
     path = os.path.join(d, f"bed_x{nx}x{ny}", "bed.txt")
-    if not os.path.isfile(path):
-        os.makedirs(os.path.dirname(path), exist_ok=True)
-        cell, spheres = bedfile.read_bed(bed)
-        c2, s2 = bedfile.tile(cell, spheres, nx, ny)
-        bedfile.write_bed(path, c2, s2, profile=f"tiled {nx}x{ny} of {bed}")
-    return path
+    return path if os.path.isfile(path) else bedfile.tile_file(bed, path, nx, ny)
 
 
 def write_cfg(d, name, cfg):
     path = os.path.join(d, "configs", name + ".json")
     os.makedirs(os.path.dirname(path), exist_ok=True)
-    text = json.dumps(cfg, indent=1, sort_keys=True)
-    if not (os.path.isfile(path) and open(path).read() == text):
-        with open(path + ".tmp", "w") as fh:
-            fh.write(text)
-        os.replace(path + ".tmp", path)
+    write_if_changed(path, json.dumps(cfg, indent=1, sort_keys=True))
     return path
 
 

@@ -18,24 +18,22 @@ import hashlib
 import json
 import math
 import os
-import subprocess
 import sys
 
 import numpy as np
 import pandas as pd
 import yaml
 
-from analysis.config import STAGE_KEYS, ConfigError, _pick, resolve
 from analysis import solver
+from analysis.benchmark import machine
+from analysis.config import STAGE_KEYS, ConfigError, _pick, resolve, write_if_changed
 from analysis.pool import ROOT, read_run, run_all
-from analysis.steady import window_trend
+from analysis.steady import CLIMB, CLIMB_T, is_steady, window_trend
 
 sys.path.insert(0, os.path.join(ROOT, "yade_scripts"))
 import bedfile  # noqa: E402  (stdlib only)
 
 STUDY = os.path.join(ROOT, "configs", "studies", "convergence.yaml")
-CLIMB = 0.10     # a run whose F_d changes by more than 10 % over its window ...
-CLIMB_T = 3.0    # ... at more than 3 standard errors of the trend is flagged "not steady"
 
 
 def load_study(path):
@@ -60,11 +58,7 @@ def load_study(path):
 
 def write_text(path, text):
     os.makedirs(os.path.dirname(path), exist_ok=True)
-    if os.path.isfile(path) and open(path).read() == text:
-        return path
-    with open(path + ".tmp", "w") as fh:
-        fh.write(text)
-    os.replace(path + ".tmp", path)
+    write_if_changed(path, text)
     return path
 
 
@@ -108,10 +102,7 @@ def build_beds(prepared, jobs):
         failed = run_all([(n, c, d) for n, c, d in tasks], jobs, "convergence bed", done_file="bed.txt")
     for var, cfg, cfgp, bdir, bed in prepared:
         if var.get("tiles") and not os.path.isfile(bed) and os.path.isfile(os.path.join(bdir, "bed.txt")):
-            cell, spheres = bedfile.read_bed(os.path.join(bdir, "bed.txt"))
-            c2, s2 = bedfile.tile(cell, spheres, *var["tiles"])
-            os.makedirs(os.path.dirname(bed), exist_ok=True)
-            bedfile.write_bed(bed, c2, s2, profile=f"{cfg['profile']} tiled {var['tiles']}")
+            bedfile.tile_file(os.path.join(bdir, "bed.txt"), bed, *var["tiles"])
     return failed
 
 
@@ -151,7 +142,7 @@ def collect(prepared, study, base):
                              "bed": os.path.relpath(bed, ROOT),
                              "shift_x_dp": sx, "shift_y_dp": sy, "F_d": m["F_d_mean"], "F_d_block_se": m["F_d_stderr"],
                              "trend_rel": rel, "trend_t": t,
-                             "steady": not (abs(rel) > CLIMB and abs(t) > CLIMB_T),
+                             "steady": is_steady(rel, t),
                              "particles": m["particles"], "steps": m["steps_driven"], "dt": m["dt"],
                              "wall_time_s": m["wall_time_s"], "us_per_particle_step": m["us_per_particle_step"],
                              "particle_steps_per_s": m["particles"] * m["steps_driven"] / max(m["drive_wall_time_s"], 1e-9)})
@@ -283,8 +274,8 @@ def main(argv=None):
     os.replace(os.path.join(base, "convergence.csv.tmp"), os.path.join(base, "convergence.csv"))
     s.to_csv(os.path.join(base, "summary.csv.tmp"), index=False)
     os.replace(os.path.join(base, "summary.csv.tmp"), os.path.join(base, "summary.csv"))
-    cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "?")
-    report(os.path.join(base, "report.md"), s, df, a.profile, a.study, f"{cpu}, {os.cpu_count()} cores")
+    mach = machine()
+    report(os.path.join(base, "report.md"), s, df, a.profile, a.study, f"{mach['cpu']}, {mach['cores']} cores")
     plot(os.path.join(base, "convergence.png"), s, df)
     print(open(os.path.join(base, "report.md")).read())
     if failed:

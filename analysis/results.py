@@ -9,11 +9,7 @@ import os
 import pandas as pd
 
 from .config import parse_shape_name, velocity_tag
-from .steady import window_trend
-
-# a run is not steady when F_d changes by more than CLIMB over the window at more than CLIMB_T
-# standard errors of the fitted trend (analysis/steady.window_trend): flagged, never silently averaged
-CLIMB, CLIMB_T = 0.10, 3.0
+from .steady import is_steady, window_trend
 
 
 def expected_runs(cfg):
@@ -41,7 +37,7 @@ def load(cfg, results_dir):
             "A_p": side.get("A_p"), "wall_time_s": meta.get("wall_time_s"),
             "us_per_particle_step": meta.get("us_per_particle_step"), "particles": meta.get("particles"),
             "removed": meta.get("removed"), "trend_rel": trend, "trend_t": trend_t,
-            "steady": not (abs(trend) > CLIMB and abs(trend_t) > CLIMB_T),
+            "steady": is_steady(trend, trend_t),
         })
         hist[(shape, v)] = h
     table = pd.DataFrame(rows, columns=["shape", "D_f", "R_r", "seed", "v", "F_d", "F_d_se", "A_p", "wall_time_s",

@@ -30,6 +30,15 @@ def steady_mean(x, F, weights, window, blocks=BLOCKS):
     return mean, float(bm.std(ddof=1) / math.sqrt(blocks)), blocks
 
 
+# a run is not steady when F_d changes by more than CLIMB over the window at more than CLIMB_T
+# standard errors of its trend (window_trend): flagged, never silently averaged
+CLIMB, CLIMB_T = 0.10, 3.0
+
+
+def is_steady(change, t):
+    return not (abs(change) > CLIMB and abs(t) > CLIMB_T)
+
+
 def window_trend(x, F, weights, window, blocks=BLOCKS):
     """(relative change of F over the window, its t statistic): a straight line fitted to the
     window's block means (so neighbouring rows' correlation does not inflate t). A steady window

@@ -88,3 +88,11 @@ def tile(cell, spheres, nx, ny):
     Lx, Ly, z0, z1 = cell
     out = [(x + i * Lx, y + j * Ly, z, r, f) for j in range(ny) for i in range(nx) for x, y, z, r, f in spheres]
     return (nx * Lx, ny * Ly, z0, z1), out
+
+
+def tile_file(src, dst, nx, ny):
+    """Bed file dst = bed file src tiled nx by ny (tile()), written as write_bed() writes."""
+    cell, spheres = tile(*read_bed(src), nx, ny)
+    os.makedirs(os.path.dirname(dst) or ".", exist_ok=True)
+    write_bed(dst, cell, spheres, profile=f"tiled {nx}x{ny} of {src}")
+    return dst

@@ -422,7 +422,7 @@ class DragRun:
         if self.a.bench_steps:
             return self.bench(self.a.bench_steps)
         t0 = time.time()
-        settle = self.cfg["drag"]["settle_steps"] if self.a.settle_steps is None else self.a.settle_steps
+        settle = self.settle_steps()
         if settle:
             print(f"[drag] settling {settle} steps with the intruder at rest ({self.removed} spheres removed)", flush=True)
             O.run(settle, True)
@@ -440,11 +440,16 @@ class DragRun:
             print(f"error: the run is unstable and was stopped, no result written: {self.failed}", file=sys.stderr, flush=True)
             os._exit(3)   # not sys.exit: YADE's simulation thread would abort the interpreter's shutdown
 
+    def settle_steps(self):
+        return self.cfg["drag"]["settle_steps"] if self.a.settle_steps is None else self.a.settle_steps
+
+    def lid_rise_dp(self):
+        return None if self.lid is None else (O.bodies[self.lid].state.pos[2] - self.lid_z0) / self.cfg["bed"]["d_p"]
+
     def bench(self, n):
         """Benchmark: settle, drive n steps with YADE's timing on, write OUT/bench.json only."""
         from yade import timing
-        settle = self.cfg["drag"]["settle_steps"] if self.a.settle_steps is None else self.a.settle_steps
-        O.run(settle, True)
+        O.run(self.settle_steps(), True)
         self.stop_if_failed()
         self.start_drive()
         if self.a.bench_profile:
@@ -480,7 +485,7 @@ class DragRun:
                "peak_rss_MiB": peak_rss_mib(),
                "engines": engines, "timing_stats": buf.getvalue(), "interactions": len(O.interactions),
                "verlet_dist_dp": self.cfg["drag"]["verlet_dist_dp"], "dt": O.dt,
-               "lid_rise_dp": None if self.lid is None else (O.bodies[self.lid].state.pos[2] - self.lid_z0) / self.cfg["bed"]["d_p"],
+               "lid_rise_dp": self.lid_rise_dp(),
                "collider_runs": O.engines[1].numAction if hasattr(O.engines[1], "numAction") else None,
                "mesh_faces": len(self.tris), "pairs": None if self.surface is None else int(self.surface.pair_tri.size),
                "rebuilds": None if self.surface is None else self.surface.rebuilds,
@@ -508,7 +513,7 @@ class DragRun:
             "us_per_particle_step": 1e6 * drive_wall / max(particle_steps, 1),
             "F_d_mean": Fbar, "F_d_stderr": se, "F_d_blocks": nb, "window": self.window, "travel": self.travel,
             "boundary": self.cfg["drag"]["boundary"],
-            "lid_rise_dp": None if self.lid is None else (O.bodies[self.lid].state.pos[2] - self.lid_z0) / self.cfg["bed"]["d_p"],
+            "lid_rise_dp": self.lid_rise_dp(),
             "intruder_contact": None if self.surface is None else {
                 "rebuilds": self.surface.rebuilds, "missed": self.surface.missed,
                 "multi_patch_contact_steps": self.surface.multi_patch,
