@@ -21,7 +21,7 @@ JOBS       ?= $(shell n=$$(( $$(nproc) / $(THREADS) )); [ $$n -ge 1 ] && echo $$
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:
 .SECONDARY:
-.PHONY: help setup config shapes figure2 bed runs figure3 figures test test-fast benchmark convergence validate inbed clean
+.PHONY: help setup config shapes figure2 bed runs figure3 figures test test-fast benchmark convergence reference validate inbed clean
 
 ## help: list the targets (default)
 help:
@@ -117,6 +117,10 @@ benchmark: config
 convergence: config
 	@$(SUB) $(BED) $(R)/shapes/sphere.stl
 	$(PY) -m analysis.convergence --profile $(PROFILE) --jobs $$(nproc) $(CONV_ARGS)
+
+## reference: the sphere in the paper's scene, LIGGGHTS on 2 MPI ranks, hours (configs/studies/reference.yaml; REF_ARGS=--keep stores it in reference/) -> results/paper/reference/report.md
+reference: setup
+	$(PY) -m analysis.reference $(REF_ARGS)
 
 ## validate: the sphere case in YADE and LIGGGHTS (issue 7) -> results/<p>/validation/report.md
 validate: config

@@ -58,7 +58,18 @@ def read_force(path, info, velocity):
     return np.array(rows)
 
 
-def run(cfg_path, bed, stl, velocity, out, law, shift_dp=0.0, progress=True):
+def command(exe, ranks):
+    """LIGGGHTS itself, or under mpirun on `ranks` processes (a paper-size bed; LIGGGHTS splits the box)."""
+    if ranks == 1:
+        return [exe]
+    mpi = shutil.which("mpirun")
+    if mpi is None:
+        sys.exit("error: --ranks > 1 needs mpirun (apt-get install -y openmpi-bin)")
+    # shared-memory transport only (one node); root is allowed because CI and containers run as root
+    return [mpi, "--allow-run-as-root", "--bind-to", "none", "--mca", "btl", "self,vader", "-np", str(ranks), exe]
+
+
+def run(cfg_path, bed, stl, velocity, out, law, shift_dp=0.0, progress=True, ranks=1):
     exe = liggghts_binary()
     cfg = json.load(open(cfg_path))
     work = out + ".work"
@@ -67,7 +78,7 @@ def run(cfg_path, bed, stl, velocity, out, law, shift_dp=0.0, progress=True):
     total = info["settle_steps"] + info["drive_steps"]
     t0 = time.time()
     log = open(os.path.join(work, "screen.txt"), "w")
-    p = subprocess.Popen([exe, "-in", "in.drag", "-log", "log.liggghts"], cwd=work,
+    p = subprocess.Popen(command(exe, ranks) + ["-in", "in.drag", "-log", "log.liggghts"], cwd=work,
                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     last, thermo = 0.0, False
     for line in p.stdout:
@@ -102,10 +113,10 @@ def run(cfg_path, bed, stl, velocity, out, law, shift_dp=0.0, progress=True):
         shutil.copy(os.path.join(work, f), os.path.join(out, f))
     commit, dirty = git_commit()
     meta = {"solver": "liggghts", "law": law, "config": cfg, "bed": bed, "stl": stl, "velocity": velocity,
-            "shift_dp": shift_dp, "provenance": {"liggghts": liggghts_version(), "git_commit": commit, "git_dirty": dirty},
+            "shift_dp": shift_dp, "ranks": ranks, "provenance": {"liggghts": liggghts_version(), "git_commit": commit, "git_dirty": dirty},
             "particles": info["particles"], "removed": info["removed"], "dt": info["dt"],
             "steps_driven": info["drive_steps"], "wall_time_s": wall,
-            "us_per_particle_step": 1e6 * wall / max(info["particles"] * total, 1),
+            "us_per_particle_step": 1e6 * wall / max(info["particles"] * total, 1),  # wall time, all ranks together
             "F_d_mean": Fbar, "F_d_stderr": se, "F_d_blocks": nb, "window": window, "travel": travel}
     tmp = os.path.join(out, "meta.json.part")
     with open(tmp, "w") as fh:
@@ -122,13 +133,16 @@ def main(argv=None):
     ap.add_argument("velocity", type=float); ap.add_argument("out")
     ap.add_argument("--law", choices=deck.LAWS, required=True)
     ap.add_argument("--shift-dp", type=float, default=0.0, help="shift the bed along x by this many d_p")
+    ap.add_argument("--ranks", type=int, default=1, help="MPI processes (default 1: no mpirun)")
     a = ap.parse_args(argv)
+    if not 1 <= a.ranks <= 1024:
+        sys.exit(f"error: --ranks {a.ranks} is out of range (allowed: 1 to 1024)")
     if not (math.isfinite(a.velocity) and 0 < a.velocity <= 100):
         sys.exit(f"error: velocity {a.velocity!r} m/s is out of range (allowed: 0 < v <= 100 m/s)")
     if not os.path.isfile(a.stl):
         sys.exit(f"error: intruder STL {a.stl!r} does not exist (build it with `make shapes`)")
     try:
-        run(a.config, a.bed, a.stl, a.velocity, a.out, a.law, a.shift_dp)
+        run(a.config, a.bed, a.stl, a.velocity, a.out, a.law, a.shift_dp, ranks=a.ranks)
     except deck.DeckError as e:
         sys.exit(f"error: {e}")
 

@@ -1,0 +1,267 @@
+"""The reference of issue 15: the sphere in the paper's scene, computed by LIGGGHTS.
+
+    python -m analysis.reference [--study configs/studies/reference.yaml] [--report-only] [--keep]
+
+Steps, each a file that is skipped when it exists (a killed study resumes, a finished run is never
+redone): the study's config (the profile with the study's overrides, validated as a profile);
+the base bed (yade_scripts/bed.py under that config); the base tiled to the paper's footprint
+(bedfile.tile_file); the sphere meshed at the profile's mesh; one LIGGGHTS run per velocity and
+realisation (the bed shifted in x), `ranks` MPI processes each. Written under
+results/<profile>/reference/: runs.csv (one row per run, window trend included), summary.csv
+(per velocity: mean over realisations and its standard error), report.md, reference.png.
+
+`--keep` copies what the studies compare against into the repository, reference/<name>/: the
+summary, the runs, each run's force.csv and meta.json (config, solver version, git commit), the
+base bed's summary and the study file. analysis.convergence reads reference/<name>/summary.csv.
+"""
+import argparse
+import json
+import math
+import os
+import shutil
+import sys
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from analysis import solver
+from analysis.benchmark import machine
+from analysis.config import ConfigError, resolve, write_if_changed
+from analysis.convergence import bed_key
+from analysis.inbed import mesh_stl
+from analysis.pool import ROOT, read_run, run_all
+from analysis.steady import CLIMB, CLIMB_T, is_steady, window_trend
+
+sys.path.insert(0, os.path.join(ROOT, "yade_scripts"))
+import bedfile  # noqa: E402  (stdlib only)
+
+STUDY = os.path.join(ROOT, "configs", "studies", "reference.yaml")
+KEPT = os.path.join(ROOT, "reference")
+LAWS = ("matched", "matched_damped", "hertz", "hooke")
+
+
+def load_study(path):
+    if not os.path.isfile(path):
+        sys.exit(f"error: study file {path!r} does not exist")
+    s = yaml.safe_load(open(path))
+    for key in ("name", "profile", "tiles", "law", "velocities", "realisations", "ranks", "bed_threads"):
+        if key not in s:
+            sys.exit(f"error: {path}: missing key {key!r}")
+    t = s["tiles"]
+    if not (isinstance(t, list) and len(t) == 2 and all(isinstance(k, int) and k >= 1 for k in t)):
+        sys.exit(f"error: {path}: tiles {t!r} (allowed: [nx, ny], integers >= 1)")
+    if s["law"] not in LAWS:
+        sys.exit(f"error: {path}: law {s['law']!r} (allowed: {', '.join(LAWS)})")
+    for v in s["velocities"]:
+        if not (isinstance(v, (int, float)) and 0 < v <= 100):
+            sys.exit(f"error: {path}: velocity {v!r} out of range (allowed: 0 < v <= 100 m/s)")
+    for key in ("ranks", "bed_threads"):
+        if not (isinstance(s[key], int) and 1 <= s[key] <= 1024):
+            sys.exit(f"error: {path}: {key} = {s[key]!r} (allowed: integers 1 to 1024)")
+    if not s["realisations"].get("shifts_x_dp"):
+        sys.exit(f"error: {path}: realisations.shifts_x_dp is empty (allowed: a list of shifts in d_p)")
+    return s
+
+
+def paths(study, base, cfg):
+    nx, ny = study["tiles"]
+    # a study whose bed keys are its profile's own uses `make bed`'s bed (as the convergence study)
+    own = bed_key(cfg) == bed_key(resolve(study["profile"]))
+    base_bed = os.path.join(ROOT, "results", study["profile"], "bed") if own else os.path.join(base, "base_bed")
+    return {"config": os.path.join(base, "config.json"), "base_bed": base_bed,
+            "bed": os.path.join(base, f"tiled_{nx}x{ny}", "bed.txt"), "runs": os.path.join(base, "runs")}
+
+
+def prepare(study, base):
+    try:
+        cfg = resolve(study["profile"], overrides=study.get("overrides") or {})
+    except ConfigError as e:
+        sys.exit(f"error: reference study: {e}")
+    p = paths(study, base, cfg)
+    os.makedirs(base, exist_ok=True)
+    write_if_changed(p["config"], json.dumps(cfg, indent=1, sort_keys=True))
+    return cfg, p
+
+
+def build_bed(study, p):
+    """The base bed (bed.py), then its tiles: the paper's footprint at the base's equilibrium."""
+    if not os.path.isfile(os.path.join(p["base_bed"], "bed.txt")):
+        cmd = solver.yade("yade_scripts/bed.py", [p["config"], p["base_bed"]], study["bed_threads"])
+        if run_all([("reference base bed", cmd, p["base_bed"])], 1, "reference bed", done_file="bed.txt"):
+            sys.exit(f"error: the reference's base bed failed (log {p['base_bed']}.log)")
+    summ = json.load(open(os.path.join(p["base_bed"], "bed_summary.json")))
+    if summ.get("problems"):
+        sys.exit(f"error: the reference's base bed has problems: {summ['problems']}")
+    if not os.path.isfile(p["bed"]):
+        bedfile.tile_file(os.path.join(p["base_bed"], "bed.txt"), p["bed"], *study["tiles"])
+    return summ
+
+
+def run_dir(p, v, sx):
+    return os.path.join(p["runs"], f"v{v:g}_x{sx:g}")
+
+
+def tasks(study, cfg, p, stl):
+    out = []
+    for sx in study["realisations"]["shifts_x_dp"]:      # realisation-major: a stopped study has every v once
+        for v in study["velocities"]:
+            d = run_dir(p, v, sx)
+            cmd = solver.liggghts_run([p["config"], p["bed"], stl, repr(float(v)), d, "--law", study["law"],
+                                       "--shift-dp", repr(float(sx)), "--ranks", study["ranks"]])
+            out.append((f"reference v={v:g} shift {sx:g} d_p", cmd, d))
+    return out
+
+
+def collect(study, p):
+    rows = []
+    for sx in study["realisations"]["shifts_x_dp"]:
+        for v in study["velocities"]:
+            done = read_run(run_dir(p, v, sx))
+            if done is None:
+                continue
+            m, h = done
+            rel, t = window_trend(h.x, h.F_d, h.steps, m["window"])
+            steps = m["steps_driven"] + m["config"]["drag"]["settle_steps"]
+            rows.append({"velocity": float(v), "shift_x_dp": float(sx), "F_d": m["F_d_mean"], "F_d_block_se": m["F_d_stderr"],
+                         "trend_rel": rel, "trend_t": t, "steady": is_steady(rel, t), "law": m["law"],
+                         "particles": m["particles"], "removed": m["removed"], "dt": m["dt"], "steps": steps,
+                         "ranks": m.get("ranks", 1), "wall_time_s": m["wall_time_s"],
+                         "us_per_particle_step": m["us_per_particle_step"],
+                         "liggghts": m["provenance"]["liggghts"], "git_commit": m["provenance"]["git_commit"],
+                         "run": os.path.relpath(run_dir(p, v, sx), p["runs"])})
+    return pd.DataFrame(rows)
+
+
+def summarise(df):
+    """Per velocity: the mean over realisations and its SE; with one realisation its block SE,
+    marked, as one run's SE understates the realisation spread (docs/convergence.md)."""
+    out = []
+    for v, g in df.groupby("velocity", sort=True):
+        k = len(g)
+        if k > 1:
+            se, kind = float(g.F_d.std(ddof=1) / math.sqrt(k)), "realisations"
+        else:
+            se, kind = float(g.F_d_block_se.iloc[0]), "one run's block SE (understates the spread)"
+        out.append({"velocity": v, "n": k, "F_d": float(g.F_d.mean()), "F_d_se": se, "se_kind": kind,
+                    "not_steady": int((~g.steady).sum()), "particles": int(g.particles.iloc[0]),
+                    "wall_time_s": float(g.wall_time_s.mean()), "us_per_particle_step": float(g.us_per_particle_step.mean())})
+    return pd.DataFrame(out)
+
+
+def plot(path, study, p, df):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    vs = sorted(df.velocity.unique())
+    fig, axes = plt.subplots(1, len(vs), figsize=(5 * len(vs), 3.6), squeeze=False)
+    for ax, v in zip(axes[0], vs):
+        for _, r in df[df.velocity == v].iterrows():
+            m, h = read_run(os.path.join(p["runs"], r.run))
+            D = m["config"]["intruder"]["diameter_dp"] * m["config"]["bed"]["d_p"]
+            ax.plot(h.x / D, h.F_d, lw=0.8, label=f"shift {r.shift_x_dp:g} d_p: {r.F_d:.3g} N")
+            w0, w1 = m["window"]
+        ax.axvspan(w0 / D, w1 / D, color="g", alpha=0.12, label="window")
+        ax.set_xlabel("x / D")
+        ax.set_ylabel("F_d (N)")
+        ax.set_title(f"reference, sphere, v = {v:g} m/s")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def report(path, study, cfg, summ_bed, df, s, mach):
+    Lx, Ly = cfg["derived"]["cell"][0] * study["tiles"][0], cfg["derived"]["cell"][1] * study["tiles"][1]
+    d_p = cfg["bed"]["d_p"]
+    lines = [f"# Reference `{study['name']}`: the sphere in the paper's scene (LIGGGHTS)", "",
+             f"Study: `configs/studies/reference.yaml`. Machine: {mach}. Law `{study['law']}` "
+             f"(E = {cfg['material']['young']:g} Pa, e = {cfg['material']['restitution']:g}, "
+             f"mu_s = {cfg['material']['friction']:g}, mu_r = {cfg['material']['rolling_friction']:g}), "
+             f"dt = {cfg['derived']['dt']:g} s, mesh {cfg['intruder']['mesh_dp']:g} d_p, travel "
+             f"{cfg['drag']['travel_D']:g} D, window {cfg['drag']['window_D'][0]:g}-{cfg['drag']['window_D'][1]:g} D.", "",
+             f"Bed: a base of {cfg['bed']['size_dp'][0]:g} x {cfg['bed']['size_dp'][1]:g} x {cfg['bed']['size_dp'][2]:g} d_p "
+             f"({summ_bed['particles']} spheres, phi_interior {summ_bed['phi_interior']:.4f}, sigma_zz "
+             f"{summ_bed['sigma_zz_plate']:.4g} Pa, max overlap {summ_bed['max_overlap_dp']:.2g} d_p, "
+             f"height {summ_bed['height_dp']:.2f} d_p) tiled {study['tiles'][0]} x {study['tiles'][1]}: "
+             f"{Lx / d_p:g} x {Ly / d_p:g} d_p footprint.", "",
+             "Per velocity: the mean over realisations (the bed shifted in x) and its SE. A run is `not steady` "
+             f"when its F_d changes by more than {CLIMB:.0%} over the window at more than {CLIMB_T:g} SE of the trend.", "",
+             "| v (m/s) | n | F_d (N) | SE (N) | SE from | not steady | spheres | wall per run (s) | µs / particle-step (wall, all ranks) |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for _, r in s.iterrows():
+        lines.append(f"| {r.velocity:g} | {r.n} | {r.F_d:.4g} | {r.F_d_se:.2g} | {r.se_kind} | {r.not_steady} | "
+                     f"{r.particles} | {r.wall_time_s:.0f} | {r.us_per_particle_step:.3g} |")
+    lines += ["", "Runs:", "", "| v (m/s) | shift (d_p) | F_d (N) | block SE (N) | trend over window | steady | ranks | wall (s) |",
+              "|---|---|---|---|---|---|---|---|"]
+    for _, r in df.iterrows():
+        lines.append(f"| {r.velocity:g} | {r.shift_x_dp:g} | {r.F_d:.4g} | {r.F_d_block_se:.2g} | {r.trend_rel:+.1%} "
+                     f"(t = {r.trend_t:.1f}) | {'yes' if r.steady else 'no'} | {r.ranks} | {r.wall_time_s:.0f} |")
+    lines += ["", "Figure: reference.png (F_d against displacement, window shaded)."]
+    write_if_changed(path, "\n".join(lines) + "\n")
+
+
+def keep(study, study_path, p, base, kept=KEPT):
+    """Copy the comparable results, with their provenance, into reference/<name>/ (tracked)."""
+    dest = os.path.join(kept, study["name"])
+    tmp = dest + ".part"
+    shutil.rmtree(tmp, ignore_errors=True)
+    os.makedirs(os.path.join(tmp, "runs"))
+    for f in ("summary.csv", "runs.csv", "report.md", "reference.png"):
+        shutil.copy(os.path.join(base, f), os.path.join(tmp, f))
+    shutil.copy(os.path.join(p["base_bed"], "bed_summary.json"), os.path.join(tmp, "bed_summary.json"))
+    shutil.copy(study_path, os.path.join(tmp, "study.yaml"))
+    for run in pd.read_csv(os.path.join(base, "runs.csv")).run:
+        os.makedirs(os.path.join(tmp, "runs", run))
+        for f in ("force.csv", "meta.json", "in.drag"):
+            shutil.copy(os.path.join(p["runs"], run, f), os.path.join(tmp, "runs", run, f))
+    shutil.rmtree(dest, ignore_errors=True)
+    os.replace(tmp, dest)
+    print(f"[reference] kept in {os.path.relpath(dest, ROOT)}")
+
+
+def load_kept(name="paper_sphere", kept=KEPT):
+    """The kept reference's summary (velocity, n, F_d, F_d_se, ...), or None if none is kept."""
+    path = os.path.join(kept, name, "summary.csv")
+    return pd.read_csv(path) if os.path.isfile(path) else None
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description="the reference of issue 15 (LIGGGHTS, the paper's scene)")
+    ap.add_argument("--study", default=STUDY)
+    ap.add_argument("--report-only", action="store_true")
+    ap.add_argument("--keep", action="store_true", help="copy the results into reference/<name>/ (tracked)")
+    ap.add_argument("--keep-dir", default=KEPT, help="where --keep writes (default: reference/)")
+    ap.add_argument("--out")
+    a = ap.parse_args(argv)
+    study = load_study(a.study)
+    base = a.out or os.path.join(ROOT, "results", study["profile"], "reference")
+    cfg, p = prepare(study, base)
+    failed = 0
+    if not a.report_only:
+        summ_bed = build_bed(study, p)
+        stl = mesh_stl(cfg, base, cfg["intruder"]["mesh_dp"])
+        failed = run_all(tasks(study, cfg, p, stl), 1, "reference")   # one run at a time: each has every core
+    elif not os.path.isfile(os.path.join(p["base_bed"], "bed_summary.json")):
+        sys.exit("error: no reference bed yet: nothing to report (run without --report-only)")
+    summ_bed = json.load(open(os.path.join(p["base_bed"], "bed_summary.json")))
+    df = collect(study, p)
+    if df.empty:
+        sys.exit("error: no finished reference runs yet: nothing to report (run without --report-only)")
+    s = summarise(df)
+    for name, frame in (("runs.csv", df), ("summary.csv", s)):
+        frame.to_csv(os.path.join(base, name + ".tmp"), index=False)
+        os.replace(os.path.join(base, name + ".tmp"), os.path.join(base, name))
+    mach = machine()
+    report(os.path.join(base, "report.md"), study, cfg, summ_bed, df, s, f"{mach['cpu']}, {mach['cores']} cores")
+    plot(os.path.join(base, "reference.png"), study, p, df)
+    print(open(os.path.join(base, "report.md")).read())
+    if a.keep:
+        keep(study, a.study, p, base, a.keep_dir)
+    if failed:
+        sys.exit(f"error: {failed} reference runs failed (logs beside their folders under {p['runs']})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

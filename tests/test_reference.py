@@ -1,0 +1,77 @@
+"""The reference study's machinery (issue 15) on ci: the study validated before any work, the base bed
+tiled, LIGGGHTS runs kept as files (a rerun runs nothing), the summary, and --keep's copy with its
+provenance. The physics is `make reference`'s, not this test's."""
+import json
+import os
+import subprocess
+import sys
+
+import pandas as pd
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+STUDY = """name: ci_sphere
+profile: ci
+overrides: {drag.settle_damping: 0.0, drag.settle_steps: 200, drag.travel_D: 0.3, drag.window_D: [0.1, 0.3]}
+tiles: [2, 1]
+law: matched_damped
+velocities: [1.0]
+realisations: {shifts_x_dp: [0.0, 3.0]}
+ranks: 1
+bed_threads: 1
+"""
+
+
+def ref(tmp_path, *extra, study=STUDY):
+    (tmp_path / "study.yaml").write_text(study)
+    return subprocess.run([sys.executable, "-m", "analysis.reference", "--study", str(tmp_path / "study.yaml"),
+                           "--out", str(tmp_path / "ref"), "--keep-dir", str(tmp_path / "kept"), *extra],
+                          cwd=ROOT, capture_output=True, text=True, timeout=3600)
+
+
+@pytest.mark.parametrize("old,new,msg", [("tiles: [2, 1]", "tiles: [0, 1]", "tiles [0, 1]"),
+                                         ("law: matched_damped", "law: soft", "law 'soft'"),
+                                         ("ranks: 1", "ranks: 0", "ranks = 0"),
+                                         ("drag.travel_D: 0.3", "drag.travel_D: -1", "drag.travel_D")])
+def test_bad_study_is_refused_before_any_work(tmp_path, old, new, msg):
+    p = ref(tmp_path, "--keep", study=STUDY.replace(old, new))
+    assert p.returncode != 0 and msg in p.stdout + p.stderr
+    assert not (tmp_path / "ref" / "runs").exists() and not (tmp_path / "kept").exists()
+
+
+def test_report_without_runs_is_an_error(tmp_path):
+    p = ref(tmp_path, "--report-only")
+    assert p.returncode != 0 and "nothing to report" in p.stderr
+    assert not (tmp_path / "ref" / "summary.csv").exists()
+
+
+@pytest.mark.yade
+@pytest.mark.liggghts
+def test_reference_runs_resumes_and_keeps(ci_inputs, tmp_path):
+    p = ref(tmp_path, "--keep")
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    runs = pd.read_csv(tmp_path / "ref" / "runs.csv")
+    assert len(runs) == 2 and set(runs.law) == {"matched_damped"}
+    sys.path.insert(0, os.path.join(ROOT, "yade_scripts"))
+    import bedfile
+    (Lx, Ly, z0, z1), sph = bedfile.read_bed(ci_inputs[1])
+    (tx, ty, t0, t1), tiled = bedfile.read_bed(str(tmp_path / "ref" / "tiled_2x1" / "bed.txt"))
+    base = len(sph)
+    assert len(tiled) == 2 * base and (tx, ty, t0, t1) == pytest.approx((2 * Lx, Ly, z0, z1))
+    assert (runs.particles + runs.removed == 2 * base).all()
+    s = pd.read_csv(tmp_path / "ref" / "summary.csv")
+    assert len(s) == 1 and s.n.iloc[0] == 2 and s.se_kind.iloc[0] == "realisations"
+    assert s.F_d.iloc[0] == pytest.approx(runs.F_d.mean())
+    # kept: the summary, each run's force history and its provenance
+    kept = tmp_path / "kept" / "ci_sphere"
+    assert pd.read_csv(kept / "summary.csv").F_d.iloc[0] == pytest.approx(s.F_d.iloc[0])
+    for run in runs.run:
+        meta = json.load(open(kept / "runs" / run / "meta.json"))
+        assert meta["provenance"]["liggghts"] and meta["law"] == "matched_damped"
+        rows = round(0.3 / meta["config"]["drag"]["record_interval_D"])   # 0.3 D of travel
+        assert len(pd.read_csv(kept / "runs" / run / "force.csv")) == rows
+    from analysis.reference import load_kept
+    assert load_kept("ci_sphere", str(tmp_path / "kept")).F_d.iloc[0] == pytest.approx(s.F_d.iloc[0])
+    p = ref(tmp_path)
+    assert p.returncode == 0 and "0 to run" in p.stdout
