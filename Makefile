@@ -84,7 +84,7 @@ $(BED): $(R)/config.bed.json yade_scripts/bed.py yade_scripts/bedfile.py yade_sc
 $(R)/bed/bed.png: $(BED) analysis/bedplot.py
 	$(PY) -m analysis.bedplot $(R)/bed/bed_summary.json $@
 
-## runs: every (shape, velocity) drag run of the profile (make -j N runs N at once)
+## runs: every (shape, velocity, realisation) drag run of the profile, runs/<shape>/v<v>/x<sx>_y<sy>/ (make -j N runs N at once)
 runs: config
 	@$(SUB) -j$(JOBS) _runs
 _runs: $(RUN_METAS)
@@ -92,7 +92,10 @@ _runs: $(RUN_METAS)
 .SECONDEXPANSION:
 $(R)/runs/%/meta.json: $(BED) $(R)/config.runs.json analysis/steady.py yade_scripts/drag.py yade_scripts/common.py \
                        yade_scripts/intruder_contact.py $$(R)/shapes/$$(firstword $$(subst /, ,$$*)).stl
-	$(RUN_PREFIX) $(YADE) -j$(THREADS) -n -x yade_scripts/drag.py $(CONFIG) $(BED) $(R)/shapes/$(word 1,$(subst /, ,$*)).stl $(patsubst v%,%,$(word 2,$(subst /, ,$*))) $(R)/runs/$*
+	$(RUN_PREFIX) $(YADE) -j$(THREADS) -n -x yade_scripts/drag.py $(CONFIG) $(BED) $(R)/shapes/$(word 1,$(subst /, ,$*)).stl \
+	  $(patsubst v%,%,$(word 2,$(subst /, ,$*))) $(R)/runs/$* \
+	  --shift-dp $(patsubst x%,%,$(word 1,$(subst _, ,$(word 3,$(subst /, ,$*))))) \
+	  --shift-y-dp $(patsubst y%,%,$(word 2,$(subst _, ,$(word 3,$(subst /, ,$*)))))
 	@$(PY) -m analysis.sweep $(CONFIG) $(R) --jobs $(JOBS)
 
 ## figure3: F_d histories and mean drag against velocity (the headline result)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import hashlib
 import json
 import math
 import os
@@ -83,6 +84,8 @@ SCHEMA = {
     "drag.verlet_dist_dp": ("float", POS, 1.0, "collider Verlet distance (InsertionSortCollider.verletDist), in d_p"),
     "drag.start_x_dp": ("float", 0.0, None, "start position of the intruder centroid along x, in d_p"),
     "drag.vtk_at_D": ("floats", 0.0, 100.0, "VTK snapshots, displacement in D"),
+    "drag.shifts_x_dp": ("floats", 0.0, 1000.0, "realisations: the bed shifted periodically along x (d_p); runs = x shifts times y shifts"),
+    "drag.shifts_y_dp": ("floats", 0.0, 1000.0, "realisations: the bed shifted periodically along y (d_p)"),
     "validation.velocities": ("floats", POS, 100.0, "cross-solver check velocities (m/s)"),
     "validation.shifts_dp": ("floats", 0.0, 1000.0, "bed shifts along x (d_p): one realisation each"),
     "validation.law_young": ("float", POS, 1e12, "E of the paper's-law LIGGGHTS runs (Pa)"),
@@ -212,6 +215,16 @@ def validate(cfg):
     for i, x in enumerate(flat["drag.vtk_at_D"]):
         if x > travel:
             raise ConfigError(f"drag.vtk_at_D[{i}] = {x!r} is beyond the travel: allowed 0 <= x <= drag.travel_D = {travel}")
+    for axis, key, L in (("x", "drag.shifts_x_dp", flat["bed.size_dp"][0]), ("y", "drag.shifts_y_dp", flat["bed.size_dp"][1])):
+        sh = flat[key]
+        if not sh:
+            raise ConfigError(f"{key} = []: at least one realisation is needed (allowed: a list of shifts, e.g. [0.0])")
+        if len(set(sh)) != len(sh):
+            raise ConfigError(f"{key} = {sh!r}: a shift is listed twice (two runs of the same realisation)")
+        for i, x in enumerate(sh):
+            if x >= L:
+                raise ConfigError(f"{key}[{i}] = {x!r} d_p: a shift of a whole period is the same bed "
+                                  f"(allowed: 0 <= shift < bed.size_dp {axis} = {L:g})")
     D = flat["intruder.diameter_dp"]
     margin = flat["bed.margin_dp"]
     fixed = flat["bed.fixed_layer_dp"]
@@ -309,6 +322,19 @@ def velocity_tag(v):
     return f"v{v:g}"
 
 
+def realisation_tag(sx, sy):
+    return f"x{sx:g}_y{sy:g}"
+
+
+def run_list(cfg):
+    """Every run of the profile, realisation-major (a sweep stopped early has every point once):
+    [(shape, v, sx, sy, run id)], the run id being its folder under runs/ (shape/v<v>/x<sx>_y<sy>)."""
+    d = cfg["drag"]
+    return [(s, v, sx, sy, f"{s}/{velocity_tag(v)}/{realisation_tag(sx, sy)}")
+            for sx in d["shifts_x_dp"] for sy in d["shifts_y_dp"]
+            for s in cfg["derived"]["shapes"] for v in d["velocities"]]
+
+
 def resolve(name, config_dir=None, overrides=None):
     """Effective config of profile `name`; `overrides` ({"drag.law": "mindlin", ...}, dotted keys)
     are applied over the profile before validation, so a variant is checked like a profile."""
@@ -349,6 +375,12 @@ def _pick(cfg, keys):
     return out
 
 
+def bed_key(cfg):
+    """The bed's identity: a hash of the config keys bed.py reads (studies share beds by it)."""
+    text = json.dumps(_pick(cfg, STAGE_KEYS["bed"]), sort_keys=True)
+    return hashlib.sha1(text.encode()).hexdigest()[:10]
+
+
 def write_if_changed(path, text):
     """Write only when the content differs, so make sees an unchanged stage as up to date."""
     if os.path.isfile(path) and open(path).read() == text:
@@ -382,7 +414,7 @@ def main(argv=None):
     elif a.what == "velocities":
         print(" ".join(velocity_tag(v) for v in cfg["drag"]["velocities"]))
     elif a.what == "runs":
-        print(" ".join(f"{s}/{velocity_tag(v)}" for s in cfg["derived"]["shapes"] for v in cfg["drag"]["velocities"]))
+        print(" ".join(r[4] for r in run_list(cfg)))
     elif a.what == "json":
         json.dump(cfg, sys.stdout, indent=1, sort_keys=True)
     return 0

@@ -14,7 +14,6 @@ cost, change against the base with its uncertainty), report.md and convergence.p
 knob and the cost against the change).
 """
 import argparse
-import hashlib
 import json
 import math
 import os
@@ -26,8 +25,9 @@ import yaml
 
 from analysis import solver
 from analysis.benchmark import machine
-from analysis.config import STAGE_KEYS, ConfigError, _pick, resolve, write_if_changed
+from analysis.config import ConfigError, bed_key, resolve, write_if_changed
 from analysis.pool import ROOT, read_run, run_all
+from analysis.reference import KEPT
 from analysis.steady import CLIMB, CLIMB_T, is_steady, window_trend
 
 sys.path.insert(0, os.path.join(ROOT, "yade_scripts"))
@@ -60,12 +60,6 @@ def write_text(path, text):
     os.makedirs(os.path.dirname(path), exist_ok=True)
     write_if_changed(path, text)
     return path
-
-
-def bed_key(cfg):
-    """The bed's identity: a hash of the config keys bed.py reads."""
-    text = json.dumps(_pick(cfg, STAGE_KEYS["bed"]), sort_keys=True)
-    return hashlib.sha1(text.encode()).hexdigest()[:10]
 
 
 def prepare(profile, study, base):
@@ -183,7 +177,78 @@ def summarise(df):
     return s
 
 
-def report(path, s, df, profile, study_path, mach):
+def against_reference(s, df, ref):
+    """Each variant's error against the kept reference at its velocity (F_d / F_ref - 1) with the
+    combined SE; NaN where the reference has no point. Adds the particle-step rate."""
+    s = s.copy()
+    rate = df.groupby(["variant", "velocity"]).particle_steps_per_s.mean()
+    s["particle_steps_per_s"] = [rate.get((r.variant, r.velocity), math.nan) for r in s.itertuples()]
+    for col in ("ref_F_d", "ref_se", "error", "error_se"):
+        s[col] = math.nan
+    if ref is None:
+        return s
+    for i, r in s.iterrows():
+        m = ref[np.isclose(ref.velocity, r.velocity)]
+        if m.empty:
+            continue
+        F, se = float(m.F_d.iloc[0]), float(m.F_d_se.iloc[0])
+        s.loc[i, ["ref_F_d", "ref_se"]] = F, se
+        s.loc[i, "error"] = r.F_d / F - 1
+        # unknown spread (one realisation) stays unknown: NaN, never zero
+        s.loc[i, "error_se"] = (r.F_d / F) * math.hypot(r.F_d_se / r.F_d, se / F)
+    return s
+
+
+def pareto(wall, err):
+    """True where no other point is at least as cheap and at least as accurate, and better in one."""
+    wall, err = np.asarray(wall, float), np.abs(np.asarray(err, float))
+    on = np.zeros(len(wall), bool)
+    for i in range(len(wall)):
+        if not (math.isfinite(wall[i]) and math.isfinite(err[i])):
+            continue
+        better = (wall <= wall[i]) & (err <= err[i]) & ((wall < wall[i]) | (err < err[i]))
+        on[i] = not better.any()
+    return on
+
+
+def front_table(s):
+    """The front CSV of issue 15: one row per variant and velocity, the Pareto front marked per velocity."""
+    cols = ["variant", "knob", "value", "velocity", "F_d", "F_d_se", "n", "wall_time_s", "particle_steps_per_s",
+            "ref_F_d", "ref_se", "error", "error_se"]
+    f = s[cols].copy()
+    f.insert(4, "shape", "sphere")
+    f["pareto"] = False
+    for v, g in f.groupby("velocity"):
+        f.loc[g.index, "pareto"] = pareto(g.wall_time_s, g.error)
+    return f
+
+
+def plot_front(path, f, ref_wall):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    for v, g in f[f.error.notna()].groupby("velocity"):
+        line = ax.errorbar(g.wall_time_s, 100 * g.error.abs(), yerr=100 * g.error_se.fillna(0), fmt="o", capsize=3,
+                           label=f"v = {v:g} m/s", alpha=0.8)
+        on = g[g.pareto].sort_values("wall_time_s")
+        ax.plot(on.wall_time_s, 100 * on.error.abs(), "-", color=line[0].get_color(), lw=1)
+        for r in g.itertuples():
+            ax.annotate(r.variant, (r.wall_time_s, 100 * abs(r.error)), fontsize=7, xytext=(3, 3), textcoords="offset points")
+        if v in ref_wall:
+            ax.axvline(ref_wall[v], color=line[0].get_color(), ls=":", lw=1)
+    ax.axhline(10, color="k", ls="--", lw=0.6)
+    ax.set_xscale("log"); ax.set_yscale("log")
+    ax.set_xlabel("wall time per run (s, 1 core; dotted: the reference's run)")
+    ax.set_ylabel("|F̄_d / F̄_ref - 1| (%); dashed: the 10 % target")
+    ax.set_title("speed against error; lines join the Pareto front")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def report(path, s, df, profile, study_path, mach, ref=None, ref_path=""):
     lines = [f"# Convergence study, base profile `{profile}`", "",
              f"Study: `{os.path.relpath(study_path, ROOT)}`. Machine: {mach}. The sphere as one YADE sphere body; "
              "F_d is the steady-window mean of each run, averaged over realisations (the bed shifted); "
@@ -202,7 +267,16 @@ def report(path, s, df, profile, study_path, mach):
         lines.append(f"| {r.variant} | {r.knob} | {r.value} | {r.velocity:g} | {r.n} | {r.F_d:.4g} | {r.F_d_se:.2g} | "
                      f"{pm(r.rel_change, r.rel_change_se)} | {pm(r.paired_change, r.paired_change_se, r.pairs)} | "
                      f"{r.not_steady} | {r.particles} | {r.wall_time_s:.0f} | {r.us_per_particle_step:.3g} |")
-    lines += ["", "Runs (one row per realisation): convergence.csv. Figure: convergence.png."]
+    if ref is not None:
+        lines += ["", f"## Against the reference ({ref_path}: the paper's scene, LIGGGHTS)", "",
+                  "Error = F̄_d / F̄_ref - 1 with the combined SE (blank where the reference has no point or one "
+                  "side has one realisation). `front`: no other variant is both cheaper and closer.", "",
+                  "| v (m/s) | F̄_ref (N) | variant | F_d (N) | error | wall per run (s) | front |", "|---|---|---|---|---|---|---|"]
+        f = front_table(s)
+        for r in f[f.error.notna()].sort_values(["velocity", "wall_time_s"]).itertuples():
+            lines.append(f"| {r.velocity:g} | {r.ref_F_d:.4g} ± {r.ref_se:.2g} | {r.variant} | {r.F_d:.4g} | "
+                         f"{pm(r.error, r.error_se)} | {r.wall_time_s:.0f} | {'yes' if r.pareto else ''} |")
+    lines += ["", "Runs (one row per realisation): convergence.csv. Figures: convergence.png, front.png (front.csv)."]
     write_text(path, "\n".join(lines).replace("| nan |", "| – |") + "\n")
 
 
@@ -247,6 +321,8 @@ def main(argv=None):
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--variants", nargs="*", help="only these variants (default: all)")
     ap.add_argument("--report-only", action="store_true")
+    ap.add_argument("--reference", default=os.path.join(KEPT, "paper_sphere", "summary.csv"),
+                    help="the kept reference's summary.csv the errors are taken against (default: reference/paper_sphere/)")
     ap.add_argument("--out")
     a = ap.parse_args(argv)
     study = load_study(a.study)
@@ -269,13 +345,20 @@ def main(argv=None):
     df = collect(prepared, study, base)
     if df.empty:
         sys.exit("error: no finished convergence runs yet: nothing to report (run without --report-only)")
-    s = summarise(df)
+    ref = pd.read_csv(a.reference) if os.path.isfile(a.reference) else None
+    s = against_reference(summarise(df), df, ref)
+    f = front_table(s)
+    f.to_csv(os.path.join(base, "front.csv.tmp"), index=False)
+    os.replace(os.path.join(base, "front.csv.tmp"), os.path.join(base, "front.csv"))
+    ref_wall = {} if ref is None else dict(zip(ref.velocity, ref.wall_time_s * ref.get("ranks", 1)))
+    plot_front(os.path.join(base, "front.png"), f, ref_wall)
     df.to_csv(os.path.join(base, "convergence.csv.tmp"), index=False)
     os.replace(os.path.join(base, "convergence.csv.tmp"), os.path.join(base, "convergence.csv"))
     s.to_csv(os.path.join(base, "summary.csv.tmp"), index=False)
     os.replace(os.path.join(base, "summary.csv.tmp"), os.path.join(base, "summary.csv"))
     mach = machine()
-    report(os.path.join(base, "report.md"), s, df, a.profile, a.study, f"{mach['cpu']}, {mach['cores']} cores")
+    report(os.path.join(base, "report.md"), s, df, a.profile, a.study, f"{mach['cpu']}, {mach['cores']} cores", ref,
+           os.path.relpath(a.reference, ROOT))
     plot(os.path.join(base, "convergence.png"), s, df)
     print(open(os.path.join(base, "report.md")).read())
     if failed:

@@ -91,7 +91,10 @@ def figure3(cfg, table, hist, missing, out_dir, ftab):
         ns = g[~g["steady"].astype(bool)]   # still climbing over the window: an open white centre marks it
         b.plot(ns["v"], ns["F_d"], MARKERS.get(df, "o"), color="white", ms=2.5, zorder=5)
     fit_lines(b, ftab, (("sphere", "black"), (example, "purple")), lambda f: (f["v0"], table["v"].max()), 1.0)
-    b.set_xlabel("v (m/s)"); b.set_ylabel("mean F_d (N)")
+    b.set_xlabel("v (m/s)")
+    nmin, nmax = int(table["n"].min()), int(table["n"].max())
+    n_txt = f"{nmin}" if nmin == nmax else f"{nmin}-{nmax}"
+    b.set_ylabel(f"mean F_d (N), ± SE over {n_txt} realisations" if nmin > 1 else "mean F_d (N), ± one run's block SE")
     b.set_title("(b) mean drag, Eq. 2 (--) and Eq. 3 (:); hollow: not steady in the window", fontsize=9)
     b.legend(fontsize=6, ncol=2)
     ins = b.inset_axes([0.12, 0.5, 0.35, 0.35])
@@ -167,8 +170,13 @@ def summary(cfg, table, ftab, cdt, missing, path):
     L.append(f"Steady window: {len(table) - len(ns)} of {len(table)} runs steady; not steady (F_d changes by more than "
              f"10 % over the window at more than 3 SE of its trend, hollow in Figure 3): "
              + (", ".join(f"{r.shape} v={r.v:g} ({r.trend_rel:+.0%})" for r in ns.itertuples()) or "none") + ".")
-    L.append("Error bars are one run's block standard error: on the small beds the realisation spread is several "
-             "times larger (docs/convergence.md).")
+    nmin = int(table["n"].min())
+    if nmin > 1:
+        L.append(f"Each point is the mean over {nmin}-{int(table['n'].max())} realisations (the bed shifted periodically); "
+                 "error bars and fit weights are the standard error over them (runs: figures/runs.csv).")
+    else:
+        L.append("Points with one realisation carry that run's block standard error, which understates the realisation "
+                 "spread several times on the small beds (docs/convergence.md): set drag.shifts_x_dp for more.")
     L.append("")
     L.append("| claim (paper) | this profile | agrees? |")
     L.append("|---|---|---|")
@@ -196,6 +204,7 @@ def summary(cfg, table, ftab, cdt, missing, path):
     fall = None
     if len(lo) >= 2:
         fall = bool(all(g.sort_values("Fr")["C_d"].is_monotonic_decreasing for _, g in lo.groupby("shape") if len(g) >= 2))
+    L.append(shape_effect_row(table, yn))
     L.append(f"| C_d falls at low Fr | C_d decreasing below Fr = 10 for every shape: {fall} | {yn(fall)} |")
     if len(hi) >= 2:
         spread_hi = hi.groupby("shape")["C_d"].mean()
@@ -217,6 +226,19 @@ def summary(cfg, table, ftab, cdt, missing, path):
     os.replace(tmp, path)
 
 
+def shape_effect_row(table, yn):
+    """Issue 15's resolution test: the sphere and D_f 2.6 / R_r 0.2 apart by more than 3 combined SE
+    at every velocity both have."""
+    ex = table[(table["D_f"] == EXAMPLE[0]) & (table["R_r"] == EXAMPLE[1])].set_index("v")
+    sp = table[table["shape"] == "sphere"].set_index("v")
+    vs = sorted(set(ex.index) & set(sp.index))
+    if not vs:
+        return "| shape effect resolved (sphere vs D_f 2.6, R_r 0.2 apart by > 3 combined SE) | no common velocities | n/a |"
+    z = [(ex.F_d[v] - sp.F_d[v]) / math.hypot(ex.F_d_se[v], sp.F_d_se[v]) for v in vs]
+    txt = ", ".join(f"{v:g} m/s: {ex.F_d[v] - sp.F_d[v]:+.3g} N ({zz:+.1f} SE)" for v, zz in zip(vs, z))
+    return f"| the rough shape drags more than the sphere, resolved (> 3 combined SE) at every velocity | {txt} | {yn(bool(all(zz > 3 for zz in z)))} |"
+
+
 def _has_tabulate():
     try:
         import tabulate  # noqa: F401
@@ -232,11 +254,14 @@ def main(argv=None):
     a = ap.parse_args(argv)
     with open(a.config) as fh:
         cfg = json.load(fh)
-    table, hist, missing = results.load(cfg, a.results)
-    if table.empty:
+    runs, hist, missing = results.load(cfg, a.results)
+    if runs.empty:
         print(f"error: no finished runs under {a.results}/runs (missing: {len(missing)})", file=sys.stderr)
         return 2
+    table = results.aggregate(runs)   # a point: the mean over its realisations, their SE its error bar
     out = os.path.join(a.results, "figures")
+    os.makedirs(out, exist_ok=True)
+    runs.to_csv(os.path.join(out, "runs.csv"), index=False)
     ftab = fit_table(table)
     if a.only in (None, "figure3"):
         figure3(cfg, table, hist, missing, out, ftab)

@@ -27,8 +27,7 @@ import yaml
 
 from analysis import solver
 from analysis.benchmark import machine
-from analysis.config import ConfigError, resolve, write_if_changed
-from analysis.convergence import bed_key
+from analysis.config import ConfigError, bed_key, resolve, write_if_changed
 from analysis.inbed import mesh_stl
 from analysis.pool import ROOT, read_run, run_all
 from analysis.steady import CLIMB, CLIMB_T, is_steady, window_trend

@@ -11,19 +11,18 @@ import json
 import os
 import sys
 
-from .config import velocity_tag
-from .results import expected_runs
+from .config import run_list
 
 
 def remaining_seconds(cfg, done_meta, todo, jobs):
-    """Estimated wall seconds for the runs in `todo` [(shape, v)], or None without a finished run."""
+    """Estimated wall seconds for the runs in `todo` [(shape, v, ...)], or None without a finished run."""
     rates = sorted(m["us_per_particle_step"] * m["particles"] for m in done_meta
                    if m.get("us_per_particle_step") and m.get("particles"))
     if not rates:
         return None
     us_per_step = rates[len(rates) // 2]   # median over the finished runs (one bed: similar particle counts)
     d = cfg["derived"]
-    steps = sum(d["travel"] / (v * d["dt"]) + cfg["drag"]["settle_steps"] for _, v in todo)
+    steps = sum(d["travel"] / (r[1] * d["dt"]) + cfg["drag"]["settle_steps"] for r in todo)
     return 1e-6 * us_per_step * steps / max(1, min(jobs, len(todo)))
 
 
@@ -33,15 +32,15 @@ def main(argv=None):
     ap.add_argument("--jobs", type=int, default=1, help="runs going at once (for the ETA)")
     a = ap.parse_args(sys.argv[1:] if argv is None else argv)
     cfg = json.load(open(a.config))
-    runs = expected_runs(cfg)
+    runs = run_list(cfg)
     done, todo = [], []
-    for s, v in runs:
-        meta = os.path.join(a.results, "runs", s, velocity_tag(v), "meta.json")
+    for r in runs:
+        meta = os.path.join(a.results, "runs", r[4], "meta.json")
         if os.path.isfile(meta):
             with open(meta) as fh:
                 done.append(json.load(fh))
         else:
-            todo.append((s, v))
+            todo.append(r)
     walls = sum(m.get("wall_time_s") or 0 for m in done)
     eta = remaining_seconds(cfg, done, todo, a.jobs)
     eta_t = "ETA unknown (no run finished yet)" if eta is None else \

@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 from analysis import fits, figures, results
-from analysis.config import resolve, velocity_tag
+from analysis.config import resolve, run_list, velocity_tag
 from analysis.steady import steady_mean
 
 
@@ -85,14 +85,15 @@ def _fake_results(tmp_path, cfg, drop=()):
         for v in cfg["drag"]["velocities"]:
             if (s, v) in drop:
                 continue
-            d = R / "runs" / s / velocity_tag(v)
-            d.mkdir(parents=True)
-            Fm = 1.0 + 0.5 * v + (0.3 * v * v if v > 1 else 0) + (0.2 if s != "sphere" else 0)
-            x = np.linspace(0.0004, cfg["derived"]["travel"], 60)
-            pd.DataFrame({"t": x / v, "x": x, "F_d": Fm + 0.01 * np.sin(x * 1e3), "Fx": -Fm, "Fy": 0, "Fz": 0,
-                          "Tx": 0, "Ty": 0, "Tz": 0, "contacts": 10, "KE_bed": 0, "steps": 100}).to_csv(d / "force.csv", index=False)
-            json.dump({"F_d_mean": Fm, "F_d_stderr": 0.01, "shape": {"A_p": math.pi * 1e-4 * (1.2 if s != "sphere" else 1)},
-                       "wall_time_s": 1, "us_per_particle_step": 1, "particles": 10, "removed": 1}, open(d / "meta.json", "w"))
+            for sx in cfg["drag"]["shifts_x_dp"]:
+                d = R / "runs" / s / velocity_tag(v) / f"x{sx:g}_y0"
+                d.mkdir(parents=True)
+                Fm = 1.0 + 0.5 * v + (0.3 * v * v if v > 1 else 0) + (0.2 if s != "sphere" else 0)
+                x = np.linspace(0.0004, cfg["derived"]["travel"], 60)
+                pd.DataFrame({"t": x / v, "x": x, "F_d": Fm + 0.01 * np.sin(x * 1e3), "Fx": -Fm, "Fy": 0, "Fz": 0,
+                              "Tx": 0, "Ty": 0, "Tz": 0, "contacts": 10, "KE_bed": 0, "steps": 100}).to_csv(d / "force.csv", index=False)
+                json.dump({"F_d_mean": Fm, "F_d_stderr": 0.01, "shape": {"A_p": math.pi * 1e-4 * (1.2 if s != "sphere" else 1)},
+                           "wall_time_s": 1, "us_per_particle_step": 1, "particles": 10, "removed": 1}, open(d / "meta.json", "w"))
     return R
 
 
@@ -108,11 +109,38 @@ def test_figures_written_and_missing_runs_reported(tmp_path):
             p = R / "figures" / f"{f}.{ext}"
             assert p.exists() and p.stat().st_size > 1000 or (ext == "csv" and p.stat().st_size > 100), p
     s = (R / "summary.md").read_text()
-    assert "1 missing (sphere/v2)" in s
+    assert "1 missing (sphere/v2/x0_y0)" in s
     t = pd.read_csv(R / "figures" / "figure3.csv")
     assert not ((t["shape"] == "sphere") & (t["v"] == 2.0)).any()  # no invented point
     table, hist, missing = results.load(cfg, str(R))
-    assert missing == ["sphere/v2"]
+    assert missing == ["sphere/v2/x0_y0"]
+
+
+def test_points_are_means_over_realisations_with_their_spread(tmp_path):
+    """Figure 3's point is the mean over the realisations and its error bar their SE, not one run's
+    block SE; the fits see the same numbers."""
+    cfg = resolve("quick", overrides={"drag.shifts_x_dp": [0.0, 7.0, 3.5]})
+    R = _fake_results(tmp_path, cfg)
+    rng = np.random.default_rng(5)
+    truth = {}
+    for s, v, sx, sy, rid in run_list(cfg):
+        meta_p = R / "runs" / rid / "meta.json"
+        m = json.load(open(meta_p))
+        m["F_d_mean"] += rng.normal(0, 0.3)             # realisation spread 30x the block SE of 0.01
+        json.dump(m, open(meta_p, "w"))
+        truth.setdefault((s, v), []).append(m["F_d_mean"])
+    cfg_path = tmp_path / "config.json"
+    cfg_path.write_text(json.dumps(cfg))
+    assert figures.main(["--config", str(cfg_path), "--results", str(R), "--only", "figure3"]) == 0
+    t = pd.read_csv(R / "figures" / "figure3.csv")
+    assert len(t) == len(truth) and set(t.n) == {3} and set(t.se_kind) == {"realisations"}
+    for r in t.itertuples():
+        F = np.array(truth[(r.shape, r.v)])
+        assert r.F_d == pytest.approx(F.mean()) and r.F_d_se == pytest.approx(F.std(ddof=1) / math.sqrt(3))
+    assert len(pd.read_csv(R / "figures" / "runs.csv")) == 3 * len(truth)
+    f = figures.fit_table(t).set_index("shape")
+    assert f.loc["sphere", "F0"] == pytest.approx(t[(t["shape"] == "sphere") & (t.v == 0.1)].F_d.iloc[0])
+    assert f.loc["sphere", "F0_se"] == pytest.approx(t[(t["shape"] == "sphere") & (t.v == 0.1)].F_d_se.iloc[0])
 
 
 def _inbed_frame(rng, n, means, sd):
@@ -155,7 +183,7 @@ def test_inbed_comparison_uses_the_relative_floor_when_the_spread_is_small():
 def test_a_climbing_run_is_flagged_not_averaged_silently(tmp_path):
     cfg = resolve("quick")
     R = _fake_results(tmp_path, cfg)
-    d = R / "runs" / "sphere" / velocity_tag(0.1)
+    d = R / "runs" / "sphere" / velocity_tag(0.1) / "x0_y0"
     h = pd.read_csv(d / "force.csv")
     h["F_d"] = 1.0 + 100.0 * h["x"]                     # +1.2 N over the 0.012 m window, mean ~2.4 N
     h.to_csv(d / "force.csv", index=False)

@@ -53,6 +53,9 @@ def _write(tmp_path, over):
     ({"drag": {"dt": 1e-5}}, ["drag.dt", "stability limit"]),
     ({"drag": {"window_D": [2.0, 4.0]}}, ["drag.window_D", "travel_D"]),
     ({"intruder": {"grid": {"df": [3.0]}}}, ["intruder.grid.df[0]", "(2, 3)"]),
+    ({"drag": {"shifts_x_dp": [0.0, 60.0]}}, ["drag.shifts_x_dp[1]", "60.0", "< bed.size_dp x = 60"]),
+    ({"drag": {"shifts_y_dp": [3.0, 3.0]}}, ["drag.shifts_y_dp", "twice"]),
+    ({"drag": {"shifts_x_dp": []}}, ["drag.shifts_x_dp", "at least one"]),
 ])
 def test_bad_values_are_refused_by_name(tmp_path, over, words):
     d = _write(tmp_path, over)

@@ -189,7 +189,7 @@ def test_sweep_of_two_velocities(ci_inputs):
     for shape in cfg["derived"]["shapes"]:
         F = []
         for v in cfg["drag"]["velocities"]:
-            d = os.path.join(CI, "runs", shape, f"v{v:g}")
+            d = os.path.join(CI, "runs", shape, f"v{v:g}", "x0_y0")
             meta = json.load(open(os.path.join(d, "meta.json")))
             f = pd.read_csv(os.path.join(d, "force.csv"))
             assert list(f.columns) == ["t", "x", "F_d", "Fx", "Fy", "Fz", "Tx", "Ty", "Tz", "contacts", "KE_bed", "steps"]
