@@ -84,6 +84,7 @@ SCHEMA = {
     "drag.verlet_dist_dp": ("float", POS, 1.0, "collider Verlet distance (InsertionSortCollider.verletDist), in d_p"),
     "drag.start_x_dp": ("float", 0.0, None, "start position of the intruder centroid along x, in d_p"),
     "drag.vtk_at_D": ("floats", 0.0, 100.0, "VTK snapshots, displacement in D"),
+    "drag.checkpoint_s": ("float", 0.0, None, "wall seconds between checkpoints of a driven run (0: none); a killed run resumes"),
     "drag.shifts_x_dp": ("floats", 0.0, 1000.0, "realisations: the bed shifted periodically along x (d_p); runs = x shifts times y shifts"),
     "drag.shifts_y_dp": ("floats", 0.0, 1000.0, "realisations: the bed shifted periodically along y (d_p)"),
     "validation.velocities": ("floats", POS, 100.0, "cross-solver check velocities (m/s)"),

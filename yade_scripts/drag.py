@@ -27,11 +27,20 @@ near it; it exerts no force. Results (docs/runs.md): OUT_DIR/force.csv (window
 averages over every step of each record interval) and OUT_DIR/meta.json, both
 written under temporary names and renamed; meta.json last, so its presence
 means the run is complete.
+
+Checkpoints (drag.checkpoint_s > 0): while driven, every checkpoint_s wall seconds (at a record
+row) the run writes OUT_DIR/checkpoint/ (YADE's scene, the Python side: rows so far, the single
+contact's spring history, counters), swapped in atomically. The same command started again on a
+killed run resumes from it; a checkpoint of another config, bed, shape or velocity is discarded.
+The finished run removes it.
 """
 import argparse
+import hashlib
 import json
 import math
 import os
+import pickle
+import shutil
 import sys
 import time
 
@@ -62,6 +71,11 @@ SAMPLE_EVERY = 10
 ENERGY_WATCHDOG = 10.0
 
 
+
+
+# the Python side of a driven run that a checkpoint carries (YADE's scene carries the rest)
+PY_STATE = ("phase", "t_drive", "acc", "acc_n", "acc_s", "acc_c", "acc_ke", "rows", "next_record", "vtk_at",
+            "work", "ke0", "iter0", "end_iter", "wall_before", "drive_wall_before", "resumed")
 
 
 def parse(argv):
@@ -175,7 +189,8 @@ class DragRun:
             # takes back the extra weight the larger mass would add under gravity.
             m_own = st.mass
             st.mass = sum(O.bodies[i].state.mass for i in self.free_ids)
-            O.forces.setPermF(self.lid, Vector3(0, 0, -cfg["bed"]["pressure"] * Lx * Ly + (st.mass - m_own) * cfg["gravity"]))
+            self.lid_force = Vector3(0, 0, -cfg["bed"]["pressure"] * Lx * Ly + (st.mass - m_own) * cfg["gravity"])
+            O.forces.setPermF(self.lid, self.lid_force)
             self.lid_z0 = st.pos[2]
         self.radius = {i: float(rad[k]) for i, k in zip(self.sphere_ids, keep)}
         r_bound = float(np.linalg.norm(tris.reshape(-1, 3), axis=1).max())
@@ -248,6 +263,11 @@ class DragRun:
         self.tris = tris
         self.wall0 = None
         self.failed = None
+        self.checkpoint_s = cfg["drag"]["checkpoint_s"]
+        self.want_checkpoint = False
+        self.done = False
+        self.wall_before = self.drive_wall_before = 0.0   # wall time of earlier legs of a resumed run
+        self.resumed = 0
         # energy scale of a bed at rest: lifting every sphere by one diameter
         self.ke_scale = sum(O.bodies[i].state.mass for i in self.free_ids) * 9.81 * d_p  # Earth g even if gravity is off
         self._near = None  # neighbour list of the single-surface contact (sphere ids), set at each rebuild
@@ -333,6 +353,10 @@ class DragRun:
             self.next_record += self.interval
             self.progress(min(x / self.travel, 1.0), f"x {x / self.D:5.2f} D  F_d {-Fm[0]:9.4g} N  contacts {self.rows[-1][9]:5.1f}")
             if x >= self.travel - 1e-12:
+                self.done = True
+                O.pause()
+            elif self.checkpoint_s and time.time() - self.last_checkpoint > self.checkpoint_s:
+                self.want_checkpoint = True   # written by run() once this step is complete
                 O.pause()
         while self.vtk_at and x >= self.vtk_at[0] - 1e-12:
             self.write_vtk(self.vtk_at.pop(0), xi)
@@ -405,9 +429,86 @@ class DragRun:
         self.csv = open(os.path.join(self.out, "force.csv.part"), "w")
         self.csv.write(",".join(FORCE_COLUMNS) + "\n")
         self.progress = Progress(f"drag v={self.v:g}")
-        self.wall0 = time.time()
+        self.wall0 = self.last_checkpoint = time.time()
         self.iter0 = O.iter
+        self.end_iter = O.iter + int(math.ceil(self.travel / (self.v * O.dt))) + 10
         self.work, self.ke0 = 0.0, utils.kineticEnergy()
+
+    # ------------------------------------------------------------------------- checkpoints
+    def fingerprint(self):
+        """What a checkpoint must share with this run to be resumed: config, bed, shape, velocity, options."""
+        a = self.a
+        keys = {"bed": os.path.abspath(a.bed), "stl": os.path.abspath(a.stl), "v": self.v,
+                "contact": self.contact, "law": self.law_name, "x0_dp": a.x0_dp, "shift": [a.shift_dp, a.shift_y_dp],
+                "settle": self.settle_steps()}
+        keys["config"] = {k: v for k, v in self.cfg.items() if k != "drag"}
+        keys["drag"] = {k: v for k, v in self.cfg["drag"].items() if k not in ("checkpoint_s", "threads")}
+        return hashlib.sha1(json.dumps(keys, sort_keys=True, default=str).encode()).hexdigest()
+
+    def checkpoint_dir(self):
+        return os.path.join(self.out, "checkpoint")
+
+    def save_checkpoint(self):
+        """OUT/checkpoint/: scene.yade.gz, python.pickle, checkpoint.json (written last: the marker)."""
+        t0 = time.time()
+        d = self.checkpoint_dir()
+        tmp, old = d + ".part", d + ".old"
+        shutil.rmtree(tmp, ignore_errors=True)
+        os.makedirs(tmp)
+        O.save(os.path.join(tmp, "scene.yade.gz"))
+        state = {k: getattr(self, k) for k in PY_STATE}
+        state["wall_before"] = self.wall_before + (time.time() - self.wall_t0)
+        state["drive_wall_before"] = self.drive_wall_before + (time.time() - self.wall0)
+        state["surface"] = self.surface
+        with open(os.path.join(tmp, "python.pickle"), "wb") as fh:
+            pickle.dump(state, fh, protocol=pickle.HIGHEST_PROTOCOL)
+        x = self.v * (O.time - self.t_drive)
+        write_json_atomic(os.path.join(tmp, "checkpoint.json"),
+                          {"fingerprint": self.fingerprint(), "iter": O.iter, "x": x, "rows": len(self.rows)})
+        # swap: a kill at any point leaves checkpoint/ or checkpoint.old/ complete
+        if os.path.isdir(d):
+            shutil.rmtree(old, ignore_errors=True)
+            os.rename(d, old)
+        os.rename(tmp, d)
+        shutil.rmtree(old, ignore_errors=True)
+        self.last_checkpoint = time.time()
+        self.want_checkpoint = False
+        print(f"[drag] checkpoint at x = {x / self.D:.3f} D ({len(self.rows)} rows, {time.time() - t0:.1f} s) in {d}", flush=True)
+
+    def find_checkpoint(self):
+        """A complete checkpoint of this very run, or None; one of another run is removed."""
+        for d in (self.checkpoint_dir(), self.checkpoint_dir() + ".old"):
+            marker = os.path.join(d, "checkpoint.json")
+            if not os.path.isfile(marker):
+                continue
+            if json.load(open(marker))["fingerprint"] == self.fingerprint():
+                return d
+            print(f"[drag] {d} belongs to another config, bed, shape or velocity: discarded", flush=True)
+            shutil.rmtree(d, ignore_errors=True)
+        return None
+
+    def resume(self, d):
+        """Continue a killed run from checkpoint d: YADE's scene, then the Python side."""
+        O.load(os.path.join(d, "scene.yade.gz"))
+        with open(os.path.join(d, "python.pickle"), "rb") as fh:
+            state = pickle.load(fh)
+        for k in PY_STATE:
+            setattr(self, k, state[k])
+        self.surface = state["surface"]
+        self.resumed += 1
+        self._near = None            # rebuilt at the next step from the loaded positions
+        self.dt = O.dt
+        if self.lid is not None:     # the permanent force may not be part of the saved scene: set it again
+            O.forces.setPermF(self.lid, self.lid_force)
+        self.csv = open(os.path.join(self.out, "force.csv.part"), "w")   # the rows up to the checkpoint, again
+        self.csv.write(",".join(FORCE_COLUMNS) + "\n")
+        for r in self.rows:
+            self.csv.write(",".join("%.9g" % v for v in r) + "\n")
+        self.csv.flush()
+        self.progress = Progress(f"drag v={self.v:g}")
+        self.wall0 = self.last_checkpoint = time.time()
+        x = self.v * (O.time - self.t_drive)
+        print(f"[drag] resumed from {d} at x = {x / self.D:.3f} D ({len(self.rows)} rows; resume {self.resumed})", flush=True)
 
     def _dt_text(self):
         return (f"the integration is unstable (dt = {O.dt:.3g} s = {O.dt / self.cfg['derived']['t_c']:.3g} "
@@ -421,22 +522,30 @@ class DragRun:
     def run(self):
         if self.a.bench_steps:
             return self.bench(self.a.bench_steps)
-        t0 = time.time()
-        settle = self.settle_steps()
-        if settle:
-            print(f"[drag] settling {settle} steps with the intruder at rest ({self.removed} spheres removed)", flush=True)
-            O.run(settle, True)
+        self.wall_t0 = time.time()
+        ck = self.find_checkpoint() if self.checkpoint_s else None
+        if ck:
+            self.resume(ck)
+        else:
+            settle = self.settle_steps()
+            if settle:
+                print(f"[drag] settling {settle} steps with the intruder at rest ({self.removed} spheres removed)", flush=True)
+                O.run(settle, True)
+                self.stop_if_failed()
+            self.start_drive()
+        while not self.done and O.iter < self.end_iter:
+            O.run(self.end_iter - O.iter, True)
             self.stop_if_failed()
-        self.start_drive()
-        steps = int(math.ceil(self.travel / (self.v * O.dt))) + 10
-        O.run(steps, True)
-        self.stop_if_failed()
-        self.finish(time.time() - t0)
+            if self.want_checkpoint and not self.done:
+                self.save_checkpoint()
+        self.finish(self.wall_before + time.time() - self.wall_t0)
 
     def stop_if_failed(self):
         if self.failed:
             if getattr(self, "csv", None):
                 self.csv.close()
+            for d in (self.checkpoint_dir(), self.checkpoint_dir() + ".old", self.checkpoint_dir() + ".part"):
+                shutil.rmtree(d, ignore_errors=True)   # resuming would only meet the same blow-up
             print(f"error: the run is unstable and was stopped, no result written: {self.failed}", file=sys.stderr, flush=True)
             os._exit(3)   # not sys.exit: YADE's simulation thread would abort the interpreter's shutdown
 
@@ -502,7 +611,7 @@ class DragRun:
             sys.exit(f"error: the run stopped at x = {rows[-1, 1] if len(rows) else 0:.4g} m of {self.travel:.4g} m")
         Fbar, se, nb = steady_mean(rows[:, 1], rows[:, 2], rows[:, 11], self.window)
         particle_steps = len(self.sphere_ids) * (O.iter - self.iter0)
-        drive_wall = time.time() - self.wall0
+        drive_wall = self.drive_wall_before + time.time() - self.wall0
         meta = {
             "config": self.cfg, "shape": self.shape_info, "stl": self.a.stl, "bed": self.a.bed,
             "velocity": self.v, "contact": self.contact, "law": self.law_name, "shift_dp": self.a.shift_dp,
@@ -513,7 +622,7 @@ class DragRun:
             "us_per_particle_step": 1e6 * drive_wall / max(particle_steps, 1),
             "F_d_mean": Fbar, "F_d_stderr": se, "F_d_blocks": nb, "window": self.window, "travel": self.travel,
             "boundary": self.cfg["drag"]["boundary"],
-            "lid_rise_dp": self.lid_rise_dp(),
+            "lid_rise_dp": self.lid_rise_dp(), "resumed_from_checkpoint": self.resumed,
             "intruder_contact": None if self.surface is None else {
                 "rebuilds": self.surface.rebuilds, "missed": self.surface.missed,
                 "multi_patch_contact_steps": self.surface.multi_patch,
@@ -522,6 +631,8 @@ class DragRun:
         }
         os.replace(os.path.join(self.out, "force.csv.part"), os.path.join(self.out, "force.csv"))
         write_json_atomic(os.path.join(self.out, "meta.json"), meta)
+        for d in (self.checkpoint_dir(), self.checkpoint_dir() + ".old", self.checkpoint_dir() + ".part"):
+            shutil.rmtree(d, ignore_errors=True)   # the run is complete: nothing to resume
         print(f"[drag] v = {self.v:g} m/s: F_d = {Fbar:.5g} +- {se:.2g} N over x in {self.window}; "
               f"{meta['steps_driven']} steps, {drive_wall:.0f} s, {meta['us_per_particle_step']:.3g} us/particle-step", flush=True)
         return meta

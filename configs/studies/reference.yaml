@@ -10,14 +10,15 @@
 # Law: LIGGGHTS `matched_damped`: the linear springs the YADE runs use (derived.matched) plus Table 1's
 # normal and tangential dashpots for e = 0.9 and the EPSD rolling dashpot: the paper's Eq. 1 term by
 # term, and the law the YADE cross-check already ties to YADE (docs/validation.md, comparison B).
-# dt = 1e-7 s (Table 1). Travel 1.5 D, window 0.5-1.5 D: the paper's 3 D would double the cost.
+# dt = 1e-7 s (Table 1). Travel 1.2 D, window 0.4-1.2 D (as quick's 1 D, a little longer): the paper's 3 D would
+# cost 2.5x; each run's window trend is tested and reported.
 name: paper_sphere
 profile: paper
 overrides:
   bed.size_dp: [15, 12.5, 30]
   drag.settle_damping: 0.0     # LIGGGHTS has no Cundall damping: the settle phase is undamped
-  drag.travel_D: 1.5
-  drag.window_D: [0.5, 1.5]
+  drag.travel_D: 1.2
+  drag.window_D: [0.4, 1.2]
 tiles: [4, 4]
 law: matched_damped
 velocities: [3.0, 1.0]         # the cheaper first: a stopped study has the 3 m/s point
