@@ -1,5 +1,5 @@
 # Intruder drag in a granular bed: shapes -> bed -> YADE runs -> analysis -> figures.
-# PROFILE selects configs/<PROFILE>.yaml; results go to results/<PROFILE>/.
+# PROFILE selects configs/<PROFILE>.yaml; results go to $(RESULTS)/<PROFILE>/ (RESULTS=results).
 # RUN_PREFIX wraps every YADE run (e.g. RUN_PREFIX="srun -c 16" on a cluster).
 
 PROFILE    ?= quick
@@ -8,7 +8,8 @@ YADE       ?= yade
 PYBOOT     ?= python3
 VENV       := .venv
 PY         := $(VENV)/bin/python
-R          := results/$(PROFILE)
+RESULTS    ?= results
+R          := $(RESULTS)/$(PROFILE)
 CONFIG     := $(R)/config.json
 SUB        := $(MAKE) --no-print-directory PROFILE=$(PROFILE)
 # the Python-driven studies (validate, inbed, benchmark, convergence) build their solver commands in
@@ -30,9 +31,10 @@ help:
 
 ## setup: install yade + liggghts (apt, when missing) and the pinned .venv
 setup: $(VENV)/.installed
-	@command -v $(YADE) >/dev/null && command -v liggghts >/dev/null || { \
-	  echo "installing Debian's yade and liggghts with apt-get"; \
-	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq yade liggghts >/dev/null; }
+	@command -v $(YADE) >/dev/null && command -v liggghts >/dev/null && command -v mpirun >/dev/null \
+	  && command -v srun >/dev/null && command -v munged >/dev/null || { \
+	  echo "installing Debian's yade, liggghts, openmpi-bin, slurm-wlm and munge with apt-get"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq yade liggghts openmpi-bin slurm-wlm munge >/dev/null; }
 	@command -v $(YADE) >/dev/null || { echo "error: yade is not installed and apt-get failed" >&2; exit 1; }
 
 $(VENV)/.installed: requirements.txt

@@ -382,6 +382,16 @@ def bed_key(cfg):
     return hashlib.sha1(text.encode()).hexdigest()[:10]
 
 
+def bed_dir(profile, cfg, beds_root):
+    """Where the bed of `cfg` (the profile with a study's overrides) lives: the profile's own bed
+    (`make bed`) when its bed keys are the profile's, else beds_root/<bed_key>/, a cache the
+    studies share (a bed is built once for every study that needs it)."""
+    root = os.path.dirname(CONFIG_DIR)
+    if bed_key(cfg) == bed_key(resolve(profile)):
+        return os.path.join(root, "results", profile, "bed")
+    return os.path.join(beds_root, bed_key(cfg))
+
+
 def write_if_changed(path, text):
     """Write only when the content differs, so make sees an unchanged stage as up to date."""
     if os.path.isfile(path) and open(path).read() == text:

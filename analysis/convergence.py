@@ -25,7 +25,7 @@ import yaml
 
 from analysis import solver
 from analysis.benchmark import machine
-from analysis.config import ConfigError, bed_key, resolve, write_if_changed
+from analysis.config import ConfigError, bed_dir, bed_key, resolve, write_if_changed
 from analysis.pool import ROOT, read_run, run_all
 from analysis.reference import KEPT
 from analysis.steady import CLIMB, CLIMB_T, is_steady, window_trend
@@ -62,22 +62,21 @@ def write_text(path, text):
     return path
 
 
-def prepare(profile, study, base):
-    """Variants with their configs written and their bed paths: [(var, cfg, cfg_path, bed_dir, bed_path)]."""
+def prepare(profile, study, base, beds_root):
+    """Variants with their configs written and their bed paths: [(var, cfg, cfg_path, bed_dir, bed_path)].
+    Beds come from config.bed_dir: the profile's own, or the shared cache beds_root/<bed key>/."""
     out = []
-    own = bed_key(resolve(profile))   # a variant with the profile's own bed keys uses `make bed`'s bed
     for var in study["variants"]:
         try:
             cfg = resolve(profile, overrides=var.get("overrides") or {})
         except ConfigError as e:
             sys.exit(f"error: variant {var['name']}: {e}")
         cfgp = write_text(os.path.join(base, "configs", var["name"] + ".json"), json.dumps(cfg, indent=1, sort_keys=True))
-        key = bed_key(cfg)
-        bdir = os.path.join(ROOT, "results", profile, "bed") if key == own else os.path.join(base, "beds", key)
+        bdir = bed_dir(profile, cfg, beds_root)
         bed = os.path.join(bdir, "bed.txt")
         if var.get("tiles"):
             nx, ny = var["tiles"]
-            bed = os.path.join(base, "beds", key, f"tiled_{nx}x{ny}", "bed.txt")   # always under the study
+            bed = os.path.join(beds_root, bed_key(cfg), f"tiled_{nx}x{ny}", "bed.txt")   # never beside `make bed`'s
         out.append((var, cfg, cfgp, bdir, bed))
     return out
 
@@ -331,7 +330,9 @@ def main(argv=None):
         if unknown:
             sys.exit(f"error: unknown variants {sorted(unknown)} (the study has {[v['name'] for v in study['variants']]})")
     base = a.out or os.path.join(ROOT, "results", a.profile, "convergence")
-    prepared = prepare(a.profile, study, base)
+    # the bed cache the studies share (results/<p>/beds/); a study written elsewhere keeps its own
+    beds_root = os.path.join(a.out, "beds") if a.out else os.path.join(ROOT, "results", a.profile, "beds")
+    prepared = prepare(a.profile, study, base, beds_root)
     # --variants: run only those; the report covers every variant with finished runs
     selected = [p for p in prepared if not a.variants or p[0]["name"] in a.variants]
     stl = os.path.join(ROOT, "results", a.profile, "shapes", "sphere.stl")

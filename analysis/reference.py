@@ -27,7 +27,7 @@ import yaml
 
 from analysis import solver
 from analysis.benchmark import machine
-from analysis.config import ConfigError, bed_key, resolve, write_if_changed
+from analysis.config import ConfigError, bed_dir, bed_key, resolve, write_if_changed
 from analysis.inbed import mesh_stl
 from analysis.pool import ROOT, read_run, run_all
 from analysis.steady import CLIMB, CLIMB_T, is_steady, window_trend
@@ -63,21 +63,19 @@ def load_study(path):
     return s
 
 
-def paths(study, base, cfg):
+def paths(study, base, cfg, beds_root):
     nx, ny = study["tiles"]
-    # a study whose bed keys are its profile's own uses `make bed`'s bed (as the convergence study)
-    own = bed_key(cfg) == bed_key(resolve(study["profile"]))
-    base_bed = os.path.join(ROOT, "results", study["profile"], "bed") if own else os.path.join(base, "base_bed")
-    return {"config": os.path.join(base, "config.json"), "base_bed": base_bed,
-            "bed": os.path.join(base, f"tiled_{nx}x{ny}", "bed.txt"), "runs": os.path.join(base, "runs")}
+    # the base bed from the cache the studies share (config.bed_dir), its tiles beside it
+    return {"config": os.path.join(base, "config.json"), "base_bed": bed_dir(study["profile"], cfg, beds_root),
+            "bed": os.path.join(beds_root, bed_key(cfg), f"tiled_{nx}x{ny}", "bed.txt"), "runs": os.path.join(base, "runs")}
 
 
-def prepare(study, base):
+def prepare(study, base, beds_root):
     try:
         cfg = resolve(study["profile"], overrides=study.get("overrides") or {})
     except ConfigError as e:
         sys.exit(f"error: reference study: {e}")
-    p = paths(study, base, cfg)
+    p = paths(study, base, cfg, beds_root)
     os.makedirs(base, exist_ok=True)
     write_if_changed(p["config"], json.dumps(cfg, indent=1, sort_keys=True))
     return cfg, p
@@ -235,7 +233,8 @@ def main(argv=None):
     a = ap.parse_args(argv)
     study = load_study(a.study)
     base = a.out or os.path.join(ROOT, "results", study["profile"], "reference")
-    cfg, p = prepare(study, base)
+    beds_root = os.path.join(a.out, "beds") if a.out else os.path.join(ROOT, "results", study["profile"], "beds")
+    cfg, p = prepare(study, base, beds_root)
     failed = 0
     if not a.report_only:
         summ_bed = build_bed(study, p)

@@ -80,13 +80,17 @@ def run(cfg_path, bed, stl, velocity, out, law, shift_dp=0.0, progress=True, ran
     log = open(os.path.join(work, "screen.txt"), "w")
     p = subprocess.Popen(command(exe, ranks) + ["-in", "in.drag", "-log", "log.liggghts"], cwd=work,
                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    last, thermo = 0.0, False
+    last, thermo, runs_seen = 0.0, False, 0
     for line in p.stdout:
         log.write(line)
         s = line.split()
+        if s[:1] == ["Step"]:
+            runs_seen += 1
         thermo = (thermo or s[:1] == ["Step"]) and not line.startswith("Loop time")
         if progress and thermo and s and s[0].isdigit() and time.time() - last > 10:
-            frac = min(int(s[0]) / max(total, 1), 1.0)
+            # the deck resets the step counter after the settle run: the drive's steps come after it
+            done = int(s[0]) + (info["settle_steps"] if runs_seen > 1 and info["settle_steps"] else 0)
+            frac = min(done / max(total, 1), 1.0)
             el = time.time() - t0
             eta = el / frac - el if frac > 0 else float("nan")
             print(f"[liggghts {law} v={velocity:g}] {100 * frac:5.1f} %  elapsed {el:6.0f} s  ETA {eta:6.0f} s", flush=True)

@@ -28,6 +28,7 @@ def ci_inputs():
 def pytest_configure(config):
     config.addinivalue_line("markers", "yade: runs YADE (Debian's python3), slower")
     config.addinivalue_line("markers", "liggghts: runs LIGGGHTS")
+    config.addinivalue_line("markers", "slurm: starts a single-node SLURM on localhost (root)")
 
 
 @pytest.fixture(scope="session")

@@ -37,7 +37,8 @@ def provenance():
     commit, dirty = git_commit()
     return {"yade": yade.config.version, "python": sys.version.split()[0], "numpy": numpy.__version__,
             "numpy_path": os.path.dirname(numpy.__file__), "git_commit": commit, "git_dirty": dirty,
-            "threads": O.numThreads, "host": os.uname().nodename}
+            "threads": O.numThreads, "host": os.uname().nodename,
+            "slurm_job_id": os.environ.get("SLURM_JOB_ID")}  # set when the run went through SLURM (srun/sbatch)
 
 
 def write_json_atomic(path, data):
