@@ -330,8 +330,9 @@ def main(argv=None):
         if unknown:
             sys.exit(f"error: unknown variants {sorted(unknown)} (the study has {[v['name'] for v in study['variants']]})")
     base = a.out or os.path.join(ROOT, "results", a.profile, "convergence")
-    # the bed cache the studies share (results/<p>/beds/); a study written elsewhere keeps its own
-    beds_root = os.path.join(a.out, "beds") if a.out else os.path.join(ROOT, "results", a.profile, "beds")
+    # the bed cache every study shares (results/beds/<bed key>/: the key hashes every bed input,
+    # whatever the profile); a study written elsewhere (--out) keeps its own
+    beds_root = os.path.join(a.out, "beds") if a.out else os.path.join(ROOT, "results", "beds")
     prepared = prepare(a.profile, study, base, beds_root)
     # --variants: run only those; the report covers every variant with finished runs
     selected = [p for p in prepared if not a.variants or p[0]["name"] in a.variants]

@@ -7,7 +7,7 @@ redone): the study's config (the profile with the study's overrides, validated a
 the base bed (yade_scripts/bed.py under that config); the base tiled to the paper's footprint
 (bedfile.tile_file); the sphere meshed at the profile's mesh; one LIGGGHTS run per velocity and
 realisation (the bed shifted in x), `ranks` MPI processes each. Written under
-results/<profile>/reference/: runs.csv (one row per run, window trend included), summary.csv
+results/<profile>/reference/<name>/: runs.csv (one row per run, window trend included), summary.csv
 (per velocity: mean over realisations and its standard error), report.md, reference.png.
 
 `--keep` copies what the studies compare against into the repository, reference/<name>/: the
@@ -232,8 +232,8 @@ def main(argv=None):
     ap.add_argument("--out")
     a = ap.parse_args(argv)
     study = load_study(a.study)
-    base = a.out or os.path.join(ROOT, "results", study["profile"], "reference")
-    beds_root = os.path.join(a.out, "beds") if a.out else os.path.join(ROOT, "results", study["profile"], "beds")
+    base = a.out or os.path.join(ROOT, "results", study["profile"], "reference", study["name"])
+    beds_root = os.path.join(a.out, "beds") if a.out else os.path.join(ROOT, "results", "beds")
     cfg, p = prepare(study, base, beds_root)
     failed = 0
     if not a.report_only:

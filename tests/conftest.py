@@ -53,3 +53,11 @@ def run_yade(args, timeout=1800, threads=1, check=True):
     if check and p.returncode != 0:
         raise AssertionError(f"{' '.join(cmd)} failed ({p.returncode}):\n{p.stdout[-3000:]}\n{p.stderr[-3000:]}")
     return p
+
+
+def pytest_collection_modifyitems(config, items):
+    """A test that needs the ci bed builds it with YADE: mark it `yade`, so `make test-fast`
+    (-m "not yade") really runs no YADE."""
+    for item in items:
+        if "ci_inputs" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.yade)

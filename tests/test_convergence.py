@@ -22,6 +22,8 @@ variants:
 
 def conv(tmp_path, *extra, study=STUDY):
     (tmp_path / "study.yaml").write_text(study)
+    if "--reference" not in extra:   # never the kept reference of the repository: a test's result is its own
+        extra = extra + ("--reference", str(tmp_path / "no-reference.csv"))
     return subprocess.run([sys.executable, "-m", "analysis.convergence", "--profile", "ci", "--study",
                            str(tmp_path / "study.yaml"), "--out", str(tmp_path / "conv"), *extra],
                           cwd=ROOT, capture_output=True, text=True, timeout=3600)
@@ -67,3 +69,24 @@ def test_study_runs_resumes_and_summarises(ci_inputs, tmp_path):
     p = conv(tmp_path, "--jobs", "2")
     assert p.returncode == 0 and "0 to run" in p.stdout
     assert {f: f.stat().st_mtime for f in d.glob("runs/*/*/meta.json")} == mtimes
+    f = pd.read_csv(d / "front.csv")
+    assert f.error.isna().all()                                   # no reference given: no error invented
+    # against a reference: error and its SE per variant, the front marked
+    ref = tmp_path / "ref.csv"
+    pd.DataFrame({"velocity": [1.0], "n": [2], "F_d": [0.5 * b.F_d], "F_d_se": [0.05 * b.F_d]}).to_csv(ref, index=False)
+    p = conv(tmp_path, "--report-only", "--reference", str(ref))
+    assert p.returncode == 0, p.stderr
+    f = pd.read_csv(d / "front.csv").set_index("variant")
+    assert f.loc["base", "error"] == pytest.approx(1.0)              # twice the reference
+    assert f.loc["base", "error_se"] == pytest.approx(2 * math.hypot(b.F_d_se / b.F_d, 0.1))
+    assert f.loc["tile2x1", "error"] == pytest.approx(t.F_d / (0.5 * b.F_d) - 1)
+    cheaper = f.wall_time_s.idxmin()
+    assert f.loc[cheaper, "pareto"]                                  # the cheapest is always on the front
+    assert "Against the reference" in (d / "report.md").read_text() and (d / "front.png").exists()
+
+
+def test_pareto_front_marks_only_the_undominated():
+    from analysis.convergence import pareto
+    # (wall, |error|): 3 is dominated by 2 (cheaper and closer); signs of errors do not matter
+    assert pareto([1, 2, 3, 4], [0.5, -0.1, 0.3, 0.05]).tolist() == [True, True, False, True]
+    assert pareto([1, 2], [float("nan"), 0.1]).tolist() == [False, True]   # no error known: not on the front

@@ -56,7 +56,8 @@ def test_reference_runs_resumes_and_keeps(ci_inputs, tmp_path):
     sys.path.insert(0, os.path.join(ROOT, "yade_scripts"))
     import bedfile
     (Lx, Ly, z0, z1), sph = bedfile.read_bed(ci_inputs[1])
-    (tx, ty, t0, t1), tiled = bedfile.read_bed(str(tmp_path / "ref" / "tiled_2x1" / "bed.txt"))
+    tiled_path, = (tmp_path / "ref" / "beds").glob("*/tiled_2x1/bed.txt")   # the study's own bed cache (--out)
+    (tx, ty, t0, t1), tiled = bedfile.read_bed(str(tiled_path))
     base = len(sph)
     assert len(tiled) == 2 * base and (tx, ty, t0, t1) == pytest.approx((2 * Lx, Ly, z0, z1))
     assert (runs.particles + runs.removed == 2 * base).all()

@@ -7,7 +7,7 @@
 # A run is the sphere as one YADE sphere body (exact for the sphere, 2-3x cheaper than the mesh;
 # the single contact matches it in the bed: docs/intruder-contact.md) at each velocity and each
 # realisation (the bed shifted periodically by (sx, sy) d_p).
-velocities: [1.0, 3.0]
+velocities: [3.0, 1.0]   # the cheaper first: a study stopped early has the 3 m/s points
 realisations:
   shifts_x_dp: [0.0, 7.0, 3.5, 10.5]
   shifts_y_dp: [0.0]
@@ -18,3 +18,9 @@ variants:
   - {name: tile2x2,  knob: footprint, value: "2x2 tiles",        tiles: [2, 2]}
   - {name: tall30,   knob: height,    value: "Lz = 30 d_p",      overrides: {bed.size_dp: [20, 14, 30]}}
   - {name: lid,      knob: boundary,  value: "lid at 1 kPa",     overrides: {drag.boundary: lid}}
+  # YADE on the reference's own base bed (15 x 12.5 x 30 d_p at Table 1's E, built once for both in
+  # results/beds/): the reference's scene but 16x smaller and without the dashpots (CohFrictMat):
+  # ties the YADE pipeline to the LIGGGHTS reference (configs/studies/reference.yaml)
+  - {name: paper_base, knob: reference box, value: "E 1e10, dt 1e-7, 15x12.5x30 d_p",
+     overrides: {material.young: 1.0e+10, drag.dt: 1.0e-7, bed.size_dp: [15, 12.5, 30], drag.settle_damping: 0.0,
+                 drag.travel_D: 1.2, drag.window_D: [0.4, 1.2]}}
