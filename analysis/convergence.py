@@ -34,6 +34,7 @@ sys.path.insert(0, os.path.join(ROOT, "yade_scripts"))
 import bedfile  # noqa: E402  (stdlib only)
 
 STUDY = os.path.join(ROOT, "configs", "studies", "convergence.yaml")
+DEFAULT_REF = os.path.join(KEPT, "paper_sphere", "summary.csv")
 
 
 def load_study(path):
@@ -176,12 +177,36 @@ def summarise(df):
     return s
 
 
-def against_reference(s, df, ref):
-    """Each variant's error against the kept reference at its velocity (F_d / F_ref - 1) with the
-    combined SE; NaN where the reference has no point. Adds the particle-step rate."""
+def with_rates(s, df):
+    """The summary with each variant's measured particle-steps per second (mean over its runs)."""
     s = s.copy()
     rate = df.groupby(["variant", "velocity"]).particle_steps_per_s.mean()
     s["particle_steps_per_s"] = [rate.get((r.variant, r.velocity), math.nan) for r in s.itertuples()]
+    return s
+
+
+def kept_scenes(kept, exclude):
+    """The other kept LIGGGHTS scenes (reference/<name>/, not the reference itself) as front rows:
+    the same sphere at other boxes and laws, measured by analysis.reference."""
+    rows = []
+    for name in sorted(os.listdir(kept)) if os.path.isdir(kept) else []:
+        d = os.path.join(kept, name)
+        if name == exclude or not (os.path.isfile(os.path.join(d, "summary.csv")) and os.path.isfile(os.path.join(d, "study.yaml"))):
+            continue
+        st = yaml.safe_load(open(os.path.join(d, "study.yaml")))
+        extra = ", ".join(f"{k}={v}" for k, v in (st.get("overrides") or {}).items() if k.startswith(("validation.", "material.")))
+        for r in pd.read_csv(os.path.join(d, "summary.csv")).itertuples():
+            rows.append({"variant": f"liggghts:{name}", "knob": "LIGGGHTS scene",
+                         "value": f"{st['law']}, tiles {st['tiles'][0]}x{st['tiles'][1]}" + (f", {extra}" if extra else ""),
+                         "velocity": r.velocity, "n": r.n, "F_d": r.F_d, "F_d_se": r.F_d_se if r.n > 1 else math.nan,
+                         "wall_time_s": r.wall_time_s, "particle_steps_per_s": 1e6 / r.us_per_particle_step})
+    return pd.DataFrame(rows)
+
+
+def against_reference(s, ref):
+    """Each row's error against the kept reference at its velocity (F_d / F_ref - 1) with the
+    combined SE; NaN where the reference has no point."""
+    s = s.copy()
     for col in ("ref_F_d", "ref_se", "error", "error_se"):
         s[col] = math.nan
     if ref is None:
@@ -238,7 +263,7 @@ def plot_front(path, f, ref_wall):
             ax.axvline(ref_wall[v], color=line[0].get_color(), ls=":", lw=1)
     ax.axhline(10, color="k", ls="--", lw=0.6)
     ax.set_xscale("log"); ax.set_yscale("log")
-    ax.set_xlabel("wall time per run (s, 1 core; dotted: the reference's run)")
+    ax.set_xlabel("wall time per run (s; dotted: the reference's own run, 2 MPI ranks)")
     ax.set_ylabel("|F̄_d / F̄_ref - 1| (%); dashed: the 10 % target")
     ax.set_title("speed against error; lines join the Pareto front")
     ax.legend(fontsize=8)
@@ -247,7 +272,7 @@ def plot_front(path, f, ref_wall):
     plt.close(fig)
 
 
-def report(path, s, df, profile, study_path, mach, ref=None, ref_path=""):
+def report(path, s, df, profile, study_path, mach, ref=None, front=None, ref_path=""):
     lines = [f"# Convergence study, base profile `{profile}`", "",
              f"Study: `{os.path.relpath(study_path, ROOT)}`. Machine: {mach}. The sphere as one YADE sphere body; "
              "F_d is the steady-window mean of each run, averaged over realisations (the bed shifted); "
@@ -271,7 +296,7 @@ def report(path, s, df, profile, study_path, mach, ref=None, ref_path=""):
                   "Error = F̄_d / F̄_ref - 1 with the combined SE (blank where the reference has no point or one "
                   "side has one realisation). `front`: no other variant is both cheaper and closer.", "",
                   "| v (m/s) | F̄_ref (N) | variant | F_d (N) | error | wall per run (s) | front |", "|---|---|---|---|---|---|---|"]
-        f = front_table(s)
+        f = front_table(s) if front is None else front
         for r in f[f.error.notna()].sort_values(["velocity", "wall_time_s"]).itertuples():
             lines.append(f"| {r.velocity:g} | {r.ref_F_d:.4g} ± {r.ref_se:.2g} | {r.variant} | {r.F_d:.4g} | "
                          f"{pm(r.error, r.error_se)} | {r.wall_time_s:.0f} | {'yes' if r.pareto else ''} |")
@@ -320,7 +345,7 @@ def main(argv=None):
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--variants", nargs="*", help="only these variants (default: all)")
     ap.add_argument("--report-only", action="store_true")
-    ap.add_argument("--reference", default=os.path.join(KEPT, "paper_sphere", "summary.csv"),
+    ap.add_argument("--reference", default=DEFAULT_REF,
                     help="the kept reference's summary.csv the errors are taken against (default: reference/paper_sphere/)")
     ap.add_argument("--out")
     a = ap.parse_args(argv)
@@ -348,18 +373,22 @@ def main(argv=None):
     if df.empty:
         sys.exit("error: no finished convergence runs yet: nothing to report (run without --report-only)")
     ref = pd.read_csv(a.reference) if os.path.isfile(a.reference) else None
-    s = against_reference(summarise(df), df, ref)
-    f = front_table(s)
+    s = with_rates(summarise(df), df)
+    # the kept LIGGGHTS scenes join the front when the errors are taken against the kept reference
+    scenes = kept_scenes(KEPT, "paper_sphere") if os.path.abspath(a.reference) == os.path.abspath(DEFAULT_REF) else pd.DataFrame()
+    s_all = against_reference(pd.concat([s, scenes], ignore_index=True) if len(scenes) else s, ref)
+    s = against_reference(s, ref)
+    f = front_table(s_all)
     f.to_csv(os.path.join(base, "front.csv.tmp"), index=False)
     os.replace(os.path.join(base, "front.csv.tmp"), os.path.join(base, "front.csv"))
-    ref_wall = {} if ref is None else dict(zip(ref.velocity, ref.wall_time_s * ref.get("ranks", 1)))
+    ref_wall = {} if ref is None else dict(zip(ref.velocity, ref.wall_time_s))
     plot_front(os.path.join(base, "front.png"), f, ref_wall)
     df.to_csv(os.path.join(base, "convergence.csv.tmp"), index=False)
     os.replace(os.path.join(base, "convergence.csv.tmp"), os.path.join(base, "convergence.csv"))
     s.to_csv(os.path.join(base, "summary.csv.tmp"), index=False)
     os.replace(os.path.join(base, "summary.csv.tmp"), os.path.join(base, "summary.csv"))
     mach = machine()
-    report(os.path.join(base, "report.md"), s, df, a.profile, a.study, f"{mach['cpu']}, {mach['cores']} cores", ref,
+    report(os.path.join(base, "report.md"), s, df, a.profile, a.study, f"{mach['cpu']}, {mach['cores']} cores", ref, f,
            os.path.relpath(a.reference, ROOT))
     plot(os.path.join(base, "convergence.png"), s, df)
     print(open(os.path.join(base, "report.md")).read())

@@ -12,7 +12,8 @@ results/<profile>/reference/<name>/: runs.csv (one row per run, window trend inc
 
 `--keep` copies what the studies compare against into the repository, reference/<name>/: the
 summary, the runs, each run's force.csv and meta.json (config, solver version, git commit), the
-base bed's summary and the study file. analysis.convergence reads reference/<name>/summary.csv.
+base bed's summary and the study file; the base bed itself (a few hundred kB) once in
+reference/beds/<bed key>/ (its key in reference/<name>/bed_key). analysis.convergence reads reference/<name>/summary.csv.
 """
 import argparse
 import json
@@ -168,11 +169,11 @@ def plot(path, study, p, df):
     plt.close(fig)
 
 
-def report(path, study, cfg, summ_bed, df, s, mach):
+def report(path, study, study_path, cfg, summ_bed, df, s, mach):
     Lx, Ly = cfg["derived"]["cell"][0] * study["tiles"][0], cfg["derived"]["cell"][1] * study["tiles"][1]
     d_p = cfg["bed"]["d_p"]
-    lines = [f"# Reference `{study['name']}`: the sphere in the paper's scene (LIGGGHTS)", "",
-             f"Study: `configs/studies/reference.yaml`. Machine: {mach}. Law `{study['law']}` "
+    lines = [f"# Reference study `{study['name']}`: the sphere, LIGGGHTS, profile `{study['profile']}` with the study's overrides", "",
+             f"Study: `{os.path.relpath(study_path, ROOT)}`. Machine: {mach}. Law `{study['law']}` "
              f"(E = {cfg['material']['young']:g} Pa, e = {cfg['material']['restitution']:g}, "
              f"mu_s = {cfg['material']['friction']:g}, mu_r = {cfg['material']['rolling_friction']:g}), "
              f"dt = {cfg['derived']['dt']:g} s, mesh {cfg['intruder']['mesh_dp']:g} d_p, travel "
@@ -198,7 +199,7 @@ def report(path, study, cfg, summ_bed, df, s, mach):
     write_if_changed(path, "\n".join(lines) + "\n")
 
 
-def keep(study, study_path, p, base, kept=KEPT):
+def keep(study, study_path, cfg, p, base, kept=KEPT):
     """Copy the comparable results, with their provenance, into reference/<name>/ (tracked)."""
     dest = os.path.join(kept, study["name"])
     tmp = dest + ".part"
@@ -207,6 +208,17 @@ def keep(study, study_path, p, base, kept=KEPT):
     for f in ("summary.csv", "runs.csv", "report.md", "reference.png"):
         shutil.copy(os.path.join(base, f), os.path.join(tmp, f))
     shutil.copy(os.path.join(p["base_bed"], "bed_summary.json"), os.path.join(tmp, "bed_summary.json"))
+    # the base bed itself, once for every kept study on it (reference/beds/<bed key>/): the reference
+    # reruns without its build (copy it to results/beds/<key>/)
+    key = bed_key(cfg)
+    beds = os.path.join(kept, "beds", key)
+    if not os.path.isfile(os.path.join(beds, "bed.txt")):
+        os.makedirs(beds, exist_ok=True)
+        for f in ("bed_summary.json", "bed.txt"):
+            shutil.copy(os.path.join(p["base_bed"], f), os.path.join(beds, f + ".part"))
+            os.replace(os.path.join(beds, f + ".part"), os.path.join(beds, f))
+    with open(os.path.join(tmp, "bed_key"), "w") as fh:
+        fh.write(key + "\n")
     shutil.copy(study_path, os.path.join(tmp, "study.yaml"))
     for run in pd.read_csv(os.path.join(base, "runs.csv")).run:
         os.makedirs(os.path.join(tmp, "runs", run))
@@ -251,11 +263,11 @@ def main(argv=None):
         frame.to_csv(os.path.join(base, name + ".tmp"), index=False)
         os.replace(os.path.join(base, name + ".tmp"), os.path.join(base, name))
     mach = machine()
-    report(os.path.join(base, "report.md"), study, cfg, summ_bed, df, s, f"{mach['cpu']}, {mach['cores']} cores")
+    report(os.path.join(base, "report.md"), study, a.study, cfg, summ_bed, df, s, f"{mach['cpu']}, {mach['cores']} cores")
     plot(os.path.join(base, "reference.png"), study, p, df)
     print(open(os.path.join(base, "report.md")).read())
     if a.keep:
-        keep(study, a.study, p, base, a.keep_dir)
+        keep(study, a.study, cfg, p, base, a.keep_dir)
     if failed:
         sys.exit(f"error: {failed} reference runs failed (logs beside their folders under {p['runs']})")
     return 0

@@ -74,6 +74,7 @@ def run(cfg_path, bed, stl, velocity, out, law, shift_dp=0.0, progress=True, ran
     cfg = json.load(open(cfg_path))
     work = out + ".work"
     shutil.rmtree(work, ignore_errors=True)
+    commit, dirty = git_commit()   # the code the deck is made from (read now, not when the run ends)
     info = deck.make(cfg, bed, stl, velocity, law, work, shift_dp)
     total = info["settle_steps"] + info["drive_steps"]
     t0 = time.time()
@@ -115,7 +116,6 @@ def run(cfg_path, bed, stl, velocity, out, law, shift_dp=0.0, progress=True, ran
     os.replace(tmp, os.path.join(out, "force.csv"))
     for f in ("in.drag", "log.liggghts"):
         shutil.copy(os.path.join(work, f), os.path.join(out, f))
-    commit, dirty = git_commit()
     meta = {"solver": "liggghts", "law": law, "config": cfg, "bed": bed, "stl": stl, "velocity": velocity,
             "shift_dp": shift_dp, "ranks": ranks, "provenance": {"liggghts": liggghts_version(), "git_commit": commit, "git_dirty": dirty},
             "particles": info["particles"], "removed": info["removed"], "dt": info["dt"],

@@ -26,7 +26,8 @@ def test_yade_scripts_import_no_venv_only_package(root):
     import pathlib
     allowed = {"argparse", "builtins", "hashlib", "json", "math", "os", "subprocess", "sys", "time", "numpy", "yade",
                "bedfile", "common", "gitinfo", "progress", "intruder_contact", "analysis", "drag", "bed",
-               "contextlib", "io", "cProfile", "pstats"}  # stdlib: drag.py --bench-steps
+               "contextlib", "io", "cProfile", "pstats",  # stdlib: drag.py --bench-steps
+               "pickle", "shutil"}  # stdlib: drag.py checkpoints
     for f in list(pathlib.Path(root, "yade_scripts").glob("*.py")) + [pathlib.Path(root, "analysis", "steady.py")]:
         for node in ast.walk(ast.parse(f.read_text())):
             names = [a.name for a in node.names] if isinstance(node, ast.Import) else \

@@ -66,6 +66,8 @@ def test_reference_runs_resumes_and_keeps(ci_inputs, tmp_path):
     assert s.F_d.iloc[0] == pytest.approx(runs.F_d.mean())
     # kept: the summary, each run's force history and its provenance
     kept = tmp_path / "kept" / "ci_sphere"
+    key = (kept / "bed_key").read_text().strip()
+    assert bedfile.read_bed(str(tmp_path / "kept" / "beds" / key / "bed.txt"))[1] == sph   # the base bed, kept once
     assert pd.read_csv(kept / "summary.csv").F_d.iloc[0] == pytest.approx(s.F_d.iloc[0])
     for run in runs.run:
         meta = json.load(open(kept / "runs" / run / "meta.json"))

@@ -522,6 +522,7 @@ class DragRun:
     def run(self):
         if self.a.bench_steps:
             return self.bench(self.a.bench_steps)
+        self.provenance = provenance()   # the code this run (or this leg of a resumed run) started with
         self.wall_t0 = time.time()
         ck = self.find_checkpoint() if self.checkpoint_s else None
         if ck:
@@ -615,7 +616,7 @@ class DragRun:
         meta = {
             "config": self.cfg, "shape": self.shape_info, "stl": self.a.stl, "bed": self.a.bed,
             "velocity": self.v, "contact": self.contact, "law": self.law_name, "shift_dp": self.a.shift_dp,
-            "shift_y_dp": self.a.shift_y_dp, "provenance": provenance(),
+            "shift_y_dp": self.a.shift_y_dp, "provenance": getattr(self, "provenance", None) or provenance(),
             "particles": len(self.sphere_ids), "free": len(self.free_ids), "removed": self.removed,
             "dt": O.dt, "steps_driven": O.iter - self.iter0, "steps_total": O.iter,
             "wall_time_s": wall, "drive_wall_time_s": drive_wall,
