@@ -373,6 +373,8 @@ def main(argv=None):
     if df.empty:
         sys.exit("error: no finished convergence runs yet: nothing to report (run without --report-only)")
     ref = pd.read_csv(a.reference) if os.path.isfile(a.reference) else None
+    if ref is not None and not {"velocity", "F_d", "F_d_se"} <= set(ref.columns):
+        sys.exit(f"error: reference {a.reference}: needs the columns velocity, F_d, F_d_se (has {list(ref.columns)})")
     s = with_rates(summarise(df), df)
     # the kept LIGGGHTS scenes join the front when the errors are taken against the kept reference
     scenes = kept_scenes(KEPT, "paper_sphere") if os.path.abspath(a.reference) == os.path.abspath(DEFAULT_REF) else pd.DataFrame()
@@ -381,7 +383,7 @@ def main(argv=None):
     f = front_table(s_all)
     f.to_csv(os.path.join(base, "front.csv.tmp"), index=False)
     os.replace(os.path.join(base, "front.csv.tmp"), os.path.join(base, "front.csv"))
-    ref_wall = {} if ref is None else dict(zip(ref.velocity, ref.wall_time_s))
+    ref_wall = dict(zip(ref.velocity, ref.wall_time_s)) if ref is not None and "wall_time_s" in ref else {}
     plot_front(os.path.join(base, "front.png"), f, ref_wall)
     df.to_csv(os.path.join(base, "convergence.csv.tmp"), index=False)
     os.replace(os.path.join(base, "convergence.csv.tmp"), os.path.join(base, "convergence.csv"))

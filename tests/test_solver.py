@@ -2,7 +2,7 @@
 RUN_PREFIX as the Makefile's runs do (issue 13)."""
 import pytest
 
-from analysis import convergence, inbed, solver, validate
+from analysis import convergence, inbed, reference, solver, validate
 from analysis.config import resolve
 
 
@@ -31,8 +31,12 @@ def test_every_study_uses_it(env, tmp_path):
             inbed.command(cfg, "c.json", "b.txt", "s.stl", str(tmp_path), "sphere", 1.0, 0.0, 0.0, "out")]
     study = {"velocities": [1.0], "realisations": {"shifts_x_dp": [0.0], "shifts_y_dp": [0.0]},
              "variants": [{"name": "base", "knob": "base", "value": "p"}]}
-    prepared = convergence.prepare("ci", study, str(tmp_path))
+    prepared = convergence.prepare("ci", study, str(tmp_path), str(tmp_path / "beds"))
     cmds += [t[1] for t in convergence.run_tasks(prepared, study, str(tmp_path), "s.stl")]
+    ref_study = {"name": "r", "profile": "ci", "tiles": [1, 1], "law": "matched", "velocities": [1.0],
+                 "realisations": {"shifts_x_dp": [0.0]}, "ranks": 1, "bed_threads": 1}
+    rcfg, rp = reference.prepare(ref_study, str(tmp_path / "ref"), str(tmp_path / "beds"))
+    cmds += [t[1] for t in reference.tasks(ref_study, rcfg, rp, "s.stl")]
     for c in cmds:
         assert c[:4] == ["srun", "--exclusive", "-c", "4"], c
     assert "/opt/yade-test/bin/yade" in cmds[0] and "/opt/yade-test/bin/yade" in cmds[2]
