@@ -2,20 +2,19 @@
 started here on localhost by cluster/slurm-localhost.sh and stopped after), driven by the same
 Makefile with RUN_PREFIX="srun ...", against the same two runs made locally.
 
-YADE's OpenMP force sums (ci runs 2 threads) are not bitwise reproducible, so two runs of the same
-inputs differ by round-off from the first row (measured 3e-7) and then chaotically; the check is
-therefore: the same config and bed, the runs really went through SLURM (its job id in the
-provenance), the first rows equal to 1e-5, the window means within 2 combined SE."""
+YADE's OpenMP force sums at 2 threads are not bitwise reproducible (two runs of the same inputs
+differ by 3e-7 in the first row, then chaotically, so their window means differ like two
+realisations: a first version of this test compared them within 2 block SE and failed at 2.04),
+so both sides run at one thread (THREADS=1), where YADE is deterministic: the runs must go through
+SLURM (its job id in the provenance) and give the local force.csv bit for bit."""
 import json
-import math
 import os
 import shutil
 import subprocess
 
-import pandas as pd
 import pytest
 
-from conftest import CI, ROOT, make
+from conftest import CI, ROOT
 
 pytestmark = [pytest.mark.yade, pytest.mark.slurm]
 RUNS = ["sphere/v1/x0_y0", "sphere/v3/x0_y0"]
@@ -36,27 +35,43 @@ def slurm(tmp_path_factory):
         subprocess.run([script, "stop", str(d)], capture_output=True, timeout=60)
 
 
-def test_two_runs_through_slurm_equal_the_local_ones(ci_inputs, slurm, tmp_path):
-    local = [os.path.join(CI, "runs", r, "meta.json") for r in RUNS]
-    make(*[os.path.relpath(m, ROOT) for m in local])
-    res = tmp_path / "res"
+def _copy_inputs(res):
+    """The ci config, bed and shapes into another RESULTS tree (mtimes kept: make rebuilds none)."""
     (res / "ci").mkdir(parents=True)
-    for f in os.listdir(CI):   # the same config, bed and shapes (mtimes kept: make rebuilds none of them)
+    for f in os.listdir(CI):
         if f.startswith("config") or f in ("bed", "shapes"):
             src = os.path.join(CI, f)
-            (shutil.copytree if os.path.isdir(src) else shutil.copy2)(src, res / "ci" / f, **({"symlinks": True} if os.path.isdir(src) else {}))
+            if os.path.isdir(src):
+                shutil.copytree(src, res / "ci" / f, symlinks=True)
+            else:
+                shutil.copy2(src, res / "ci" / f)
+
+
+def _make_runs(res, env, prefix=None):
     targets = [str(res / "ci" / "runs" / r / "meta.json") for r in RUNS]
-    p = subprocess.run(["make", "--no-print-directory", "-j2", "PROFILE=ci", f"RESULTS={res}",
-                        "RUN_PREFIX=srun -N1 -n1 -c2", *targets], cwd=ROOT, env=slurm, capture_output=True, text=True,
-                       timeout=3600)
+    # one OpenMP thread: YADE is then bitwise reproducible (at 2 threads two runs of the same inputs
+    # differ by round-off from the first row and then chaotically, measured)
+    args = ["make", "--no-print-directory", "-j2", "PROFILE=ci", f"RESULTS={res}", "THREADS=1", *targets]
+    if prefix:
+        args.insert(4, f"RUN_PREFIX={prefix}")
+    p = subprocess.run(args, cwd=ROOT, env=env, capture_output=True, text=True, timeout=3600)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
     assert "bed.py" not in p.stdout                                   # the copied bed was used, not rebuilt
-    for r, loc, sl in zip(RUNS, local, targets):
-        a, b = json.load(open(loc)), json.load(open(sl))
+    return targets
+
+
+def test_two_runs_through_slurm_equal_the_local_ones(ci_inputs, slurm, tmp_path):
+    local, through = tmp_path / "local", tmp_path / "slurm"
+    _copy_inputs(local)
+    _copy_inputs(through)
+    env_local = {k: v for k, v in slurm.items() if not k.startswith("SLURM")}
+    loc = _make_runs(local, env_local)
+    sl = _make_runs(through, slurm, prefix="srun -N1 -n1 -c1")
+    for r, a_p, b_p in zip(RUNS, loc, sl):
+        a, b = json.load(open(a_p)), json.load(open(b_p))
         assert a["provenance"]["slurm_job_id"] is None and b["provenance"]["slurm_job_id"], r
-        assert a["config"] == b["config"] and a["particles"] == b["particles"] and a["removed"] == b["removed"]
-        A = pd.read_csv(os.path.join(os.path.dirname(loc), "force.csv"))
-        B = pd.read_csv(os.path.join(os.path.dirname(sl), "force.csv"))
-        assert len(A) == len(B) and (A.x == B.x).all()
-        assert abs(A.F_d[0] - B.F_d[0]) < 1e-5 * abs(A.F_d[0])
-        assert abs(a["F_d_mean"] - b["F_d_mean"]) < 2 * math.hypot(a["F_d_stderr"], b["F_d_stderr"]), (r, a["F_d_mean"], b["F_d_mean"])
+        assert a["config"] == b["config"] and a["provenance"]["threads"] == b["provenance"]["threads"] == 1
+        A = open(os.path.join(os.path.dirname(a_p), "force.csv")).read()
+        B = open(os.path.join(os.path.dirname(b_p), "force.csv")).read()
+        assert A == B, r                                               # the same run, bit for bit
+        assert a["F_d_mean"] == b["F_d_mean"]
