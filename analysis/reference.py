@@ -17,7 +17,6 @@ reference/beds/<bed key>/ (its key in reference/<name>/bed_key). analysis.conver
 """
 import argparse
 import json
-import math
 import os
 import shutil
 import sys
@@ -31,7 +30,7 @@ from analysis.benchmark import machine
 from analysis.config import ConfigError, bed_dir, bed_key, resolve, write_if_changed
 from analysis.inbed import mesh_stl
 from analysis.pool import ROOT, read_run, run_all
-from analysis.steady import CLIMB, CLIMB_T, is_steady, window_trend
+from analysis.steady import CLIMB, CLIMB_T, is_steady, over_realisations, window_trend
 
 sys.path.insert(0, os.path.join(ROOT, "yade_scripts"))
 import bedfile  # noqa: E402  (stdlib only)
@@ -136,12 +135,9 @@ def summarise(df):
     marked, as one run's SE understates the realisation spread (docs/convergence.md)."""
     out = []
     for v, g in df.groupby("velocity", sort=True):
-        k = len(g)
-        if k > 1:
-            se, kind = float(g.F_d.std(ddof=1) / math.sqrt(k)), "realisations"
-        else:
-            se, kind = float(g.F_d_block_se.iloc[0]), "one run's block SE (understates the spread)"
-        out.append({"velocity": v, "n": k, "F_d": float(g.F_d.mean()), "F_d_se": se, "se_kind": kind,
+        mean, se, _, many = over_realisations(g.F_d, g.F_d_block_se)
+        kind = "realisations" if many else "one run's block SE (understates the spread)"
+        out.append({"velocity": v, "n": len(g), "F_d": mean, "F_d_se": se, "se_kind": kind,
                     "not_steady": int((~g.steady).sum()), "particles": int(g.particles.iloc[0]),
                     "wall_time_s": float(g.wall_time_s.mean()), "us_per_particle_step": float(g.us_per_particle_step.mean())})
     return pd.DataFrame(out)

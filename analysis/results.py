@@ -5,13 +5,12 @@ Reads results/<profile>/runs/<shape>/v<v>/x<sx>_y<sy>/{meta.json, force.csv} (a 
 only when meta.json exists: it is written last) and the shape sidecars.
 """
 import json
-import math
 import os
 
 import pandas as pd
 
 from .config import parse_shape_name, run_list
-from .steady import is_steady, window_trend
+from .steady import is_steady, over_realisations, window_trend
 
 COLUMNS = ["shape", "D_f", "R_r", "seed", "v", "shift_x_dp", "shift_y_dp", "F_d", "F_d_se", "A_p", "wall_time_s",
            "us_per_particle_step", "particles", "removed", "trend_rel", "trend_t", "steady"]
@@ -52,12 +51,9 @@ def aggregate(runs):
     `steady` is False when any realisation is still climbing over the window."""
     out = []
     for (shape, v), g in runs.groupby(["shape", "v"], sort=False):
-        n = len(g)
-        many = n > 1
-        out.append({"shape": shape, "D_f": g.D_f.iloc[0], "R_r": g.R_r.iloc[0], "seed": g.seed.iloc[0], "v": v, "n": n,
-                    "F_d": float(g.F_d.mean()),
-                    "F_d_se": float(g.F_d.std(ddof=1) / math.sqrt(n)) if many else float(g.F_d_se.iloc[0]),
-                    "F_d_sd": float(g.F_d.std(ddof=1)) if many else math.nan,
+        mean, se, sd, many = over_realisations(g.F_d, g.F_d_se)
+        out.append({"shape": shape, "D_f": g.D_f.iloc[0], "R_r": g.R_r.iloc[0], "seed": g.seed.iloc[0], "v": v, "n": len(g),
+                    "F_d": mean, "F_d_se": se, "F_d_sd": sd,
                     "se_kind": "realisations" if many else "block",
                     "A_p": g.A_p.iloc[0], "wall_time_s": float(g.wall_time_s.sum()),
                     "us_per_particle_step": float(g.us_per_particle_step.mean()), "particles": g.particles.iloc[0],

@@ -39,6 +39,17 @@ def is_steady(change, t):
     return not (abs(change) > CLIMB and abs(t) > CLIMB_T)
 
 
+def over_realisations(F, block_se):
+    """(mean, SE, SD, from_realisations) of window means F over realisations; with one realisation
+    its block SE (block_se[0]) and SD NaN: one run's SE understates the realisation spread."""
+    F = np.asarray(F, float)
+    n = len(F)
+    if n > 1:
+        sd = float(F.std(ddof=1))
+        return float(F.mean()), sd / math.sqrt(n), sd, True
+    return float(F[0]), float(np.asarray(block_se, float)[0]), math.nan, False
+
+
 def window_trend(x, F, weights, window, blocks=BLOCKS):
     """(relative change of F over the window, its t statistic): a straight line fitted to the
     window's block means (so neighbouring rows' correlation does not inflate t). A steady window

@@ -475,6 +475,10 @@ class DragRun:
         self.want_checkpoint = False
         print(f"[drag] checkpoint at x = {x / self.D:.3f} D ({len(self.rows)} rows, {time.time() - t0:.1f} s) in {d}", flush=True)
 
+    def remove_checkpoints(self):
+        for d in (self.checkpoint_dir(), self.checkpoint_dir() + ".old", self.checkpoint_dir() + ".part"):
+            shutil.rmtree(d, ignore_errors=True)
+
     def find_checkpoint(self):
         """A complete checkpoint of this very run, or None; one of another run is removed."""
         for d in (self.checkpoint_dir(), self.checkpoint_dir() + ".old"):
@@ -545,8 +549,7 @@ class DragRun:
         if self.failed:
             if getattr(self, "csv", None):
                 self.csv.close()
-            for d in (self.checkpoint_dir(), self.checkpoint_dir() + ".old", self.checkpoint_dir() + ".part"):
-                shutil.rmtree(d, ignore_errors=True)   # resuming would only meet the same blow-up
+            self.remove_checkpoints()   # resuming would only meet the same blow-up
             print(f"error: the run is unstable and was stopped, no result written: {self.failed}", file=sys.stderr, flush=True)
             os._exit(3)   # not sys.exit: YADE's simulation thread would abort the interpreter's shutdown
 
@@ -632,8 +635,7 @@ class DragRun:
         }
         os.replace(os.path.join(self.out, "force.csv.part"), os.path.join(self.out, "force.csv"))
         write_json_atomic(os.path.join(self.out, "meta.json"), meta)
-        for d in (self.checkpoint_dir(), self.checkpoint_dir() + ".old", self.checkpoint_dir() + ".part"):
-            shutil.rmtree(d, ignore_errors=True)   # the run is complete: nothing to resume
+        self.remove_checkpoints()   # the run is complete: nothing to resume
         print(f"[drag] v = {self.v:g} m/s: F_d = {Fbar:.5g} +- {se:.2g} N over x in {self.window}; "
               f"{meta['steps_driven']} steps, {drive_wall:.0f} s, {meta['us_per_particle_step']:.3g} us/particle-step", flush=True)
         return meta
