@@ -37,10 +37,11 @@ setup: $(VENV)/.installed
 	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq yade liggghts openmpi-bin slurm-wlm munge >/dev/null; }
 	@command -v $(YADE) >/dev/null || { echo "error: yade is not installed and apt-get failed" >&2; exit 1; }
 
-$(VENV)/.installed: requirements.txt
+$(VENV)/.installed: requirements.txt pyproject.toml
 	$(PYBOOT) -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
 	$(VENV)/bin/pip install -q -r requirements.txt
+	$(VENV)/bin/pip install -q --no-deps -e .
 	touch $@
 
 ## config: validate the profile and write its effective config (JSON)
@@ -81,7 +82,7 @@ $(R)/figures/figure2.png: $(STLS) analysis/figure2.py
 ## bed: pour, compress and fix the profile's bed (YADE), with its picture bed.png
 bed: config
 	@$(SUB) $(R)/bed/bed.png
-$(BED): $(R)/config.bed.json yade_scripts/bed.py yade_scripts/bedfile.py yade_scripts/common.py
+$(BED): $(R)/config.bed.json yade_scripts/bed.py dragcore/bedfile.py yade_scripts/common.py
 	$(RUN_PREFIX) $(YADE) -j$(BED_THREADS) -n -x yade_scripts/bed.py $(CONFIG) $(R)/bed
 $(R)/bed/bed.png: $(BED) analysis/bedplot.py
 	$(PY) -m analysis.bedplot $(R)/bed/bed_summary.json $@
@@ -92,8 +93,8 @@ runs: config
 _runs: $(RUN_METAS)
 # each run depends on its own shape's STL (the stem's first component), through secondary expansion
 .SECONDEXPANSION:
-$(R)/runs/%/meta.json: $(BED) $(R)/config.runs.json analysis/steady.py yade_scripts/drag.py yade_scripts/common.py \
-                       yade_scripts/intruder_contact.py $$(R)/shapes/$$(firstword $$(subst /, ,$$*)).stl
+$(R)/runs/%/meta.json: $(BED) $(R)/config.runs.json dragcore/steady.py yade_scripts/drag.py yade_scripts/common.py \
+                       dragcore/intruder_contact.py $$(R)/shapes/$$(firstword $$(subst /, ,$$*)).stl
 	$(RUN_PREFIX) $(YADE) -j$(THREADS) -n -x yade_scripts/drag.py $(CONFIG) $(BED) $(R)/shapes/$(word 1,$(subst /, ,$*)).stl \
 	  $(patsubst v%,%,$(word 2,$(subst /, ,$*))) $(R)/runs/$* \
 	  --shift-dp $(patsubst x%,%,$(word 1,$(subst _, ,$(word 3,$(subst /, ,$*))))) \
@@ -139,11 +140,13 @@ inbed: config
 
 ## test: the test suite (installs everything first; uses the ci profile)
 test: setup
+	$(VENV)/bin/ruff check --no-cache .
 	$(PY) -m pytest -q tests
 
 ## test-fast: only the tests that need no YADE run
 test-fast: setup
-	$(PY) -m pytest -q -m "not yade" tests
+	$(VENV)/bin/ruff check --no-cache .
+	$(PY) -m pytest -q -m "not yade and not liggghts and not slurm" tests
 
 ## clean: remove results/$(PROFILE)
 clean:

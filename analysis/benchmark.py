@@ -27,12 +27,12 @@ import sys
 
 import pandas as pd
 
-from analysis.config import resolve, write_if_changed
+from analysis.config import resolve
+from dragcore.files import write_if_changed
 from analysis import solver
 from analysis.pool import ROOT
 
-sys.path.insert(0, os.path.join(ROOT, "yade_scripts"))
-import bedfile  # noqa: E402  (stdlib only)
+from dragcore import bedfile
 
 VELOCITY = 1.0
 MESHES = (0.2, 0.1, 0.05)

@@ -20,6 +20,9 @@ import sys
 
 import yaml
 
+from dragcore.files import write_if_changed
+from dragcore.names import run_id, shape_name, velocity_tag
+
 CONFIG_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "configs")
 
 
@@ -304,34 +307,15 @@ def shape_names(cfg):
             if rr == 0:
                 continue
             for s in g["seeds"]:
-                names.append(f"df{df:g}_rr{rr:g}_s{s}")
+                names.append(shape_name(df, rr, s))
     return names
-
-
-def parse_shape_name(name):
-    """Inverse of shape_names(): returns (D_f, R_r, seed); the sphere is (None, 0.0, 0)."""
-    if name == "sphere":
-        return None, 0.0, 0
-    try:
-        a, b, c = name.split("_")
-        return float(a[2:]), float(b[2:]), int(c[1:])
-    except (ValueError, IndexError):
-        raise ConfigError(f"shape name {name!r}: expected 'sphere' or 'df<Df>_rr<Rr>_s<seed>'") from None
-
-
-def velocity_tag(v):
-    return f"v{v:g}"
-
-
-def realisation_tag(sx, sy):
-    return f"x{sx:g}_y{sy:g}"
 
 
 def run_list(cfg):
     """Every run of the profile, realisation-major (a sweep stopped early has every point once):
     [(shape, v, sx, sy, run id)], the run id being its folder under runs/ (shape/v<v>/x<sx>_y<sy>)."""
     d = cfg["drag"]
-    return [(s, v, sx, sy, f"{s}/{velocity_tag(v)}/{realisation_tag(sx, sy)}")
+    return [(s, v, sx, sy, run_id(s, v, sx, sy))
             for sx in d["shifts_x_dp"] for sy in d["shifts_y_dp"]
             for s in cfg["derived"]["shapes"] for v in d["velocities"]]
 
@@ -390,16 +374,6 @@ def bed_dir(profile, cfg, beds_root):
     if bed_key(cfg) == bed_key(resolve(profile)):
         return os.path.join(root, "results", profile, "bed")
     return os.path.join(beds_root, bed_key(cfg))
-
-
-def write_if_changed(path, text):
-    """Write only when the content differs, so make sees an unchanged stage as up to date."""
-    if os.path.isfile(path) and open(path).read() == text:
-        return
-    tmp = path + ".tmp"
-    with open(tmp, "w") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
 
 
 def main(argv=None):

@@ -25,13 +25,13 @@ import yaml
 
 from analysis import solver
 from analysis.benchmark import machine
-from analysis.config import ConfigError, bed_dir, bed_key, resolve, write_if_changed
+from analysis.config import ConfigError, bed_dir, bed_key, resolve
+from dragcore.files import write_if_changed
 from analysis.pool import ROOT, read_run, run_all
 from analysis.reference import KEPT
-from analysis.steady import CLIMB, CLIMB_T, is_steady, window_trend
+from dragcore.steady import CLIMB, CLIMB_T, is_steady, over_realisations, window_trend
 
-sys.path.insert(0, os.path.join(ROOT, "yade_scripts"))
-import bedfile  # noqa: E402  (stdlib only)
+from dragcore import bedfile
 
 STUDY = os.path.join(ROOT, "configs", "studies", "convergence.yaml")
 DEFAULT_REF = os.path.join(KEPT, "paper_sphere", "summary.csv")
@@ -146,10 +146,9 @@ def collect(prepared, study, base):
 def summarise(df):
     out = []
     for (name, v), g in df.groupby(["variant", "velocity"], sort=False):
-        k = len(g)
-        out.append({"variant": name, "knob": g.knob.iloc[0], "value": g.value.iloc[0], "velocity": v, "n": k,
-                    "F_d": float(g.F_d.mean()), "F_d_se": float(g.F_d.std(ddof=1) / math.sqrt(k)) if k > 1 else math.nan,
-                    "F_d_sd": float(g.F_d.std(ddof=1)) if k > 1 else math.nan,
+        mean, se, sd, many = over_realisations(g.F_d, g.F_d_block_se)
+        out.append({"variant": name, "knob": g.knob.iloc[0], "value": g.value.iloc[0], "velocity": v, "n": len(g),
+                    "F_d": mean, "F_d_se": se if many else math.nan, "F_d_sd": sd,
                     "not_steady": int((~g.steady).sum()), "particles": int(g.particles.iloc[0]),
                     "wall_time_s": float(g.wall_time_s.mean()), "us_per_particle_step": float(g.us_per_particle_step.mean())})
     s = pd.DataFrame(out)

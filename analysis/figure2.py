@@ -14,7 +14,7 @@ import numpy as np
 import trimesh
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-from .config import parse_shape_name
+from dragcore.names import parse_shape_name
 
 
 def draw(ax, mesh, title):

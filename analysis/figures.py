@@ -207,7 +207,6 @@ def summary(cfg, table, ftab, cdt, missing, path):
     L.append(shape_effect_row(table, yn))
     L.append(f"| C_d falls at low Fr | C_d decreasing below Fr = 10 for every shape: {fall} | {yn(fall)} |")
     if len(hi) >= 2:
-        spread_hi = hi.groupby("shape")["C_d"].mean()
         L.append(f"| C_d levels above Fr ~ 10 | C_d range above Fr 10: {hi['C_d'].min():.3g} to {hi['C_d'].max():.3g} | see Figure 5 |")
     else:
         L.append("| C_d levels above Fr ~ 10 | too few points above Fr = 10 | n/a |")

@@ -6,7 +6,7 @@ contact against the same intruder as one YADE sphere body, compared over realisa
 A realisation is the bed shifted by (sx, sy) d_p (periodic; inbed.shifts_x_dp x inbed.shifts_y_dp):
 the steady-window mean of one run is chaotic (docs/intruder-contact.md), so one pair of runs
 cannot tell a contact bias from the bed's own spread. Variants, one run per velocity and realisation:
-  single       the profile's meshed sphere with the project's contact (yade_scripts/intruder_contact.py)
+  single       the profile's meshed sphere with the project's contact (dragcore/intruder_contact.py)
   sphere       the same intruder as one YADE sphere body of radius D/2: the reference
   twin         the sphere body started inbed.twin_dx_dp further along x: the reference's own chaos
   facets       raw YADE facets (2-9x over-count, solver notes): the control, what the check can see
@@ -29,6 +29,7 @@ import pandas as pd
 from analysis.config import ConfigError, resolve
 from analysis import solver
 from analysis.pool import ROOT, read_run, run_all
+from dragcore.steady import over_realisations
 from analysis.validate import bed_tag
 
 REL_TOL = 0.03    # issue 8: F_d within 3 % ...
@@ -65,8 +66,7 @@ def run_dir(base, var, v, sx, sy):
 
 def mesh_stl(cfg, base, h):
     """The sphere meshed at h d_p (shapegen, as `make shapes` does for the profile's mesh)."""
-    from shapegen.__main__ import write_shape
-    from shapegen.mesh import make_shape
+    from shapegen import make_shape, write_shape
     path = os.path.join(base, "shapes", f"sphere_m{h:g}.stl")
     if not os.path.isfile(path):
         i = cfg["intruder"]
@@ -106,10 +106,9 @@ def collect(cfg, base):
 def summarise(df):
     out = []
     for (var, v), g in df.groupby(["variant", "velocity"], sort=True):
-        k = len(g)
-        out.append({"variant": var, "velocity": v, "realisations": k, "F_d_mean": float(g.F_d_mean.mean()),
-                    "F_d_sd": float(g.F_d_mean.std(ddof=1)) if k > 1 else math.nan,
-                    "F_d_se": float(g.F_d_mean.std(ddof=1) / math.sqrt(k)) if k > 1 else math.nan,
+        mean, se, sd, many = over_realisations(g.F_d_mean, g.F_d_stderr)
+        out.append({"variant": var, "velocity": v, "realisations": len(g), "F_d_mean": mean,
+                    "F_d_sd": sd, "F_d_se": se if many else math.nan,    # the tests compare realisation spreads only
                     "us_per_particle_step": float(g.us_per_particle_step.mean()), "wall_time_s": float(g.wall_time_s.mean())})
     return pd.DataFrame(out)
 

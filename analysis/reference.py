@@ -21,19 +21,18 @@ import os
 import shutil
 import sys
 
-import numpy as np
 import pandas as pd
 import yaml
 
 from analysis import solver
 from analysis.benchmark import machine
-from analysis.config import ConfigError, bed_dir, bed_key, resolve, write_if_changed
+from analysis.config import ConfigError, bed_dir, bed_key, resolve
+from dragcore.files import write_if_changed
 from analysis.inbed import mesh_stl
 from analysis.pool import ROOT, read_run, run_all
-from analysis.steady import CLIMB, CLIMB_T, is_steady, over_realisations, window_trend
+from dragcore.steady import CLIMB, CLIMB_T, is_steady, over_realisations, window_trend
 
-sys.path.insert(0, os.path.join(ROOT, "yade_scripts"))
-import bedfile  # noqa: E402  (stdlib only)
+from dragcore import bedfile
 
 STUDY = os.path.join(ROOT, "configs", "studies", "reference.yaml")
 KEPT = os.path.join(ROOT, "reference")
@@ -79,6 +78,36 @@ def prepare(study, base, beds_root):
     os.makedirs(base, exist_ok=True)
     write_if_changed(p["config"], json.dumps(cfg, indent=1, sort_keys=True))
     return cfg, p
+
+
+def seed_from_kept(study, cfg, p, kept=KEPT):
+    """What the repository keeps is not recomputed on a new machine: the kept base bed of this
+    config's bed key, and each kept run of this study whose config and law are this study's, are
+    copied in (meta.json last: it marks a run done). A kept run of another config is left alone and said."""
+    key = bed_key(cfg)
+    src = os.path.join(kept, "beds", key)
+    if not os.path.isfile(os.path.join(p["base_bed"], "bed.txt")) and os.path.isfile(os.path.join(src, "bed.txt")):
+        os.makedirs(p["base_bed"], exist_ok=True)
+        for f in ("bed_summary.json", "bed.txt"):        # bed.txt last: build_bed's done file
+            shutil.copy(os.path.join(src, f), os.path.join(p["base_bed"], f + ".part"))
+            os.replace(os.path.join(p["base_bed"], f + ".part"), os.path.join(p["base_bed"], f))
+        print(f"[reference] base bed {key} from {os.path.relpath(src, ROOT)} (kept, not rebuilt)")
+    runs = os.path.join(kept, study["name"], "runs")
+    for sx in study["realisations"]["shifts_x_dp"]:
+        for v in study["velocities"]:
+            d, k = run_dir(p, v, sx), os.path.join(runs, os.path.basename(run_dir(p, v, sx)))
+            if os.path.isfile(os.path.join(d, "meta.json")) or not os.path.isfile(os.path.join(k, "meta.json")):
+                continue
+            with open(os.path.join(k, "meta.json")) as fh:
+                m = json.load(fh)
+            if m.get("config") != cfg or m.get("law") != study["law"]:
+                print(f"[reference] kept run {os.path.relpath(k, ROOT)} is of another config or law: rerun")
+                continue
+            os.makedirs(d, exist_ok=True)
+            for f in ("force.csv", "in.drag", "meta.json"):
+                shutil.copy(os.path.join(k, f), os.path.join(d, f + ".part"))
+                os.replace(os.path.join(d, f + ".part"), os.path.join(d, f))
+            print(f"[reference] run {os.path.basename(d)} from {os.path.relpath(k, ROOT)} (kept, not rerun)")
 
 
 def build_bed(study, p):
@@ -236,7 +265,8 @@ def main(argv=None):
     ap.add_argument("--study", default=STUDY)
     ap.add_argument("--report-only", action="store_true")
     ap.add_argument("--keep", action="store_true", help="copy the results into reference/<name>/ (tracked)")
-    ap.add_argument("--keep-dir", default=KEPT, help="where --keep writes (default: reference/)")
+    ap.add_argument("--keep-dir", default=KEPT, help="where --keep writes and kept runs and beds are "
+                    "read from (default: reference/)")
     ap.add_argument("--out")
     a = ap.parse_args(argv)
     study = load_study(a.study)
@@ -245,6 +275,7 @@ def main(argv=None):
     cfg, p = prepare(study, base, beds_root)
     failed = 0
     if not a.report_only:
+        seed_from_kept(study, cfg, p, a.keep_dir)
         summ_bed = build_bed(study, p)
         stl = mesh_stl(cfg, base, cfg["intruder"]["mesh_dp"])
         failed = run_all(tasks(study, cfg, p, stl), 1, "reference")   # one run at a time: each has every core

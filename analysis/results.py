@@ -9,8 +9,10 @@ import os
 
 import pandas as pd
 
-from .config import parse_shape_name, run_list
-from .steady import is_steady, over_realisations, window_trend
+from dragcore.names import parse_shape_name
+
+from .config import run_list
+from dragcore.steady import is_steady, over_realisations, window_trend
 
 COLUMNS = ["shape", "D_f", "R_r", "seed", "v", "shift_x_dp", "shift_y_dp", "F_d", "F_d_se", "A_p", "wall_time_s",
            "us_per_particle_step", "particles", "removed", "trend_rel", "trend_t", "steady"]

@@ -26,6 +26,7 @@ import pandas as pd
 from analysis.config import ConfigError, resolve
 from analysis import solver as solver_cmd
 from analysis.pool import read_run, run_all
+from dragcore.steady import over_realisations
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 LOADING_D = 0.1      # the loading ramp, before the first slip (earliest seen on the ci bed: 0.16 D; docs/validation.md)
@@ -104,10 +105,9 @@ def summarise(df):
     """Per (solver, law, v): mean over realisations and its standard error (block SE for one run)."""
     out = []
     for (solver, law, v), g in df.groupby(["solver", "law", "velocity"], sort=True):
-        k = len(g)
-        se = float(g.F_d_mean.std(ddof=1) / math.sqrt(k)) if k > 1 else float(g.F_d_stderr.iloc[0])
-        out.append({"solver": solver, "law": law, "velocity": v, "realisations": k,
-                    "F_d_mean": float(g.F_d_mean.mean()), "F_d_se": se,
+        mean, se, _, _ = over_realisations(g.F_d_mean, g.F_d_stderr)
+        out.append({"solver": solver, "law": law, "velocity": v, "realisations": len(g),
+                    "F_d_mean": mean, "F_d_se": se,
                     "wall_time_s": float(g.wall_time_s.mean()), "us_per_particle_step": float(g.us_per_particle_step.mean())})
     return pd.DataFrame(out)
 

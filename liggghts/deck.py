@@ -17,14 +17,13 @@ Atom types: 1 free sphere, 2 fixed sphere (frozen), 3 the intruder mesh.
 """
 import math
 import os
-import sys
 
 import numpy as np
 
+from dragcore import bedfile
+from dragcore.intruder_contact import overlapping, read_ascii_stl   # the same removal as drag.py
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(ROOT, "yade_scripts"))
-import bedfile  # noqa: E402  (stdlib only)
-from intruder_contact import overlapping, read_ascii_stl  # noqa: E402  (numpy only: the same removal as drag.py)
 
 LAWS = ("matched", "matched_damped", "hertz", "hooke", "hertz_table1", "hooke_table1")
 FORCE_FILE = "force.txt"

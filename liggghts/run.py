@@ -17,9 +17,10 @@ import time
 
 import numpy as np
 
-from analysis.steady import FORCE_COLUMNS, steady_mean
+from dragcore.steady import FORCE_COLUMNS, steady_mean
 from liggghts import deck
-from gitinfo import git_commit  # yade_scripts/ (stdlib only), on the path through deck
+from dragcore.gitinfo import git_commit
+from dragcore.progress import Progress
 
 ROOT = deck.ROOT
 INSTALL = "LIGGGHTS is not installed: run `make setup` (apt-get install -y liggghts, Debian 12)"
@@ -81,21 +82,18 @@ def run(cfg_path, bed, stl, velocity, out, law, shift_dp=0.0, progress=True, ran
     log = open(os.path.join(work, "screen.txt"), "w")
     p = subprocess.Popen(command(exe, ranks) + ["-in", "in.drag", "-log", "log.liggghts"], cwd=work,
                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    last, thermo, runs_seen = 0.0, False, 0
+    prog = Progress(f"liggghts {law} v={velocity:g}", every=10.0)   # the scenes' ETA: the recent rate
+    thermo, runs_seen = False, 0
     for line in p.stdout:
         log.write(line)
         s = line.split()
         if s[:1] == ["Step"]:
             runs_seen += 1
         thermo = (thermo or s[:1] == ["Step"]) and not line.startswith("Loop time")
-        if progress and thermo and s and s[0].isdigit() and time.time() - last > 10:
+        if progress and thermo and s and s[0].isdigit():
             # the deck resets the step counter after the settle run: the drive's steps come after it
             done = int(s[0]) + (info["settle_steps"] if runs_seen > 1 and info["settle_steps"] else 0)
-            frac = min(done / max(total, 1), 1.0)
-            el = time.time() - t0
-            eta = el / frac - el if frac > 0 else float("nan")
-            print(f"[liggghts {law} v={velocity:g}] {100 * frac:5.1f} %  elapsed {el:6.0f} s  ETA {eta:6.0f} s", flush=True)
-            last = time.time()
+            prog(min(done / max(total, 1), 1.0), f"step {done}/{total}")
     p.wait()
     log.close()
     wall = time.time() - t0

@@ -8,8 +8,8 @@ make_shape(df, rr, seed, ...)            -> Shape (trimesh mesh in metres + prop
 recover_descriptors(vertices, degree)    -> D_n fitted back to a mesh's vertex radii
 """
 from .harmonics import target_descriptors, draw_coefficients, evaluate_radius, ShapeError
-from .mesh import make_shape, Shape, projected_area_yz
+from .mesh import make_shape, write_shape, Shape, projected_area_yz
 from .recover import recover_descriptors, descriptors_to_df_rr
 
 __all__ = ["target_descriptors", "draw_coefficients", "evaluate_radius", "ShapeError",
-           "make_shape", "Shape", "projected_area_yz", "recover_descriptors", "descriptors_to_df_rr"]
+           "make_shape", "write_shape", "Shape", "projected_area_yz", "recover_descriptors", "descriptors_to_df_rr"]

@@ -5,27 +5,12 @@ Writes DIR/NAME.stl (ASCII, metres, centred on the centroid) and DIR/NAME.json.
 """
 import argparse
 import json
-import os
 import sys
 
+from dragcore.names import ShapeNameError, parse_shape_name, shape_name
+
 from .harmonics import ShapeError
-from .mesh import make_shape
-
-
-def shape_name(df, rr, seed):
-    return "sphere" if rr == 0 else f"df{df:g}_rr{rr:g}_s{seed}"
-
-
-def write_shape(shape, out_dir, name):
-    """Write STL + sidecar atomically (temporary names, then rename; the STL last)."""
-    os.makedirs(out_dir, exist_ok=True)
-    stl, side = os.path.join(out_dir, name + ".stl"), os.path.join(out_dir, name + ".json")
-    shape.mesh.export(stl + ".tmp", file_type="stl_ascii")
-    with open(side + ".tmp", "w") as fh:
-        json.dump(dict(shape.info, name=name), fh, indent=1)
-    os.replace(side + ".tmp", side)
-    os.replace(stl + ".tmp", stl)
-    return stl
+from .mesh import make_shape, write_shape
 
 
 def main(argv=None):
@@ -47,9 +32,11 @@ def main(argv=None):
         i = cfg["intruder"]
         a.d_p, a.diameter_dp, a.mesh_dp, a.degree = cfg["bed"]["d_p"], i["diameter_dp"], i["mesh_dp"], i["harmonic_degree"]
     if a.name:
-        sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-        from analysis.config import parse_shape_name
-        a.df, a.rr, a.seed = parse_shape_name(a.name)
+        try:
+            a.df, a.rr, a.seed = parse_shape_name(a.name)
+        except ShapeNameError as e:
+            print(f"shapegen: error: {e}", file=sys.stderr)
+            return 2
     try:
         shape = make_shape(a.df if a.rr > 0 else None, a.rr, a.seed, a.d_p, a.diameter_dp, a.mesh_dp, a.degree)
     except ShapeError as e:

@@ -5,7 +5,9 @@ volume centroid is the origin. The x axis is the direction of motion; A_p is
 the area of the projection on the y-z plane.
 """
 import dataclasses
+import json
 import math
+import os
 
 import numpy as np
 import trimesh
@@ -123,3 +125,15 @@ def make_shape(df, rr, seed, d_p=0.004, diameter_dp=5.0, mesh_dp=0.1, degree=30)
         "recovered": {"D_f": df_rec, "R_r": rr_rec},
     }
     return Shape(mesh, info)
+
+
+def write_shape(shape, out_dir, name):
+    """Write STL + sidecar atomically (temporary names, then rename; the STL last)."""
+    os.makedirs(out_dir, exist_ok=True)
+    stl, side = os.path.join(out_dir, name + ".stl"), os.path.join(out_dir, name + ".json")
+    shape.mesh.export(stl + ".tmp", file_type="stl_ascii")
+    with open(side + ".tmp", "w") as fh:
+        json.dump(dict(shape.info, name=name), fh, indent=1)
+    os.replace(side + ".tmp", side)
+    os.replace(stl + ".tmp", stl)
+    return stl

@@ -1,12 +1,10 @@
 import json
 import os
 import subprocess
-import sys
 
 import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, ROOT)
 CI = os.path.join(ROOT, "results", "ci")
 
 

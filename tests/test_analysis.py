@@ -1,34 +1,35 @@
 """Analysis on synthetic data with known answers."""
 import json
 import math
-import os
 
 import numpy as np
 import pandas as pd
 import pytest
 
 from analysis import fits, figures, results
-from analysis.config import resolve, run_list, velocity_tag
-from analysis.steady import steady_mean
+from analysis.config import resolve, run_list
+from dragcore.names import velocity_tag
+from dragcore.steady import steady_mean
 
 
 def test_fits_recover_known_prefactors():
-    rng = np.random.default_rng(4)
-    F0, a = 2.0, 3.0
+    F0, a1, a2 = 2.0, 3.0, 1.5
     v = np.array([0.01, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0, 2.0, 3.0, 5.0, 7.0, 10.0])
-    # the paper's picture: Eq. 2 up to 1 m/s, Eq. 3 above (alpha1 = alpha2 makes it continuous at 1)
-    truth = np.where(v <= 1.0, F0 + a * v, F0 + a * v ** 2)
+    # the paper's picture: Eq. 2 up to the split, Eq. 3 above; distinct alpha1, alpha2 (continuous at
+    # v = 2 m/s: a1 * 2 = a2 * 4), so swapped outputs or a wrong split fail
+    truth = np.where(v <= 2.0, F0 + a1 * v, F0 + a2 * v ** 2)
     truth[0] = F0  # the paper defines F_0 as the drag at 0.01 m/s
     se = np.full(v.size, 0.02)
     hits = 0
     for seed in range(50):
         F = truth + np.random.default_rng(seed).normal(0, se)
         f = fits.fit_shape(v, F, se)
-        assert f["v_split"] == 1.0
+        assert f["v_split"] == 2.0 and f["F0"] == F[0]
+        assert f["linear_range"] == [0.1, 2.0] and f["quadratic_range"] == [2.0, 10.0]
         # within 3 sigma of the stated uncertainty (a 0.3 % chance each to fail by luck)
-        assert abs(f["alpha1"] - a) < 3 * f["alpha1_sigma"]
-        assert abs(f["alpha2"] - a) < 3 * f["alpha2_sigma"]
-        hits += abs(f["alpha1"] - a) < f["alpha1_sigma"]
+        assert abs(f["alpha1"] - a1) < 3 * f["alpha1_sigma"]
+        assert abs(f["alpha2"] - a2) < 3 * f["alpha2_sigma"]
+        hits += abs(f["alpha1"] - a1) < f["alpha1_sigma"]
         assert f["R2_lin"] > 0.99 and f["R2_quad"] > 0.99
     assert 25 <= hits <= 45  # about 68 % inside one sigma: the stated sigma is the real spread
 

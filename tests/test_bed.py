@@ -2,15 +2,13 @@
 import json
 import math
 import os
-import sys
 
 import numpy as np
 import pytest
 
 from conftest import ROOT, make
 
-sys.path.insert(0, os.path.join(ROOT, "yade_scripts"))
-import bedfile  # noqa: E402
+from dragcore import bedfile
 
 pytestmark = pytest.mark.yade
 

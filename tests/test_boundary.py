@@ -20,17 +20,49 @@ def test_yade_uses_debian_numpy(tmp_path, root):
     assert numpy.__version__ != version and ".venv" in numpy.__file__  # and the analysis side is the venv's
 
 
-def test_yade_scripts_import_no_venv_only_package(root):
-    """The YADE side may use only the stdlib, numpy and yade (Debian has no scipy/pandas/trimesh for it)."""
+STDLIB = set(sys.stdlib_module_names)
+
+
+def imports(path):
+    """Top-level module names a file imports (relative imports as its own package)."""
     import ast
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            out |= {a.name.split(".")[0] for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            out.add(path.parent.name if node.level else node.module.split(".")[0])
+    return out
+
+
+@pytest.mark.parametrize("layer,allowed", [
+    # the core: stdlib and numpy, nothing of the project (imports run one way: core <- the rest)
+    ("dragcore", {"numpy", "dragcore"}),
+    # the YADE side (Debian's python3: no scipy, pandas, trimesh, yaml): the core and its own scenes
+    ("yade_scripts", {"numpy", "yade", "dragcore", "yade_scripts"}),
+    # the LIGGGHTS runner: the core, never the analysis
+    ("liggghts", {"numpy", "dragcore", "liggghts"}),
+    # shape generation: the core and the shape libraries, never the analysis
+    ("shapegen", {"numpy", "scipy", "trimesh", "PIL", "dragcore", "shapegen"}),
+])
+def test_layers_import_one_way(root, layer, allowed):
     import pathlib
-    allowed = {"argparse", "builtins", "hashlib", "json", "math", "os", "subprocess", "sys", "time", "numpy", "yade",
-               "bedfile", "common", "gitinfo", "progress", "intruder_contact", "analysis", "drag", "bed",
-               "contextlib", "io", "cProfile", "pstats",  # stdlib: drag.py --bench-steps
-               "pickle", "shutil"}  # stdlib: drag.py checkpoints
-    for f in list(pathlib.Path(root, "yade_scripts").glob("*.py")) + [pathlib.Path(root, "analysis", "steady.py")]:
-        for node in ast.walk(ast.parse(f.read_text())):
-            names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
-                [node.module] if isinstance(node, ast.ImportFrom) and node.module else []
-            for n in names:
-                assert n.split(".")[0] in allowed, (f.name, n)
+    files = list(pathlib.Path(root, layer).glob("*.py"))
+    if layer == "yade_scripts":
+        files.append(pathlib.Path(root, "tests", "yade_probe.py"))
+    assert files
+    for f in files:
+        bad = imports(f) - STDLIB - allowed
+        assert not bad, f"{f.relative_to(root)} imports {sorted(bad)} (allowed in {layer}: stdlib, {sorted(allowed)})"
+
+
+def test_no_path_hacks_outside_the_yade_scripts(root):
+    """The venv imports the packages installed from pyproject.toml; only what YADE execs puts the
+    root on the path (YADE runs a script file, not an installed package)."""
+    import pathlib
+    for f in pathlib.Path(root).glob("*/*.py"):
+        if f.parts[-2] in (".venv", "results", "reference"):
+            continue
+        n = f.read_text().count("sys.path." + "insert")   # split: this file names the call
+        expected = 1 if f.parts[-2] == "yade_scripts" and f.name in ("bed.py", "drag.py") or f.name == "yade_probe.py" else 0
+        assert n == expected, f"{f.relative_to(root)}: {n} sys.path insertions (expected {expected})"

@@ -1,5 +1,4 @@
 """Profiles: paper is Table 1 exactly; children override only what they change; bad values are refused."""
-import copy
 import subprocess
 import sys
 
@@ -7,6 +6,7 @@ import pytest
 import yaml
 
 from analysis import config as C
+from dragcore.names import ShapeNameError, parse_shape_name
 
 
 def test_paper_is_table1():
@@ -97,6 +97,11 @@ def test_shape_names_round_trip():
     cfg = C.resolve("paper")
     names = cfg["derived"]["shapes"]
     assert names[0] == "sphere" and len(names) == 10
-    for n in names[1:]:
-        df, rr, s = C.parse_shape_name(n)
-        assert f"df{df:g}_rr{rr:g}_s{s}" == n
+    g = cfg["intruder"]["grid"]
+    # parsed back, the names are exactly the grid's (D_f, R_r, seed) triples, each once
+    parsed = [parse_shape_name(n) for n in names[1:]]
+    assert sorted(parsed) == sorted((df, rr, s) for df in g["df"] for rr in g["rr"] if rr for s in g["seeds"])
+    assert parse_shape_name("sphere") == (None, 0.0, 0)
+    for bad in ("df2.6_rr0.2", "xx2.6_rr0.2_s1", "df2.6_rr0.2_sA", ""):
+        with pytest.raises(ShapeNameError, match="expected 'sphere'"):
+            parse_shape_name(bad)

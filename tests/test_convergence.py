@@ -39,7 +39,7 @@ def test_bad_study_is_refused_before_any_work(tmp_path):
 
 
 def test_window_trend_flags_a_climbing_run():
-    from analysis.steady import window_trend
+    from dragcore.steady import window_trend
     rng = np.random.default_rng(2)
     x = np.linspace(0, 0.02, 101)
     flat, t0 = window_trend(x, 200 + rng.normal(0, 10, 101), np.ones(101), [0.008, 0.02])

@@ -1,17 +1,14 @@
 """One surface, one contact: the single-contact law against analytic answers (issue 8).
 
-These drive yade_scripts/intruder_contact.py directly (pure numpy: the same code the
+These drive dragcore/intruder_contact.py directly (pure numpy: the same code the
 YADE runs call each step).
 """
 import math
-import os
-import sys
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "yade_scripts"))
-from intruder_contact import SurfaceContact, closest_point_on_triangles  # noqa: E402
+from dragcore.intruder_contact import SurfaceContact
 
 D_P = 0.004
 R = 0.002          # sphere radius

@@ -13,11 +13,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from dragcore import bedfile
+from dragcore.intruder_contact import SurfaceContact, closest_point_on_triangles, read_ascii_stl
+from dragcore.progress import Progress
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(ROOT, "yade_scripts"))
-import bedfile  # noqa: E402
-from intruder_contact import SurfaceContact, closest_point_on_triangles, read_ascii_stl  # noqa: E402
-from progress import Progress  # noqa: E402
 
 
 def brute_pairs(sc, rel, r):
@@ -33,7 +33,7 @@ def brute_pairs(sc, rel, r):
 
 @pytest.mark.parametrize("rough", [False, True])
 def test_grid_search_finds_exactly_the_brute_force_pairs(tmp_path, rough):
-    from shapegen.__main__ import write_shape
+    from shapegen import write_shape
     from shapegen.mesh import make_shape
     shape = make_shape(2.6 if rough else None, 0.2 if rough else 0.0, 1, 0.004, 5.0, 0.2, 30)
     tris = read_ascii_stl(write_shape(shape, str(tmp_path), "s"))
@@ -76,7 +76,7 @@ def test_closest_point_regions_against_a_dense_sampling():
 
 def test_progress_eta_is_the_recent_rate(monkeypatch, capsys):
     now = [1000.0]
-    monkeypatch.setattr("progress.time.time", lambda: now[0])
+    monkeypatch.setattr("dragcore.progress.time.time", lambda: now[0])
     p = Progress("x", every=0.0, window=50.0, min_rate_s=5.0)
     p(0.01, "a")
     assert "ETA unknown" in capsys.readouterr().out     # no rate before min_rate_s
@@ -98,7 +98,7 @@ def test_progress_without_a_known_end_prints_no_eta(capsys):
 
 
 def test_sweep_eta_from_finished_runs(tmp_path):
-    from analysis.config import resolve, velocity_tag
+    from analysis.config import resolve
     from analysis.sweep import remaining_seconds
     cfg = resolve("ci")
     assert remaining_seconds(cfg, [], [("sphere", 1.0)], 1) is None

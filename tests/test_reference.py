@@ -53,8 +53,7 @@ def test_reference_runs_resumes_and_keeps(ci_inputs, tmp_path):
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
     runs = pd.read_csv(tmp_path / "ref" / "runs.csv")
     assert len(runs) == 2 and set(runs.law) == {"matched_damped"}
-    sys.path.insert(0, os.path.join(ROOT, "yade_scripts"))
-    import bedfile
+    from dragcore import bedfile
     (Lx, Ly, z0, z1), sph = bedfile.read_bed(ci_inputs[1])
     tiled_path, = (tmp_path / "ref" / "beds").glob("*/tiled_2x1/bed.txt")   # the study's own bed cache (--out)
     (tx, ty, t0, t1), tiled = bedfile.read_bed(str(tiled_path))
@@ -78,3 +77,16 @@ def test_reference_runs_resumes_and_keeps(ci_inputs, tmp_path):
     assert load_kept("ci_sphere", str(tmp_path / "kept")).F_d.iloc[0] == pytest.approx(s.F_d.iloc[0])
     p = ref(tmp_path)
     assert p.returncode == 0 and "0 to run" in p.stdout
+    # a new machine: what is kept is copied in, not recomputed; a kept run of another config is rerun
+    import shutil
+    shutil.rmtree(tmp_path / "ref")
+    other = kept / "runs" / runs.run.iloc[1] / "meta.json"
+    meta = json.load(open(other))
+    meta["config"]["drag"]["travel_D"] = 0.25
+    other.write_text(json.dumps(meta))
+    p = ref(tmp_path)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    assert p.stdout.count("(kept, not rerun)") == 1 and "of another config or law: rerun" in p.stdout
+    assert "1 to run" in p.stdout
+    again = pd.read_csv(tmp_path / "ref" / "runs.csv")
+    assert again.F_d.iloc[0] == pytest.approx(runs.F_d.iloc[0], rel=1e-12)

@@ -10,10 +10,9 @@ import pandas as pd
 import pytest
 
 from conftest import ROOT
+from liggghts import deck
 
 pytestmark = pytest.mark.liggghts
-sys.path.insert(0, ROOT)
-from liggghts import deck  # noqa: E402
 
 
 def test_missing_liggghts_is_an_error_that_says_how_to_install(ci_inputs, tmp_path):

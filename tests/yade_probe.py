@@ -7,11 +7,11 @@ import os
 import sys
 
 HERE = os.path.dirname(os.path.abspath(sys.argv[0]))
-sys.path.insert(0, os.path.join(os.path.dirname(HERE), "yade_scripts"))
+sys.path.insert(0, os.path.dirname(HERE))   # YADE execs the script: the root, as the scenes do
 import numpy as np
 
-import drag
-from common import O, load_config
+from yade_scripts import drag
+from yade_scripts.common import O, load_config
 
 check = sys.argv[1]
 args = drag.parse(sys.argv[2:])

@@ -12,7 +12,7 @@ Stages (docs/bed.md):
   3. stiffen if material.young > bed.prep_young: double E (every contact rescaled, dt
              scaled by 1/sqrt 2) until reached, then set the final friction and settle again;
   4. fix     spheres within bed.fixed_layer_dp of the floor and of the plate are fixed;
-             the file gets positions, radii and the fixed flag (yade_scripts/bedfile.py).
+             the file gets positions, radii and the fixed flag (dragcore/bedfile.py).
 Outputs: OUT_DIR/bed.txt, OUT_DIR/bed_summary.json (profiles of phi and sigma_zz).
 """
 import math
@@ -20,14 +20,16 @@ import os
 import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))  # YADE execs the script: __file__ is not ours
+# YADE execs the script (__file__ is not ours): the root from argv, the one path entry the scenes need
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))))
 import numpy as np  # Debian's numpy (YADE's own)
-import yade
 from yade import utils, wrapper
 from yade.minieigenHP import Vector3
 
-import bedfile
-from common import O, Progress, critical_time, headless, law_functors, law_material, load_config, provenance, write_json_atomic
+from dragcore import bedfile
+from dragcore.files import write_json_atomic
+from dragcore.progress import Progress
+from yade_scripts.common import O, critical_time, headless, law_functors, law_material, load_config, provenance
 
 TILES = 4  # floor/plate facet tiles per side: a facet's bound must stay under half the cell
 

@@ -1,4 +1,4 @@
-"""Shared pieces of the YADE scenes: config, materials, provenance, progress, atomic files.
+"""Shared pieces of the YADE scenes: config, materials, provenance.
 
 Runs inside YADE (Debian's python3 + numpy 1.24); stdlib and yade only.
 """
@@ -10,8 +10,7 @@ import sys
 import yade
 from yade import wrapper
 
-from gitinfo import git_commit
-from progress import Progress  # noqa: F401  (stdlib only; re-exported for the scenes)
+from dragcore.gitinfo import git_commit
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 O = yade.Omega()
@@ -39,13 +38,6 @@ def provenance():
             "numpy_path": os.path.dirname(numpy.__file__), "git_commit": commit, "git_dirty": dirty,
             "threads": O.numThreads, "host": os.uname().nodename,
             "slurm_job_id": os.environ.get("SLURM_JOB_ID")}  # set when the run went through SLURM (srun/sbatch)
-
-
-def write_json_atomic(path, data):
-    tmp = path + ".tmp"
-    with open(tmp, "w") as fh:
-        json.dump(data, fh, indent=1, sort_keys=True)
-    os.replace(tmp, path)
 
 
 def rolling_alpha(cfg, r1, r2):

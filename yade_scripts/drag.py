@@ -20,7 +20,7 @@ Options:   --contact single|facets|sphere|none   override drag.intruder_contact 
                                             step (OUT_DIR/bench_profile.txt; slows the run)
            --settle-steps N                 override drag.settle_steps
 
-The intruder contact is yade_scripts/intruder_contact.py (one contact per sphere
+The intruder contact is dragcore/intruder_contact.py (one contact per sphere
 against the true surface). A zero-stiffness "proxy" sphere of radius
 R_max + r_max + skin moves with the intruder so YADE's collider lists the spheres
 near it; it exerts no force. Results (docs/runs.md): OUT_DIR/force.csv (window
@@ -44,18 +44,19 @@ import shutil
 import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))  # YADE execs the script: __file__ is not ours
+# YADE execs the script (__file__ is not ours): the root from argv, the one path entry the scenes need
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))))
 import numpy as np  # Debian's numpy (YADE's own)
 from yade import utils, wrapper
 from yade.minieigenHP import Vector3
 
-import bedfile
-from common import (O, ROOT, Progress, bed_material, headless, law_functors, law_material, load_config, provenance,
-                    rolling_alpha, write_json_atomic)
-from intruder_contact import SurfaceContact, overlapping, read_ascii_stl
-
-sys.path.insert(0, ROOT)
-from analysis.steady import FORCE_COLUMNS, steady_mean  # numpy-only module shared with the analysis
+from dragcore import bedfile
+from dragcore.files import write_json_atomic
+from dragcore.intruder_contact import SurfaceContact, overlapping, read_ascii_stl
+from dragcore.progress import Progress
+from dragcore.steady import FORCE_COLUMNS, steady_mean
+from yade_scripts.common import (O, bed_material, headless, law_functors, law_material, load_config, provenance,
+                                 rolling_alpha)
 
 V_MAX = 100.0  # m/s: allowed velocity range is (0, V_MAX]
 # Collision masks. YADE pairs two bodies when their masks share a bit, except bodies of equal

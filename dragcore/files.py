@@ -1,0 +1,23 @@
+"""Files a killed process never leaves half-written (stdlib only)."""
+import json
+import os
+
+
+def write_text_atomic(path, text):
+    tmp = path + ".tmp"
+    with open(tmp, "w") as fh:
+        fh.write(text)
+    os.replace(tmp, path)
+
+
+def write_json_atomic(path, data):
+    write_text_atomic(path, json.dumps(data, indent=1, sort_keys=True))
+
+
+def write_if_changed(path, text):
+    """Write only when the content differs, so make sees an unchanged stage as up to date."""
+    if os.path.isfile(path):
+        with open(path) as fh:
+            if fh.read() == text:
+                return
+    write_text_atomic(path, text)
