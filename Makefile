@@ -1,5 +1,5 @@
 # Intruder drag in a granular bed: shapes -> bed -> YADE runs -> analysis -> figures.
-# PROFILE selects configs/<PROFILE>.yaml; results go to $(RESULTS)/<PROFILE>/ (RESULTS=results).
+# PROFILE selects $(CONFIG_DIR)/<PROFILE>.yaml (CONFIG_DIR=configs); results go to $(RESULTS)/<PROFILE>/ (RESULTS=results).
 # RUN_PREFIX wraps every YADE run (e.g. RUN_PREFIX="srun -c 16" on a cluster).
 
 PROFILE    ?= quick
@@ -9,6 +9,7 @@ PYBOOT     ?= python3
 VENV       := .venv
 PY         := $(VENV)/bin/python
 RESULTS    ?= results
+CONFIG_DIR ?= configs
 R          := $(RESULTS)/$(PROFILE)
 CONFIG     := $(R)/config.json
 SUB        := $(MAKE) --no-print-directory PROFILE=$(PROFILE)
@@ -50,14 +51,14 @@ config: setup
 
 # config.json plus one stamp per stage (config.shapes/bed/runs.json), each rewritten only when
 # the keys that stage reads change (analysis/config.py STAGE_KEYS)
-$(CONFIG): configs/*.yaml analysis/config.py
-	$(PY) -m analysis.config --profile $(PROFILE) --out $@
+$(CONFIG): $(CONFIG_DIR)/*.yaml analysis/config.py
+	$(PY) -m analysis.config --profile $(PROFILE) --config-dir $(CONFIG_DIR) --out $@
 $(R)/config.%.json: $(CONFIG) ;
 
 # ---- everything below needs the venv and a valid config (entered via the verbs above) ----
 ifneq ($(wildcard $(PY)),)
-SHAPES := $(shell $(PY) -m analysis.config --profile $(PROFILE) --print shapes 2>/dev/null)
-RUNS   := $(shell $(PY) -m analysis.config --profile $(PROFILE) --print runs 2>/dev/null)
+SHAPES := $(shell $(PY) -m analysis.config --profile $(PROFILE) --config-dir $(CONFIG_DIR) --print shapes 2>/dev/null)
+RUNS   := $(shell $(PY) -m analysis.config --profile $(PROFILE) --config-dir $(CONFIG_DIR) --print runs 2>/dev/null)
 endif
 STLS      := $(SHAPES:%=$(R)/shapes/%.stl)
 RUN_METAS := $(RUNS:%=$(R)/runs/%/meta.json)

@@ -26,6 +26,7 @@ import pandas as pd
 from analysis.config import ConfigError, resolve
 from analysis import solver as solver_cmd
 from analysis.pool import read_run, run_all
+from dragcore.files import write_if_changed
 from dragcore.steady import over_realisations
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -44,8 +45,9 @@ B_LABELS = {("liggghts", "matched"): "LIGGGHTS matched (no dashpot)",
             ("yade", "cohfrict"): "YADE cohfrict", ("yade", "mindlin"): "YADE mindlin"}
 
 
-def runs(cfg):
-    """(solver, law, velocity, shift) of every run of the check."""
+def runs(cfg, table1=True):
+    """(solver, law, velocity, shift) of every run of the check; table1=False leaves out the
+    Table-1-E LIGGGHTS runs (--skip-table1)."""
     val = cfg["validation"]
     out = []
     for v in val["velocities"]:
@@ -53,7 +55,7 @@ def runs(cfg):
             # the profile's own YADE law (drag.law), on the bed compressed under it
             out += [("yade", "matched", v, s), ("liggghts", "matched", v, s), ("yade", cfg["drag"]["law"], v, s)]
         out += [("liggghts", "matched_damped", v, s) for s in val["shifts_dp"]]
-        laws = ("hertz", "hooke") + (() if cfg.get("_skip_table1") else ("hertz_table1", "hooke_table1"))
+        laws = ("hertz", "hooke") + (("hertz_table1", "hooke_table1") if table1 else ())
         out += [("liggghts", law, v, val["shifts_dp"][0]) for law in laws]
     return out
 
@@ -76,18 +78,18 @@ def command(cfg_path, bed, stl, solver, law, v, s, out, threads):
     return solver_cmd.liggghts_run([cfg_path, bed, stl, v, out, "--law", law, "--shift-dp", s])
 
 
-def execute(cfg, cfg_path, base, bed, stl, jobs):
+def execute(cfg, cfg_path, base, bed, stl, jobs, table1=True):
     threads = cfg["validation"]["threads"]
     tasks = [(f"{r[0]} {r[1]} v={r[2]:g} shift={r[3]:g}", command(cfg_path, bed, stl, *r, run_dir(base, *r), threads),
-              run_dir(base, *r)) for r in runs(cfg)]
+              run_dir(base, *r)) for r in runs(cfg, table1)]
     return run_all(tasks, jobs, "validate")
 
 
-def collect(cfg, base):
+def collect(cfg, base, table1=True):
     D = cfg["derived"]["D"]
     n_ramp = int(round(LOADING_D * D / cfg["derived"]["record_interval"]))  # the same rows in both solvers
     rows, hist = [], {}
-    for r in runs(cfg):
+    for r in runs(cfg, table1):
         done = read_run(run_dir(base, *r))
         if done is None:
             continue
@@ -245,37 +247,28 @@ def main(argv=None):
     ap.add_argument("--skip-table1", action="store_true",
                     help="leave out the Table-1-E LIGGGHTS runs (dt 1e-7 s: the costliest, at low v)")
     a = ap.parse_args(argv)
+    # both solvers settle undamped (LIGGGHTS has no Cundall damping); the command line's velocities
+    # and shifts go through the validator like any profile value
+    over = {"drag.settle_damping": 0.0}
+    over.update({f"validation.{k}": v for k, v in (("velocities", a.velocities), ("shifts_dp", a.shifts)) if v})
     try:
-        cfg = resolve(a.profile)
+        cfg = resolve(a.profile, overrides=over)
     except ConfigError as e:
         sys.exit(f"config error in profile {a.profile!r}: {e}")
-    cfg["drag"]["settle_damping"] = 0.0  # both solvers settle undamped (LIGGGHTS has no Cundall damping)
-    for key, val in (("velocities", a.velocities), ("shifts_dp", a.shifts)):
-        if val:
-            bad = [x for x in val if not (math.isfinite(x) and (0 < x <= 100 if key == "velocities" else 0 <= x <= 1000))]
-            if bad:
-                sys.exit(f"error: --{key.split('_')[0]} {bad[0]!r} is out of range (allowed: "
-                         f"{'0 < v <= 100 m/s' if key == 'velocities' else '0 <= shift <= 1000 d_p'})")
-            cfg["validation"][key] = val
-    if a.skip_table1:
-        cfg["_skip_table1"] = True
     res = os.path.join(ROOT, "results", a.profile)
     base = os.path.abspath(a.out) if a.out else os.path.join(res, "validation")
     os.makedirs(base, exist_ok=True)
     cfg_path = os.path.join(base, "config.json")
-    text = json.dumps(cfg, indent=1, sort_keys=True)
-    if not os.path.isfile(cfg_path) or open(cfg_path).read() != text:
-        with open(cfg_path + ".tmp", "w") as fh:
-            fh.write(text)
-        os.replace(cfg_path + ".tmp", cfg_path)
+    write_if_changed(cfg_path, json.dumps(cfg, indent=1, sort_keys=True))
     bed = os.path.join(res, "bed", "bed.txt")
     stl = os.path.join(res, "shapes", "sphere.stl")
     for p, how in ((bed, "make bed"), (stl, "make shapes")):
         if not os.path.isfile(p):
             sys.exit(f"error: {p} is missing (build it with `{how} PROFILE={a.profile}`)")
     runs_base = os.path.join(base, bed_tag(bed))
-    failed = 0 if a.report_only else execute(cfg, cfg_path, runs_base, os.path.relpath(bed, ROOT), os.path.relpath(stl, ROOT), a.jobs)
-    df, hist = collect(cfg, runs_base)
+    failed = 0 if a.report_only else execute(cfg, cfg_path, runs_base, os.path.relpath(bed, ROOT), os.path.relpath(stl, ROOT), a.jobs,
+                                                  not a.skip_table1)
+    df, hist = collect(cfg, runs_base, not a.skip_table1)
     if df.empty:  # nothing to report (e.g. --report-only on a rebuilt bed): say so, write nothing
         sys.exit(f"error: no finished validation runs under {runs_base}")
     summ = summarise(df)

@@ -1,6 +1,7 @@
 """Analysis on synthetic data with known answers."""
 import json
 import math
+import os
 
 import numpy as np
 import pandas as pd
@@ -197,3 +198,36 @@ def test_a_climbing_run_is_flagged_not_averaged_silently(tmp_path):
     assert flagged.trend_rel.iloc[0] == pytest.approx(1.2 / 2.4, rel=0.05)
     assert figures.main(["--config", str(cfg_path), "--results", str(R)]) == 0
     assert "not steady" in (R / "summary.md").read_text() and "sphere v=0.1 (+50%)" in (R / "summary.md").read_text()
+
+
+def test_figure3_draws_every_point_and_the_fits_where_figure4_says(tmp_path, monkeypatch):
+    """Figure 3's content, read from the drawn axes: every point of figure3.csv is drawn at its
+    (v, F_d) with its error bar, and the sphere's Eq. 2 and Eq. 3 lines are F0 + alpha v^k with the
+    figure4.csv fit values, not only files of some size."""
+    cfg = resolve("quick")
+    R = _fake_results(tmp_path, cfg)
+    cfg_path = tmp_path / "config.json"
+    cfg_path.write_text(json.dumps(cfg))
+    drawn = {}
+    real_save = figures.save
+
+    def capture(fig, base):
+        drawn[os.path.basename(base)] = [[(np.asarray(ln.get_xdata(), float), np.asarray(ln.get_ydata(), float),
+                                           ln.get_linestyle(), ln.get_color()) for ln in ax.lines] for ax in fig.axes]
+        real_save(fig, base)
+    monkeypatch.setattr(figures, "save", capture)
+    assert figures.main(["--config", str(cfg_path), "--results", str(R)]) == 0
+    t = pd.read_csv(R / "figures" / "figure3.csv")
+    f = pd.read_csv(R / "figures" / "figure4.csv").set_index("shape")
+    b = drawn["figure3"][1]                                   # panel (b): F_d against v
+    pts = {(round(x, 9), round(y, 9)) for xs, ys, ls, _ in b if ls in ("None", "") for x, y in zip(xs, ys)}
+    assert len(t) == len(cfg["derived"]["shapes"]) * len(cfg["drag"]["velocities"])
+    for r in t.itertuples():
+        assert (round(r.v, 9), round(r.F_d, 9)) in pts, (r.shape, r.v)
+    s = f.loc["sphere"]
+    assert s.alpha1 != pytest.approx(s.alpha2)                  # the fake data tell the two fits apart
+    for style, alpha, k in (("--", s.alpha1, 1), (":", s.alpha2, 2)):
+        lines = [(xs, ys) for xs, ys, ls, c in b if ls == style and c == "black"]
+        assert len(lines) == 1, style
+        xs, ys = lines[0]
+        assert ys == pytest.approx(s.F0 + alpha * xs ** k, rel=1e-9)

@@ -21,6 +21,28 @@ def bed(request):
     return cfg, json.load(open(os.path.join(d, "bed_summary.json"))), bedfile.read_bed(os.path.join(d, "bed.txt"))
 
 
+def test_phi_recomputed_from_the_file(bed):
+    """The interior solid fraction from bed.txt alone, each sphere's slice between the planes
+    integrated here (pi (R^2 z - z^3 / 3)), not by bed.py's code: equal to the summary's and
+    inside the profile's tolerance; the count then follows from the file's own radii."""
+    cfg, s, ((Lx, Ly, z0, z1), spheres) = bed
+    b = cfg["bed"]
+    t = b["fixed_layer_dp"] * b["d_p"]
+    lo_z, hi_z = z0 + t, z1 - t
+    vol = 0.0
+    for _, _, z, r, _ in spheres:
+        lo, hi = max(lo_z, z - r) - z, min(hi_z, z + r) - z
+        if hi > lo:
+            vol += math.pi * (r * r * (hi - lo) - (hi ** 3 - lo ** 3) / 3)
+    phi = vol / (Lx * Ly * (hi_z - lo_z))
+    assert phi == pytest.approx(s["phi_interior"], rel=1e-9)
+    assert abs(phi - b["phi"]) <= b["phi_tolerance"]
+    # the whole cell, walls included, is looser than its interior (measured on ci: 0.583 against 0.598)
+    whole = sum(4 / 3 * math.pi * sp[3] ** 3 for sp in spheres) / (Lx * Ly * (z1 - z0))
+    assert phi - 0.05 < whole < phi
+    assert len(spheres) == s["particles"]
+
+
 def test_phi_and_stress_within_tolerance(bed):
     cfg, s, _ = bed
     b = cfg["bed"]

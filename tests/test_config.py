@@ -77,20 +77,27 @@ def test_cli_exits_nonzero_and_writes_nothing(tmp_path, root):
 
 def test_make_refuses_bad_profile(tmp_path, root):
     """The Makefile's config step stops before any work with the loader's message."""
+    import shutil
+    confs = tmp_path / "configs"
+    shutil.copytree(f"{root}/configs", confs)          # the profiles it inherits from, beside it
     cfg = C._merge(C.load_raw("ci"), {"drag": {"velocities": [-1.0]}})
     cfg["profile"] = "zz_badtest"
-    path = f"{root}/configs/zz_badtest.yaml"
-    with open(path, "w") as fh:
-        yaml.safe_dump(cfg, fh)
-    try:
-        p = subprocess.run(["make", "--no-print-directory", "PROFILE=zz_badtest", "config"], cwd=root,
-                           capture_output=True, text=True)
-    finally:
-        import os, shutil
-        os.remove(path)
-        shutil.rmtree(f"{root}/results/zz_badtest", ignore_errors=True)
+    (confs / "zz_badtest.yaml").write_text(yaml.safe_dump(cfg))
+    p = subprocess.run(["make", "--no-print-directory", "PROFILE=zz_badtest", f"CONFIG_DIR={confs}",
+                        f"RESULTS={tmp_path / 'results'}", "config"], cwd=root, capture_output=True, text=True)
     assert p.returncode != 0
     assert "drag.velocities[0]" in p.stderr and "-1.0" in p.stderr
+    assert not (tmp_path / "results" / "zz_badtest" / "config.json").exists()
+
+
+def test_validate_refuses_bad_command_line_values_through_the_validator(tmp_path, root):
+    """analysis.validate's --velocities and --shifts are profile overrides: the loader's message names
+    the key, the value and the range, and nothing is written."""
+    for flag, val, key in (("--velocities", "-1", "validation.velocities[0]"), ("--shifts", "2000", "validation.shifts_dp[0]")):
+        p = subprocess.run([sys.executable, "-m", "analysis.validate", "--profile", "ci", flag, val,
+                            "--out", str(tmp_path / "v")], cwd=root, capture_output=True, text=True)
+        assert p.returncode != 0 and key in p.stderr + p.stdout and "out of range" in p.stderr + p.stdout
+        assert not (tmp_path / "v").exists()
 
 
 def test_shape_names_round_trip():
