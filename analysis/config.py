@@ -81,6 +81,7 @@ SCHEMA = {
     "drag.record_interval_D": ("float", POS, 1.0, "force.csv interval in D"),
     "drag.threads": ("int", 1, 1024, "YADE threads per run"),
     "drag.settle_steps": ("int", 0, None, "steps with the intruder at rest before it is driven"),
+    "drag.ramp_D": ("float", 0.0, 100.0, "travel (in D) over which the intruder accelerates from rest; 0 = impulsive"),
     "drag.settle_damping": ("float", 0.0, 0.99, "Cundall damping of the settle phase only"),
     "drag.skin_dp": ("float", POS, 2.0, "neighbour-list skin of the intruder contact, in d_p"),
     "drag.boundary": ("str:fixed|lid", None, None, "top boundary during the runs: fixed layer (Section 2.1) or a lid at bed.pressure"),
@@ -212,6 +213,9 @@ def validate(cfg):
     travel = flat["drag.travel_D"]
     if not 0 <= w0 < w1 <= travel:
         raise ConfigError(f"drag.window_D = {[w0, w1]!r}: need 0 <= start < end <= drag.travel_D = {travel}")
+    if flat["drag.ramp_D"] > w0:
+        raise ConfigError(f"drag.ramp_D = {flat['drag.ramp_D']!r}: the start-up ramp must end before the steady window "
+                          f"(allowed: 0 <= drag.ramp_D <= drag.window_D[0] = {w0})")
     if flat["drag.law"] == "mindlin" and flat["bed.prep_young"] < flat["material.young"]:
         raise ConfigError(f"bed.prep_young = {flat['bed.prep_young']!r} < material.young = {flat['material.young']!r}: "
                           "the bed's stiffening stage works for drag.law cohfrict only "
@@ -320,6 +324,23 @@ def run_list(cfg):
             for s in cfg["derived"]["shapes"] for v in d["velocities"]]
 
 
+# Keys added after runs were kept in reference/, each with the value that reproduces what the code
+# did before it existed: a kept run whose config lacks the key is the same run as one at that value.
+ADDED_KEYS = {"drag.ramp_D": 0.0}
+
+
+def same_run_config(kept, cfg):
+    """True when a kept run's config is this config, allowing for ADDED_KEYS missing from the kept one."""
+    kept = copy.deepcopy(kept)
+    for key, neutral in ADDED_KEYS.items():
+        *path, last = key.split(".")
+        node = kept
+        for part in path:
+            node = node.setdefault(part, {})
+        node.setdefault(last, neutral)
+    return kept == cfg
+
+
 def resolve(name, config_dir=None, overrides=None):
     """Effective config of profile `name`; `overrides` ({"drag.law": "mindlin", ...}, dotted keys)
     are applied over the profile before validation, so a variant is checked like a profile."""
@@ -345,7 +366,7 @@ STAGE_KEYS = {
     "bed": ["material", "gravity", "bed", "intruder.diameter_dp", "drag.law"],  # bed.py reads no drag dt
     "runs": ["material", "gravity", "bed", "intruder.diameter_dp", "intruder.mesh_dp", "intruder.harmonic_degree",
              "drag.dt", "drag.dt_fraction", "drag.law", "drag.intruder_contact", "drag.travel_D", "drag.window_D",
-             "drag.record_interval_D", "drag.settle_steps", "drag.settle_damping", "drag.skin_dp", "drag.verlet_dist_dp", "drag.boundary",
+             "drag.record_interval_D", "drag.settle_steps", "drag.ramp_D", "drag.settle_damping", "drag.skin_dp", "drag.verlet_dist_dp", "drag.boundary",
              "drag.start_x_dp", "drag.vtk_at_D"],
 }
 

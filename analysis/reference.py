@@ -26,7 +26,7 @@ import yaml
 
 from analysis import solver
 from analysis.benchmark import machine
-from analysis.config import ConfigError, bed_dir, bed_key, resolve
+from analysis.config import ConfigError, bed_dir, bed_key, resolve, same_run_config
 from dragcore.files import write_if_changed
 from analysis.inbed import mesh_stl
 from analysis.pool import ROOT, read_run, run_all
@@ -100,7 +100,7 @@ def seed_from_kept(study, cfg, p, kept=KEPT):
                 continue
             with open(os.path.join(k, "meta.json")) as fh:
                 m = json.load(fh)
-            if m.get("config") != cfg or m.get("law") != study["law"]:
+            if not same_run_config(m.get("config") or {}, cfg) or m.get("law") != study["law"]:
                 print(f"[reference] kept run {os.path.relpath(k, ROOT)} is of another config or law: rerun")
                 continue
             os.makedirs(d, exist_ok=True)

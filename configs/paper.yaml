@@ -56,6 +56,7 @@ drag:
   record_interval_D: 0.01  # project choice: averaging interval of force.csv rows, in D
   threads: 16              # YADE OpenMP threads per run
   settle_steps: 2000       # project choice: let the cavity relax before driving
+  ramp_D: 0.0              # Section 2.1, constant velocity: an impulsive start (> 0: accelerate from rest, linearly in time, over this travel in D)
   settle_damping: 0.5      # project choice: Cundall damping of the settle phase (0 while driven)
   skin_dp: 0.05            # project choice: intruder-contact neighbour skin (cost only, not physics)
   boundary: fixed          # Section 2.1: top and bottom layers fixed ("lid": the top layer held at bed.pressure instead)

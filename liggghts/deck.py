@@ -126,6 +126,9 @@ def make(cfg, bed_path, stl_path, velocity, law, out_dir, shift_dp=0.0):
     if cfg["drag"]["settle_damping"] != 0:  # the YADE run it is compared with must settle undamped too
         raise DeckError(f"drag.settle_damping = {cfg['drag']['settle_damping']}: LIGGGHTS has no Cundall damping; "
                         "the cross-check config sets it to 0 for both solvers (allowed: 0)")
+    if cfg["drag"].get("ramp_D", 0.0) != 0:
+        raise DeckError(f"drag.ramp_D = {cfg['drag']['ramp_D']}: the LIGGGHTS deck drives the mesh at constant "
+                        "velocity from the start (allowed: 0)")
     d, m = cfg["derived"], cfg["material"]
     cell, arr, x0, gone = removal(cfg, bed_path, stl_path, shift_dp)
     keep = np.nonzero(~gone)[0]

@@ -52,3 +52,36 @@ def test_time_step_above_the_stability_limit_is_stopped(ci_inputs, tmp_path):
     assert r.returncode != 0
     assert "unstable" in r.stdout + r.stderr and "2.5 sqrt(m_min/kn_max)" in r.stdout + r.stderr
     assert not (out / "meta.json").exists() and not (out / "force.csv").exists()
+
+
+def test_impulsive_and_ramped_start_give_the_same_window_mean(ci_inputs, tmp_path):
+    """The paper's intruder starts at constant velocity (drag.ramp_D = 0, an impulsive start); a ramp
+    (the speed rising linearly in time over 0.2 D) must change only the transient. The ramp's
+    kinematics are exact (x(t) of every row); the window means of the two runs, the same bed and
+    start, part chaotically like any two realisations, so they are held to the measured paired
+    spread on this bed: sd 13 % at 1 m/s (docs/intruder-contact.md, the sphere body and its 4 um
+    twin), 4 sd = 50 %. A start-up that left its mark on the window by more than that fails."""
+    cfg_p, bed, shapes = ci_inputs
+    cfg = json.load(open(cfg_p))
+    stl = os.path.join(shapes, "sphere.stl")
+    v, ramp_D = 1.0, 0.2
+    runs = {}
+    for name, ramp in (("impulsive", 0.0), ("ramped", ramp_D)):
+        c = json.loads(json.dumps(cfg))
+        c["drag"]["ramp_D"] = ramp
+        cp = tmp_path / f"{name}.json"; cp.write_text(json.dumps(c))
+        run_yade(["yade_scripts/drag.py", cp, bed, stl, repr(v), tmp_path / name], timeout=1800)
+        runs[name] = (json.load(open(tmp_path / name / "meta.json")), pd.read_csv(tmp_path / name / "force.csv"))
+    D = cfg["derived"]["D"]
+    (mi, hi), (mr, hr) = runs["impulsive"], runs["ramped"]
+    # kinematics: x = v t^2 / (2 t_r) during the ramp (t_r = 2 ramp_D D / v), then v (t - t_r / 2)
+    t_r = 2 * ramp_D * D / v
+    x_expect = [v * t * t / (2 * t_r) if t < t_r else v * (t - t_r / 2) for t in hr.t]
+    assert hr.x.values == pytest.approx(x_expect, rel=1e-6, abs=1e-9)
+    assert hi.x.values == pytest.approx(v * hi.t.values, rel=1e-6, abs=1e-9)
+    assert len(hr) == len(hi) and hr.x.iloc[-1] >= mr["travel"] * (1 - 1e-9)
+    rel = mr["F_d_mean"] / mi["F_d_mean"] - 1
+    print(f"window F_d: impulsive {mi['F_d_mean']:.4g} +- {mi['F_d_stderr']:.2g} N, ramped {mr['F_d_mean']:.4g} +- "
+          f"{mr['F_d_stderr']:.2g} N ({100 * rel:+.1f} %); first 0.1 D: impulsive {hi.F_d[hi.x <= 0.1 * D].mean():.4g} N, "
+          f"ramped {hr.F_d[hr.x <= 0.1 * D].mean():.4g} N")
+    assert abs(rel) < 0.5

@@ -132,6 +132,8 @@ class DragRun:
         d = cfg["derived"]
         self.D, self.dt = d["D"], d["dt"]
         self.travel, self.window = d["travel"], d["window"]
+        # start-up ramp (drag.ramp_D; 0 = impulsive, the paper's constant velocity): its duration
+        self.ramp_t = 2.0 * cfg["drag"]["ramp_D"] * self.D / self.v
         self.interval = d["record_interval"]
         self.out = args.out
 
@@ -288,8 +290,20 @@ class DragRun:
         return O.materials.append(mt)
 
     # ------------------------------------------------------------------------- per step
+    def travelled(self):
+        """The intruder's displacement since the drive began: v t, or with a start-up ramp (drag.ramp_D)
+        the speed rising linearly in time over ramp_t = 2 ramp_D D / v, then v."""
+        s = O.time - self.t_drive
+        if s < self.ramp_t:
+            return 0.5 * self.v * s * s / self.ramp_t
+        return self.v * (s - 0.5 * self.ramp_t)
+
+    def drive_speed(self):
+        s = O.time - self.t_drive
+        return self.v * s / self.ramp_t if s < self.ramp_t else self.v
+
     def intruder_x(self):
-        return self.x0 + (np.array([self.v * (O.time - self.t_drive), 0, 0]) if self.t_drive is not None else 0.0)
+        return self.x0 + (np.array([self.travelled(), 0, 0]) if self.t_drive is not None else 0.0)
 
     def set_velocity(self, v):
         for i in [self.proxy] + self.facets:
@@ -302,7 +316,10 @@ class DragRun:
     def step(self):
         """Called by the PyRunner after the InteractionLoop: intruder forces, bookkeeping."""
         xi = self.intruder_x()
-        vi = np.array([self.v if self.phase == "drive" else 0.0, 0, 0])
+        u = self.drive_speed() if self.phase == "drive" else 0.0
+        if self.phase == "drive" and self.ramp_t and O.time - self.t_drive < self.ramp_t + 2 * O.dt:
+            self.set_velocity(u)   # the bodies' speed (the collider's proxy, raw facets) follows the ramp
+        vi = np.array([u, 0, 0])
         sample = self.acc_n % SAMPLE_EVERY == 0  # the first step of every row is sampled
         if self.contact == "single":
             F, T, nc = self._single_contact(xi, vi)
@@ -334,7 +351,7 @@ class DragRun:
             return
         self.acc[:3] += F; self.acc[3:6] += T; self.acc_n += 1
         # the intruder's work on the bed (drag times its travel; raw facets are summed every FACET_SUM_EVERY steps)
-        self.work += -F[0] * self.v * O.dt * (FACET_SUM_EVERY if self.contact == "facets" else 1)
+        self.work += -F[0] * u * O.dt * (FACET_SUM_EVERY if self.contact == "facets" else 1)
         if sample:
             ke = utils.kineticEnergy()
             bound = ENERGY_WATCHDOG * (self.ke0 + max(self.work, 0.0) + self.ke_scale)
@@ -343,7 +360,7 @@ class DragRun:
                                   f"intruder's work ({self.work:.3g} J) plus the start's ({self.ke0:.3g} J) and "
                                   f"N m g d_p ({self.ke_scale:.3g} J): {self._dt_text()}")
             self.acc_s += 1; self.acc_c += nc; self.acc_ke += ke
-        x = self.v * (O.time - self.t_drive)
+        x = self.travelled()
         if x >= self.next_record - 1e-12:
             n, ns = self.acc_n, self.acc_s
             Fm, Tm = self.acc[:3] / n, self.acc[3:6] / n
@@ -425,14 +442,14 @@ class DragRun:
         O.engines[-1].damping = 0.0  # no numerical damping while the intruder is driven
         self.phase = "drive"
         self.t_drive = O.time
-        self.set_velocity(self.v)
+        self.set_velocity(self.drive_speed())
         os.makedirs(self.out, exist_ok=True)
         self.csv = open(os.path.join(self.out, "force.csv.part"), "w")
         self.csv.write(",".join(FORCE_COLUMNS) + "\n")
         self.progress = Progress(f"drag v={self.v:g}")
         self.wall0 = self.last_checkpoint = time.time()
         self.iter0 = O.iter
-        self.end_iter = O.iter + int(math.ceil(self.travel / (self.v * O.dt))) + 10
+        self.end_iter = O.iter + int(math.ceil((self.travel + 0.5 * self.v * self.ramp_t) / (self.v * O.dt))) + 10
         self.work, self.ke0 = 0.0, utils.kineticEnergy()
 
     # ------------------------------------------------------------------------- checkpoints
@@ -463,7 +480,7 @@ class DragRun:
         state["surface"] = self.surface
         with open(os.path.join(tmp, "python.pickle"), "wb") as fh:
             pickle.dump(state, fh, protocol=pickle.HIGHEST_PROTOCOL)
-        x = self.v * (O.time - self.t_drive)
+        x = self.travelled()
         write_json_atomic(os.path.join(tmp, "checkpoint.json"),
                           {"fingerprint": self.fingerprint(), "iter": O.iter, "x": x, "rows": len(self.rows)})
         # swap: a kill at any point leaves checkpoint/ or checkpoint.old/ complete
@@ -512,7 +529,7 @@ class DragRun:
         self.csv.flush()
         self.progress = Progress(f"drag v={self.v:g}")
         self.wall0 = self.last_checkpoint = time.time()
-        x = self.v * (O.time - self.t_drive)
+        x = self.travelled()
         print(f"[drag] resumed from {d} at x = {x / self.D:.3f} D ({len(self.rows)} rows; resume {self.resumed})", flush=True)
 
     def _dt_text(self):
