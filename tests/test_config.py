@@ -56,6 +56,8 @@ def _write(tmp_path, over):
     ({"drag": {"shifts_x_dp": [0.0, 60.0]}}, ["drag.shifts_x_dp[1]", "60.0", "< bed.size_dp x = 60"]),
     ({"drag": {"shifts_y_dp": [3.0, 3.0]}}, ["drag.shifts_y_dp", "twice"]),
     ({"drag": {"shifts_x_dp": []}}, ["drag.shifts_x_dp", "at least one"]),
+    ({"drag": {"ramp_D": 1.5}}, ["drag.ramp_D", "1.5", "drag.window_D[0] = 1.0"]),
+    ({"drag": {"ramp_D": -0.1}}, ["drag.ramp_D", "-0.1"]),
 ])
 def test_bad_values_are_refused_by_name(tmp_path, over, words):
     d = _write(tmp_path, over)

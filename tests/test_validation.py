@@ -114,3 +114,14 @@ def test_table1_deck_uses_table1_e_and_dt(ci_inputs, tmp_path):
         e, rd = cfg["material"]["restitution"], cfg["validation"]["rolling_damping"]
         assert f"coefficientRestitution peratomtypepair 3 {' '.join([repr(e)] * 9)}" in text
         assert f"coefficientRollingViscousDamping peratomtypepair 3 {' '.join([repr(float(rd))] * 9)}" in text
+
+
+def test_deck_refuses_a_ramped_start(ci_inputs, tmp_path):
+    """The LIGGGHTS deck drives at constant velocity: a config with a start-up ramp is refused, not run unlike YADE."""
+    cfg_p, bed, shapes = ci_inputs
+    cfg = json.load(open(cfg_p))
+    cfg["drag"]["settle_damping"] = 0.0
+    cfg["drag"]["ramp_D"] = 0.1
+    with pytest.raises(deck.DeckError, match="drag.ramp_D = 0.1"):
+        deck.make(cfg, bed, os.path.join(shapes, "sphere.stl"), 1.0, "matched", str(tmp_path / "d"))
+    assert not (tmp_path / "d").exists()
