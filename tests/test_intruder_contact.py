@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from dragcore.intruder_contact import SurfaceContact
+from dragcore.intruder_contact import SurfaceContact, closest_point_on_triangles, overlapping
 
 D_P = 0.004
 R = 0.002          # sphere radius
@@ -185,3 +185,55 @@ def test_crease_gives_one_contact_per_wall(h_dp):
     assert F[0, 2] == pytest.approx(2 * KN * delta * math.cos(math.radians(45)), rel=1e-6)
     assert abs(F[0, 0]) < 1e-9 * KN * delta
     assert np.allclose(Fint, -F[0])
+
+
+@pytest.fixture(scope="module")
+def rough_mesh():
+    from shapegen import make_shape
+    return make_shape(2.6, 0.2, 1, 0.004, 5.0, 0.3, 20).mesh      # the roughest shape of quick, 1,280 faces
+
+
+def test_closest_point_kernel_equals_trimesh(rough_mesh):
+    """Oracle: every (point, triangle) pair of 300 random points around the rough shape, closest
+    point against trimesh.triangles.closest_point (another implementation of the same geometry)."""
+    import trimesh
+    tris = rough_mesh.vertices[rough_mesh.faces]
+    R = np.linalg.norm(rough_mesh.vertices, axis=1).max()
+    P = np.random.default_rng(3).uniform(-1.3 * R, 1.3 * R, (300, 3))
+    TT, PP = np.tile(tris, (len(P), 1, 1)), np.repeat(P, len(tris), 0)
+    q_ref = trimesh.triangles.closest_point(TT, PP)
+    q = closest_point_on_triangles(PP, TT[:, 0], TT[:, 1], TT[:, 2])
+    assert np.abs(q - q_ref).max() < 1e-12 * R
+
+
+def winding_number(tris, p):
+    """Generalised winding number of a closed mesh about p (Van Oosterom & Strackee's solid angle):
+    1 inside, 0 outside; written here, independent of overlapping()'s radial test."""
+    a, b, c = (tris[:, k] - p for k in range(3))
+    la, lb, lc = (np.linalg.norm(x, axis=1) for x in (a, b, c))
+    num = np.einsum("ij,ij->i", a, np.cross(b, c))
+    den = la * lb * lc + np.einsum("ij,ij->i", a, b) * lc + np.einsum("ij,ij->i", b, c) * la \
+        + np.einsum("ij,ij->i", c, a) * lb
+    return np.sum(2 * np.arctan2(num, den)) / (4 * np.pi)
+
+
+def test_sphere_removal_equals_an_independent_inside_or_touching_test(rough_mesh):
+    """overlapping() (the removal both solvers use) against: centre inside by winding number, or
+    closer to the surface than the radius by trimesh's closest points; 400 spheres of the bed's sizes
+    scattered through the shape's bounding shell (both outcomes well represented)."""
+    import trimesh
+    m = rough_mesh
+    tris = m.vertices[m.faces]
+    R = np.linalg.norm(m.vertices, axis=1).max()
+    rng = np.random.default_rng(8)
+    P = rng.uniform(-1.2 * R, 1.2 * R, (400, 3))
+    r = rng.uniform(0.0019, 0.0021, len(P))
+    n = len(tris)
+    q = trimesh.triangles.closest_point(np.tile(tris, (len(P), 1, 1)), np.repeat(P, n, 0))
+    dist = np.linalg.norm(q - np.repeat(P, n, 0), axis=1).reshape(len(P), n).min(axis=1)
+    inside = np.array([winding_number(tris, p) > 0.5 for p in P])
+    expect = inside | (dist < r)
+    assert 50 < expect.sum() < 350
+    borderline = np.abs(dist - r) < 1e-12 * R           # a tie at round-off may go either way
+    got = overlapping(tris, P, r)
+    assert np.array_equal(got[~borderline], expect[~borderline])
