@@ -74,17 +74,17 @@ def test_cross_solver_validation(ci_inputs, tmp_path):
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
     for f in ("report.md", "validation.csv", "summary.csv", "validation.png", "config.json"):
         assert (out / f).is_file(), f
-    # keep the numbers of this run with the ci results (docs/validation.md quotes them)
-    dest = os.path.join(ROOT, "results", "ci", "validation_test")
-    os.makedirs(dest, exist_ok=True)
-    for f in ("report.md", "summary.csv", "comparison_a.json", "validation.png"):
-        with open(out / f, "rb") as src, open(os.path.join(dest, f), "wb") as dst:
-            dst.write(src.read())
     comp = json.load(open(out / "comparison_a.json"))
     assert sorted(c["velocity"] for c in comp) == [1.0, 3.0]
     for c in comp:
+        print(f"v = {c['velocity']:g} m/s: YADE/LIGGGHTS - 1 paired over {len(c['paired_rel_diffs'])} realisations "
+              f"{100 * c['paired_mean']:+.1f} +- {100 * c['paired_se']:.1f} %, loading ramps {c['ramp_rel_diffs']}")
         assert c["ramp_ok"], c
         assert c["window_ok"], c
+        # paired (same bed and start in both solvers), calibrated on the ten measured pairs at 1 m/s
+        # (docs/validation.md: +14 +- 6 %, so a pair's sd is 19 % and a 3-pair mean's 11 %): the known
+        # bias plus 4 such sd is 58 %. A solver disagreement of more than 60 % fails; less is reported.
+        assert abs(c["paired_mean"]) < 0.60, c
     summ = pd.read_csv(out / "summary.csv")
     assert sorted(map(tuple, summ[["solver", "law"]].drop_duplicates().to_numpy())) == [
         ("liggghts", "hertz"), ("liggghts", "hooke"), ("liggghts", "matched"), ("liggghts", "matched_damped"),
