@@ -20,6 +20,7 @@ import sys
 
 import yaml
 
+from dragcore.bedfile import sphere_count
 from dragcore.files import write_if_changed
 from dragcore.names import run_id, shape_name, velocity_tag
 
@@ -285,7 +286,7 @@ def derived(cfg):
         "m_min": m_min, "kn_max": kn_max, "t_c": t_c, "dt": dt, "cell": [Lx, Ly, Lz],
         "travel": d["travel_D"] * D, "window": [w * D for w in d["window_D"]],
         "record_interval": d["record_interval_D"] * D,
-        "n_particles_estimate": int(round(b["phi"] * Lx * Ly * Lz / (math.pi / 6 * d_p ** 3))),
+        "n_particles_estimate": sphere_count(b["phi"], Lx * Ly * Lz, d_p, b["psd_halfwidth"]),
         "shapes": shape_names(cfg),
     }
 

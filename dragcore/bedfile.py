@@ -15,6 +15,7 @@ without a matching `end` line (truncated, edited) is refused by read_bed().
 write_bed() writes to a temporary name, reads it back, then renames.
 """
 import hashlib
+import math
 import os
 
 VERSION = 1
@@ -22,6 +23,12 @@ VERSION = 1
 
 class BedFileError(ValueError):
     """A bed file that is missing, truncated or malformed."""
+
+
+def sphere_count(phi, volume, d_p, halfwidth):
+    """Spheres that fill `volume` at solid fraction phi, diameters uniform in d_p [1 - w, 1 + w]
+    (<d^3> = d_p^3 (1 + w^2)): the pour's count and the config's estimate, one formula."""
+    return int(round(phi * volume / (math.pi / 6 * d_p ** 3 * (1 + halfwidth * halfwidth))))
 
 
 def _lines(spheres):

@@ -48,10 +48,8 @@ def _tiles(Lx, Ly, z, mat):
 def n_spheres(cfg):
     """Sphere count that fills the final bed at the target phi (uniform diameters d_p(1 +- w))."""
     b = cfg["bed"]
-    w = b["psd_halfwidth"]
     Lx, Ly, Lz = cfg["derived"]["cell"]
-    mean_d3 = b["d_p"] ** 3 * (1 + w * w)  # <d^3> for d uniform in d_p [1-w, 1+w]
-    return int(round(b["phi"] * Lx * Ly * Lz / (math.pi / 6 * mean_d3)))
+    return bedfile.sphere_count(b["phi"], Lx * Ly * Lz, b["d_p"], b["psd_halfwidth"])
 
 
 def build_scene(cfg):
