@@ -138,7 +138,7 @@ class SurfaceContact:
     (overrides the rule above) and optional damping ratio `beta` (0 = no dashpot). cell: (Lx, Ly) periodic.
     """
 
-    def __init__(self, tris, radii, law, cell, skin):
+    def __init__(self, tris, radii, law, cell, skin, reach_limit=None):
         self.verts, self.faces = index_mesh(np.asarray(tris, float))
         self.tri = self.verts[self.faces]  # (F,3,3)
         self.table = triangle_table(self.tri[:, 0], self.tri[:, 1], self.tri[:, 2])
@@ -164,6 +164,10 @@ class SurfaceContact:
         self.dropped_pairs = 0
         self.contacts_last = 0
         self.max_overlap = 0.0
+        # how far any sphere outside the list may have come towards the intruder since the last
+        # rebuild, and the bound that forces the next one (half the proxy's margin r_max + skin)
+        self.reach = 0.0
+        self.reach_limit = 0.5 * (max(radii.values(), default=0.0) + skin) if reach_limit is None else reach_limit
 
     # -- geometry helpers --------------------------------------------------------------
     def minimum_image(self, rel):
@@ -206,6 +210,26 @@ class SurfaceContact:
         self.pair_table = take_table(self.table, pt)
         self.pair_count = np.bincount(ps, minlength=len(self.near)) if len(self.near) else np.zeros(0, int)
         self.rebuilds += 1
+
+    def watch(self, ids, pos, x_int, proxy_r):
+        """Rebuild from the proxy's candidates (ids, positions (N,3)): keep the spheres touching the
+        proxy sphere of radius proxy_r about the centroid x_int. The collider lists the proxy's box;
+        the spheres outside the sphere itself are r_max + skin from reaching the surface, the margin
+        that advance() and stale() guard."""
+        r = np.array([self.radius_of[i] for i in ids])
+        touch = np.linalg.norm(self.minimum_image(pos - x_int), axis=1) < proxy_r + r
+        self.rebuild([i for i, t in zip(ids, touch) if t], pos[touch], x_int)
+        self.reach = 0.0
+
+    def advance(self, dist):
+        """Add the largest distance any body (sphere or intruder) may have moved this step."""
+        self.reach += dist
+
+    def stale(self, rel):
+        """True when the list must be rebuilt: a listed sphere has moved skin/2 relative to the
+        intruder (rel: their current minimum-image positions), or an unlisted one may have closed
+        half the margin."""
+        return self.reach > self.reach_limit or self.needs_rebuild(rel)
 
     def _near_triangles(self, rel, reach):
         """(sphere index, triangle index) pairs, sphere-major and ascending, of the triangles

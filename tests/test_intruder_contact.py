@@ -237,3 +237,31 @@ def test_sphere_removal_equals_an_independent_inside_or_touching_test(rough_mesh
     borderline = np.abs(dist - r) < 1e-12 * R           # a tie at round-off may go either way
     got = overlapping(tris, P, r)
     assert np.array_equal(got[~borderline], expect[~borderline])
+
+
+def test_neighbour_list_keeps_the_proxy_sphere_and_rebuilds_on_either_bound():
+    """watch() keeps exactly the candidates touching the proxy sphere (across the periodic
+    boundary too); stale() asks for a rebuild once a listed sphere has moved skin/2 relative to
+    the intruder, or once advance() has summed half the margin an unlisted one needs."""
+    tris = plane(0.1 * D_P)
+    skin = 2e-4
+    cell = (0.1, 0.1)
+    radii = {i: R for i in range(4)}
+    sc = SurfaceContact(tris, radii, LAW, cell, skin, reach_limit=0.5 * (R + skin))
+    proxy_r = 0.01
+    x_int = np.array([0.095, 0.05, 0.0])
+    # 0: inside; 1: just inside through the x boundary (minimum image); 2: just outside; 3: far
+    pos = np.array([[0.095, 0.05, 0.003], [0.095 + proxy_r + R - 1e-5 - 0.1, 0.05, 0.0],
+                    [0.095, 0.05 + proxy_r + R + 1e-5, 0.0], [0.04, 0.05, 0.0]])
+    sc.watch([0, 1, 2, 3], pos, x_int, proxy_r)
+    assert sc.near.tolist() == [0, 1]
+    rel = sc.minimum_image(pos[:2] - x_int)
+    assert not sc.stale(rel)
+    moved = rel.copy(); moved[1, 2] += 0.51 * skin
+    assert sc.stale(moved)                      # a listed sphere moved skin/2
+    sc.advance(0.49 * (R + skin))
+    assert not sc.stale(rel)
+    sc.advance(0.02 * (R + skin))
+    assert sc.stale(rel)                        # an unlisted sphere may have closed half the margin
+    sc.watch([0, 1, 2, 3], pos, x_int, proxy_r)
+    assert sc.reach == 0.0 and not sc.stale(rel)

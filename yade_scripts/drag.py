@@ -20,10 +20,11 @@ Options:   --contact single|facets|sphere|none   override drag.intruder_contact 
                                             step (OUT_DIR/bench_profile.txt; slows the run)
            --settle-steps N                 override drag.settle_steps
 
-The intruder contact is dragcore/intruder_contact.py (one contact per sphere
-against the true surface). A zero-stiffness "proxy" sphere of radius
-R_max + r_max + skin moves with the intruder so YADE's collider lists the spheres
-near it; it exerts no force. Results (docs/runs.md): OUT_DIR/force.csv (window
+The intruder's contact is one strategy per mode (yade_scripts/contacts.py); the default is
+dragcore/intruder_contact.py's single contact per sphere against the true surface, with a
+zero-stiffness "proxy" sphere of radius R_max + r_max + skin moving with the intruder so that
+YADE's collider lists the spheres near it. This file builds the scene and does what every mode
+shares: drive, records, watchdogs, checkpoints. Results (docs/runs.md): OUT_DIR/force.csv (window
 averages over every step of each record interval) and OUT_DIR/meta.json, both
 written under temporary names and renamed; meta.json last, so its presence
 means the run is complete.
@@ -52,18 +53,17 @@ from yade.minieigenHP import Vector3
 
 from dragcore import bedfile
 from dragcore.files import write_json_atomic
-from dragcore.intruder_contact import SurfaceContact, overlapping, read_ascii_stl
+from dragcore.intruder_contact import overlapping, read_ascii_stl
 from dragcore.progress import Progress
 from dragcore.steady import FORCE_COLUMNS, steady_mean
-from yade_scripts.common import (O, bed_material, headless, law_functors, law_material, load_config, provenance,
-                                 rolling_alpha)
+from yade_scripts.common import O, bed_material, headless, law_functors, law_material, load_config, provenance
+from yade_scripts.contacts import MODES
 
 V_MAX = 100.0  # m/s: allowed velocity range is (0, V_MAX]
 # Collision masks. YADE pairs two bodies when their masks share a bit, except bodies of equal
 # masks sharing a bit with avoidSelfInteractionMask: spheres meet spheres, facets and the proxy;
 # facets never meet facets (the candidate pairs would triple the cost, solver notes) nor the proxy.
 MASK_SPHERE, MASK_FACET, MASK_PROXY, MASK_FACET_SELF = 0b101, 0b011, 0b100, 0b010
-FACET_SUM_EVERY = 10  # raw-facet mode: Python sum over thousands of facets, every 10th step only
 # bookkeeping that needs no per-step value (bed kinetic energy, the sphere body's contact count)
 # is sampled every SAMPLE_EVERY steps; the force is summed every step
 SAMPLE_EVERY = 10
@@ -128,6 +128,7 @@ class DragRun:
         self.law_name = args.law or cfg["drag"]["law"]
         if self.law_name == "matched" and self.contact != "single":
             sys.exit(f"error: --law matched needs --contact single (got {self.contact!r})")
+        self.mode = MODES[self.contact](self)   # the intruder's contact (yade_scripts/contacts.py)
         self.v = args.velocity
         d = cfg["derived"]
         self.D, self.dt = d["D"], d["dt"]
@@ -159,7 +160,7 @@ class DragRun:
         # remove the spheres the intruder overlaps (before the first step: no erase in a live periodic scene)
         rel = pos - self.x0
         rel[:, :2] -= np.array([Lx, Ly]) * np.round(rel[:, :2] / np.array([Lx, Ly]))
-        gone = overlapping(tris, rel, rad) if self.contact != "none" else np.zeros(len(rad), bool)
+        gone = overlapping(tris, rel, rad) if self.mode.removes_spheres else np.zeros(len(rad), bool)
         self.removed = int(gone.sum())
         if np.any(gone & fixed):
             sys.exit(f"error: the intruder overlaps {int((gone & fixed).sum())} fixed spheres: the bed is too thin for it")
@@ -198,48 +199,20 @@ class DragRun:
         self.radius = {i: float(rad[k]) for i, k in zip(self.sphere_ids, keep)}
         r_bound = float(np.linalg.norm(tris.reshape(-1, 3), axis=1).max())
         self.skin = cfg["drag"]["skin_dp"] * d_p
-        R_eq = cfg["derived"]["R_eq"]
-        m = cfg["material"]
-        # proxy: lists the spheres near the intruder through YADE's collider; E = 0 so it exerts nothing
-        if self.contact == "sphere":
-            pm = law_material(cfg, law=self.law_name)
-            if self.law_name != "mindlin":
-                pm.alphaKr = rolling_alpha(cfg, 0.5 * d_p, R_eq)  # EPSD kr for the sphere-intruder pair
-            proxy_r = R_eq
-        elif self.law_name == "mindlin":
-            pm = wrapper.FrictMat(young=0.0, poisson=0.0, density=m["density"], frictionAngle=0.0, label="proxy")
-            proxy_r = r_bound + cfg["derived"]["r_max"] + self.skin
-        else:
-            pm = wrapper.CohFrictMat(young=0.0, poisson=0.0, density=m["density"], frictionAngle=0.0,
-                                     isCohesive=False, momentRotationLaw=False, label="proxy")
-            proxy_r = r_bound + cfg["derived"]["r_max"] + self.skin
+        pm, self.proxy_r = self.mode.proxy(cfg, self.law_name, r_bound)
         pmat = O.materials.append(pm)
-        # bed only (benchmarks): the proxy is still made, but collides with nothing (mask 0)
-        self.proxy_r = proxy_r
-        self.proxy = O.bodies.append(utils.sphere(tuple(self.x0), proxy_r, material=pmat, fixed=True, wire=True,
-                                                  mask=MASK_PROXY if self.contact != "none" else 0))
+        self.proxy = O.bodies.append(utils.sphere(tuple(self.x0), self.proxy_r, material=pmat, fixed=True, wire=True,
+                                                  mask=MASK_PROXY if self.mode.proxy_collides else 0))
         self.facets = []
-        if self.contact == "facets" or not headless():
+        if self.mode.facets_collide or not headless():
             # facet bodies: the contact surface in "facets" mode, the picture otherwise
             fs = [utils.facet([Vector3(*(self.x0 + v)) for v in t], fixed=True, material=mat) for t in tris]
             for f in fs:
                 f.groupMask = MASK_FACET
-                if self.contact != "facets":
+                if not self.mode.facets_collide:
                     f.bounded = False  # display only: no collision, no cost in the collider
             self.facets = list(O.bodies.append(fs))
-        self.law = {"young": m["young"], "ks_over_kn": m["ks_over_kn"], "friction": m["friction"],
-                    "rolling_friction": m["rolling_friction"], "R_eq": R_eq, "density": m["density"],
-                    "beta": 0.0}
-        if self.law_name == "matched":
-            self.law.update(kn=cfg["derived"]["matched"]["kn_wall"], R_eq=None)
-        elif self.law_name == "mindlin":
-            # Hertz-Mindlin against the intruder as a sphere of R_eq, as YADE's own Mindlin law
-            # would treat a sphere-body intruder (intruder_contact.py)
-            self.law.update(model="hertz", poisson=m["poisson"], beta=cfg["derived"]["mindlin"]["beta"],
-                            krot=cfg["derived"]["mindlin"]["krot"])
-        # every sphere, fixed ones too (a large shape may reach a fixed layer; YADE's own contacts would)
-        self.surface = SurfaceContact(tris, dict(self.radius), self.law, self.cell, self.skin) \
-            if self.contact == "single" else None
+        self.mode.attach(tris)
         O.engines = [
             wrapper.ForceResetter(),
             wrapper.InsertionSortCollider([wrapper.Bo1_Sphere_Aabb(), wrapper.Bo1_Facet_Aabb()],
@@ -249,7 +222,7 @@ class DragRun:
                 [wrapper.Ig2_Sphere_Sphere_ScGeom6D(), wrapper.Ig2_Facet_Sphere_ScGeom6D()],
                 *law_functors(cfg, law=self.law_name)),
             wrapper.PyRunner(iterPeriod=1, initRun=True, command="_drag_run.step()", label="intruder",
-                             dead=self.contact == "none"),
+                             dead=not self.mode.runs_per_step),
             wrapper.NewtonIntegrator(damping=cfg["drag"]["settle_damping"], gravity=(0, 0, -cfg["gravity"]),
                                      label="newton"),
         ]
@@ -273,10 +246,12 @@ class DragRun:
         self.resumed = 0
         # energy scale of a bed at rest: lifting every sphere by one diameter
         self.ke_scale = sum(O.bodies[i].state.mass for i in self.free_ids) * 9.81 * d_p  # Earth g even if gravity is off
-        self._near = None  # neighbour list of the single-surface contact (sphere ids), set at each rebuild
-        self._reach = 0.0  # bound on how far any sphere outside that list has come towards the intruder
-        self.reach_limit = 0.5 * (cfg["derived"]["r_max"] + self.skin)
         return self
+
+    @property
+    def surface(self):
+        """The single contact's SurfaceContact (None in the other modes)."""
+        return self.mode.surface
 
     def _sphere_material(self, shared, r):
         """The bed's material; under the matched law one per sphere, E_i = kn / r_i, so that
@@ -309,10 +284,6 @@ class DragRun:
         for i in [self.proxy] + self.facets:
             O.bodies[i].state.vel = Vector3(v, 0, 0)
 
-    def near_ids(self):
-        others = (i.id2 if i.id1 == self.proxy else i.id1 for i in O.bodies[self.proxy].intrs())
-        return [j for j in others if j in self.surface.radius_of]
-
     def step(self):
         """Called by the PyRunner after the InteractionLoop: intruder forces, bookkeeping."""
         xi = self.intruder_x()
@@ -321,24 +292,10 @@ class DragRun:
             self.set_velocity(u)   # the bodies' speed (the collider's proxy, raw facets) follows the ramp
         vi = np.array([u, 0, 0])
         sample = self.acc_n % SAMPLE_EVERY == 0  # the first step of every row is sampled
-        if self.contact == "single":
-            F, T, nc = self._single_contact(xi, vi)
-        elif self.contact == "sphere":
-            F = np.array(O.forces.f(self.proxy)); T = np.array(O.forces.t(self.proxy))
-            nc = sum(1 for i in O.bodies[self.proxy].intrs() if i.isReal and i.phys.normalForce.norm() > 0) \
-                if sample and self.phase == "drive" else 0
-        else:
-            if O.iter % FACET_SUM_EVERY:
-                return
-            # raw-facet mode (a measurement mode): sampled every FACET_SUM_EVERY steps;
-            # the "steps" column of force.csv then counts samples
-            sample = True
-            F = np.zeros(3); T = np.zeros(3); nc = 0
-            for f in self.facets:
-                ff = np.array(O.forces.f(f))
-                F += ff
-                T += np.cross(np.array(O.bodies[f].state.pos) - xi, ff) + np.array(O.forces.t(f))
-                nc += sum(1 for i in O.bodies[f].intrs() if i.isReal)
+        got = self.mode.forces(xi, vi, sample, self.phase == "drive")
+        if got is None:   # a step this mode does not sum (raw facets: every FACET_SUM_EVERY-th only)
+            return
+        F, T, nc, sample = got
         self._last_F = F
         if not np.all(np.isfinite(F)):
             return self.abort(f"non-finite intruder force {F.tolist()} at step {O.iter}")
@@ -350,8 +307,8 @@ class DragRun:
                                f"{ENERGY_WATCHDOG:g} N m g d_p = {ENERGY_WATCHDOG * self.ke_scale:.3g} J: {self._dt_text()}")
             return
         self.acc[:3] += F; self.acc[3:6] += T; self.acc_n += 1
-        # the intruder's work on the bed (drag times its travel; raw facets are summed every FACET_SUM_EVERY steps)
-        self.work += -F[0] * u * O.dt * (FACET_SUM_EVERY if self.contact == "facets" else 1)
+        # the intruder's work on the bed (drag times its travel; a sample may stand for several steps)
+        self.work += -F[0] * u * O.dt * self.mode.work_every
         if sample:
             ke = utils.kineticEnergy()
             bound = ENERGY_WATCHDOG * (self.ke0 + max(self.work, 0.0) + self.ke_scale)
@@ -403,40 +360,6 @@ class DragRun:
             fh.write(f"POLYGONS {n} {4 * n}\n" + "\n".join(f"3 {3 * i} {3 * i + 1} {3 * i + 2}" for i in range(n)) + "\n")
         print(f"[drag] VTK snapshot at x = {x_at / self.D:.3g} D in {d}", flush=True)
 
-    def _single_contact(self, xi, vi):
-        sc = self.surface
-        # A sphere not touching the proxy (radius R_max + r_max + skin) at the last rebuild was
-        # at least r_max + skin further from the intruder's centre than touching its surface
-        # needs: it cannot touch before it and the intruder together have closed that gap. Bound
-        # their approach by the fastest body's speed plus the intruder's
-        # (NewtonIntegrator.maxVelocitySq: the last step's, hence half the gap as the limit).
-        self._reach += (math.sqrt(O.engines[-1].maxVelocitySq) + abs(vi[0])) * O.dt
-        if self._near is None or self._reach > self.reach_limit or sc.needs_rebuild(self._rel):
-            ids = self.near_ids()
-            pos = np.array([tuple(O.bodies[i].state.pos) for i in ids]).reshape(-1, 3)
-            # the collider lists the proxy's box; watch only the spheres touching the proxy sphere
-            # itself (the others are r_max + skin from reaching the surface, the margin _reach guards)
-            r = np.array([sc.radius_of[i] for i in ids])
-            touch = np.linalg.norm(sc.minimum_image(pos - xi), axis=1) < self.proxy_r + r
-            ids, pos = [i for i, t in zip(ids, touch) if t], pos[touch]
-            sc.rebuild(ids, pos, xi)
-            self._near = sc.near.tolist()
-            self._states = [O.bodies[i].state for i in self._near]  # looked up once per rebuild
-            self._active = [(k, self._states[k]) for k in np.nonzero(sc.pair_count > 0)[0]]
-            self._reach = 0.0
-        # minieigen's Vector3: indexing is ~7x cheaper than tuple(); addF takes a plain list
-        pos = np.array([(p[0], p[1], p[2]) for p in (st.pos for st in self._states)]).reshape(-1, 3)
-        self._rel = sc.minimum_image(pos - xi)
-        vel = np.zeros_like(self._rel); w = np.zeros_like(self._rel)
-        for k, st in self._active:   # only spheres with candidate triangles can touch
-            u, o = st.vel, st.angVel
-            vel[k] = (u[0], u[1], u[2]); w[k] = (o[0], o[1], o[2])
-        idx, Fk, Tk, Fint, Tint = sc.forces(self._rel, vel, w, vi, O.dt)
-        near = self._near
-        for k, f, t in zip(idx.tolist(), Fk.tolist(), Tk.tolist()):
-            O.forces.addF(near[k], f); O.forces.addT(near[k], t)
-        return Fint, Tint, sc.contacts_last
-
     # ------------------------------------------------------------------------- phases
     def start_drive(self):
         O.engines[-1].damping = 0.0  # no numerical damping while the intruder is driven
@@ -477,7 +400,7 @@ class DragRun:
         state = {k: getattr(self, k) for k in PY_STATE}
         state["wall_before"] = self.wall_before + (time.time() - self.wall_t0)
         state["drive_wall_before"] = self.drive_wall_before + (time.time() - self.wall0)
-        state["surface"] = self.surface
+        state["contact"] = self.mode.checkpoint_state()
         with open(os.path.join(tmp, "python.pickle"), "wb") as fh:
             pickle.dump(state, fh, protocol=pickle.HIGHEST_PROTOCOL)
         x = self.travelled()
@@ -516,9 +439,8 @@ class DragRun:
             state = pickle.load(fh)
         for k in PY_STATE:
             setattr(self, k, state[k])
-        self.surface = state["surface"]
+        self.mode.restore(state["contact"])
         self.resumed += 1
-        self._near = None            # rebuilt at the next step from the loaded positions
         self.dt = O.dt
         if self.lid is not None:     # the permanent force may not be part of the saved scene: set it again
             O.forces.setPermF(self.lid, self.lid_force)
@@ -618,8 +540,7 @@ class DragRun:
                "verlet_dist_dp": self.cfg["drag"]["verlet_dist_dp"], "dt": O.dt,
                "lid_rise_dp": self.lid_rise_dp(),
                "collider_runs": O.engines[1].numAction if hasattr(O.engines[1], "numAction") else None,
-               "mesh_faces": len(self.tris), "pairs": None if self.surface is None else int(self.surface.pair_tri.size),
-               "rebuilds": None if self.surface is None else self.surface.rebuilds,
+               "mesh_faces": len(self.tris), **self.mode.bench_info(),
                "bed": self.a.bed, "stl": self.a.stl, "provenance": provenance()}
         write_json_atomic(os.path.join(self.out, "bench.json"), res)
         print(f"[bench] {self.contact}: {res['us_per_particle_step']:.3g} us/particle-step "
@@ -645,11 +566,7 @@ class DragRun:
             "F_d_mean": Fbar, "F_d_stderr": se, "F_d_blocks": nb, "window": self.window, "travel": self.travel,
             "boundary": self.cfg["drag"]["boundary"],
             "lid_rise_dp": self.lid_rise_dp(), "resumed_from_checkpoint": self.resumed,
-            "intruder_contact": None if self.surface is None else {
-                "rebuilds": self.surface.rebuilds, "missed": self.surface.missed,
-                "multi_patch_contact_steps": self.surface.multi_patch,
-                "dropped_pairs": self.surface.dropped_pairs,
-                "max_overlap": self.surface.max_overlap},
+            "intruder_contact": self.mode.meta(),
         }
         os.replace(os.path.join(self.out, "force.csv.part"), os.path.join(self.out, "force.csv"))
         write_json_atomic(os.path.join(self.out, "meta.json"), meta)

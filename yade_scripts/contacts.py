@@ -1,0 +1,178 @@
+"""The intruder's contact with the bed: one small strategy per drag.intruder_contact mode.
+
+    single   one contact per sphere against the true surface (dragcore.intruder_contact), the default
+    sphere   the intruder as one YADE sphere body of radius D/2 (YADE's own law; sphere shapes only)
+    facets   raw YADE facets, a measurement mode (2-9x too many contacts, docs/intruder-contact.md)
+    none     the bed alone, for benchmarks: no sphere removed, the proxy collides with nothing
+
+Every mode moves a "proxy" sphere with the intruder (drag.py makes it from proxy()). In the single
+mode it has zero stiffness and only lists the spheres near the intruder through YADE's collider; in
+the sphere mode it is the intruder. drag.py's step() asks forces() for the intruder's force, torque
+and contact count and does the bookkeeping common to all modes.
+"""
+import math
+
+import numpy as np
+from yade import wrapper
+
+from dragcore.intruder_contact import SurfaceContact
+from yade_scripts.common import O, law_material, rolling_alpha
+
+FACET_SUM_EVERY = 10  # raw-facet mode: Python sum over thousands of facets, every 10th step only
+
+
+class IntruderContact:
+    """What every mode answers; the defaults are the single mode's."""
+    removes_spheres = True   # the spheres the intruder overlaps are taken out before the first step
+    facets_collide = False   # facet bodies are drawn in the console; they collide only in "facets"
+    proxy_collides = True    # the proxy meets the bed's spheres (its collision mask)
+    runs_per_step = True     # drag.py's per-step PyRunner is needed
+    work_every = 1           # steps that one force sample stands for (the intruder's work)
+    surface = None           # the single contact's SurfaceContact, for meta.json, benchmarks and probes
+
+    def __init__(self, run):
+        self.run = run
+
+    def proxy(self, cfg, law_name, r_bound):
+        """(material, radius) of the sphere that moves with the intruder: zero stiffness, radius
+        R_max + r_max + skin, so that the collider lists every sphere that may reach the surface."""
+        m = cfg["material"]
+        if law_name == "mindlin":
+            pm = wrapper.FrictMat(young=0.0, poisson=0.0, density=m["density"], frictionAngle=0.0, label="proxy")
+        else:
+            pm = wrapper.CohFrictMat(young=0.0, poisson=0.0, density=m["density"], frictionAngle=0.0,
+                                     isCohesive=False, momentRotationLaw=False, label="proxy")
+        return pm, r_bound + cfg["derived"]["r_max"] + self.run.skin
+
+    def attach(self, tris):
+        """Called once the bodies exist (run.proxy, run.radius)."""
+
+    def forces(self, xi, vi, sample, driven):
+        """(F, T, contacts, sample) on the intruder at centroid xi and velocity vi, or None when this
+        step is not summed; `sample` says whether the contact count was measured this step."""
+        raise NotImplementedError
+
+    def checkpoint_state(self):
+        return None
+
+    def restore(self, state):
+        pass
+
+    def meta(self):
+        return None
+
+    def bench_info(self):
+        return {"pairs": None, "rebuilds": None}
+
+
+class SingleSurface(IntruderContact):
+    """One contact per sphere and surface patch (dragcore.intruder_contact.SurfaceContact); YADE's
+    collider lists the candidates through the proxy, SurfaceContact keeps the neighbour list."""
+
+    def attach(self, tris):
+        run, cfg = self.run, self.run.cfg
+        m = cfg["material"]
+        law = {"young": m["young"], "ks_over_kn": m["ks_over_kn"], "friction": m["friction"],
+               "rolling_friction": m["rolling_friction"], "R_eq": cfg["derived"]["R_eq"], "density": m["density"],
+               "beta": 0.0}
+        if run.law_name == "matched":
+            law.update(kn=cfg["derived"]["matched"]["kn_wall"], R_eq=None)
+        elif run.law_name == "mindlin":
+            # Hertz-Mindlin against the intruder as a sphere of R_eq, as YADE's own Mindlin law
+            # would treat a sphere-body intruder (intruder_contact.py)
+            law.update(model="hertz", poisson=m["poisson"], beta=cfg["derived"]["mindlin"]["beta"],
+                       krot=cfg["derived"]["mindlin"]["krot"])
+        # every sphere, fixed ones too (a large shape may reach a fixed layer; YADE's own contacts would)
+        self.surface = SurfaceContact(tris, dict(run.radius), law, run.cell, run.skin,
+                                      reach_limit=0.5 * (cfg["derived"]["r_max"] + run.skin))
+        self._near = None   # the listed sphere ids, set at each rebuild
+
+    def _near_ids(self):
+        proxy = self.run.proxy
+        others = (i.id2 if i.id1 == proxy else i.id1 for i in O.bodies[proxy].intrs())
+        return [j for j in others if j in self.surface.radius_of]
+
+    def forces(self, xi, vi, sample, driven):
+        sc = self.surface
+        # the bound on any unlisted sphere's approach: the fastest body's speed plus the intruder's
+        # (NewtonIntegrator.maxVelocitySq is the last step's, hence SurfaceContact's half-gap limit)
+        sc.advance((math.sqrt(O.engines[-1].maxVelocitySq) + abs(vi[0])) * O.dt)
+        if self._near is None or sc.stale(self._rel):
+            ids = self._near_ids()
+            pos = np.array([tuple(O.bodies[i].state.pos) for i in ids]).reshape(-1, 3)
+            sc.watch(ids, pos, xi, self.run.proxy_r)
+            self._near = sc.near.tolist()
+            self._states = [O.bodies[i].state for i in self._near]  # looked up once per rebuild
+            self._active = [(k, self._states[k]) for k in np.nonzero(sc.pair_count > 0)[0]]
+        # minieigen's Vector3: indexing is ~7x cheaper than tuple(); addF takes a plain list
+        pos = np.array([(p[0], p[1], p[2]) for p in (st.pos for st in self._states)]).reshape(-1, 3)
+        self._rel = sc.minimum_image(pos - xi)
+        vel = np.zeros_like(self._rel); w = np.zeros_like(self._rel)
+        for k, st in self._active:   # only spheres with candidate triangles can touch
+            u, o = st.vel, st.angVel
+            vel[k] = (u[0], u[1], u[2]); w[k] = (o[0], o[1], o[2])
+        idx, Fk, Tk, Fint, Tint = sc.forces(self._rel, vel, w, vi, O.dt)
+        near = self._near
+        for k, f, t in zip(idx.tolist(), Fk.tolist(), Tk.tolist()):
+            O.forces.addF(near[k], f); O.forces.addT(near[k], t)
+        return Fint, Tint, sc.contacts_last, sample
+
+    def checkpoint_state(self):
+        return self.surface   # the spring histories and counters travel with it
+
+    def restore(self, state):
+        self.surface = state
+        self._near = None     # rebuilt at the next step from the loaded positions
+
+    def meta(self):
+        s = self.surface
+        return {"rebuilds": s.rebuilds, "missed": s.missed, "multi_patch_contact_steps": s.multi_patch,
+                "dropped_pairs": s.dropped_pairs, "max_overlap": s.max_overlap}
+
+    def bench_info(self):
+        return {"pairs": int(self.surface.pair_tri.size), "rebuilds": self.surface.rebuilds}
+
+
+class SphereBody(IntruderContact):
+    """The intruder as a YADE sphere body of radius D/2 under the bed's own law."""
+
+    def proxy(self, cfg, law_name, r_bound):
+        pm = law_material(cfg, law=law_name)
+        if law_name != "mindlin":
+            pm.alphaKr = rolling_alpha(cfg, 0.5 * cfg["bed"]["d_p"], cfg["derived"]["R_eq"])  # EPSD kr of the pair
+        return pm, cfg["derived"]["R_eq"]
+
+    def forces(self, xi, vi, sample, driven):
+        p = self.run.proxy
+        F = np.array(O.forces.f(p)); T = np.array(O.forces.t(p))
+        nc = sum(1 for i in O.bodies[p].intrs() if i.isReal and i.phys.normalForce.norm() > 0) \
+            if sample and driven else 0
+        return F, T, nc, sample
+
+
+class RawFacets(IntruderContact):
+    """YADE's own facet contacts, summed every FACET_SUM_EVERY steps (force.csv's "steps" column then
+    counts samples)."""
+    facets_collide = True
+    work_every = FACET_SUM_EVERY
+
+    def forces(self, xi, vi, sample, driven):
+        if O.iter % FACET_SUM_EVERY:
+            return None
+        F = np.zeros(3); T = np.zeros(3); nc = 0
+        for f in self.run.facets:
+            ff = np.array(O.forces.f(f))
+            F += ff
+            T += np.cross(np.array(O.bodies[f].state.pos) - xi, ff) + np.array(O.forces.t(f))
+            nc += sum(1 for i in O.bodies[f].intrs() if i.isReal)
+        return F, T, nc, True
+
+
+class BedOnly(IntruderContact):
+    """No intruder: the bed's own cost (benchmarks)."""
+    removes_spheres = False
+    proxy_collides = False
+    runs_per_step = False
+
+
+MODES = {"single": SingleSurface, "sphere": SphereBody, "facets": RawFacets, "none": BedOnly}
