@@ -29,12 +29,11 @@ import pandas as pd
 from analysis.config import ConfigError, resolve
 from analysis import solver
 from analysis.pool import ROOT, read_run, run_all
-from dragcore.steady import over_realisations
+from dragcore.steady import LOADING_D, loading_mean, over_realisations
 from analysis.validate import bed_tag
 
 REL_TOL = 0.03    # issue 8: F_d within 3 % ...
 SIGMA = 2.0       # ... or the combined standard error over realisations (2 SE: a 95 % two-sided test)
-LOADING_D = 0.2   # loading ramp compared run by run (x <= 0.2 D: before the histories part at 1 m/s)
 REFERENCE = "sphere"
 
 
@@ -97,7 +96,7 @@ def collect(cfg, base):
         ic = m.get("intruder_contact") or {}
         rows.append({"variant": r[0], "velocity": r[1], "shift_x_dp": r[2], "shift_y_dp": r[3],
                      "F_d_mean": m["F_d_mean"], "F_d_stderr": m["F_d_stderr"],
-                     "loading_mean": float(h.F_d[h.x <= LOADING_D * D + 1e-12].mean()),
+                     "loading_mean": loading_mean(h.x, h.F_d, D),
                      "removed": m["removed"], "particles": m["particles"], "missed": ic.get("missed", 0),
                      "wall_time_s": m["wall_time_s"], "us_per_particle_step": m["us_per_particle_step"]})
     return pd.DataFrame(rows), hist

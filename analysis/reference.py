@@ -17,6 +17,7 @@ reference/beds/<bed key>/ (its key in reference/<name>/bed_key). analysis.conver
 """
 import argparse
 import json
+import math
 import os
 import shutil
 import sys
@@ -27,7 +28,7 @@ import yaml
 from analysis import solver
 from analysis.benchmark import machine
 from analysis.config import ConfigError, bed_dir, bed_key, resolve, same_run_config
-from dragcore.files import write_if_changed
+from dragcore.files import copy_atomic, write_if_changed
 from analysis.inbed import mesh_stl
 from analysis.pool import ROOT, read_run, run_all
 from dragcore.steady import CLIMB, CLIMB_T, is_steady, over_realisations, window_trend
@@ -59,6 +60,9 @@ def load_study(path):
             sys.exit(f"error: {path}: {key} = {s[key]!r} (allowed: integers 1 to 1024)")
     if not s["realisations"].get("shifts_x_dp"):
         sys.exit(f"error: {path}: realisations.shifts_x_dp is empty (allowed: a list of shifts in d_p)")
+    r = s.setdefault("restart_every_D", 0.0)
+    if not (isinstance(r, (int, float)) and not isinstance(r, bool) and 0 <= r <= 100):
+        sys.exit(f"error: {path}: restart_every_D = {r!r} (allowed: 0 = no restart files, or a travel in D up to 100)")
     return s
 
 
@@ -89,8 +93,7 @@ def seed_from_kept(study, cfg, p, kept=KEPT):
     if not os.path.isfile(os.path.join(p["base_bed"], "bed.txt")) and os.path.isfile(os.path.join(src, "bed.txt")):
         os.makedirs(p["base_bed"], exist_ok=True)
         for f in ("bed_summary.json", "bed.txt"):        # bed.txt last: build_bed's done file
-            shutil.copy(os.path.join(src, f), os.path.join(p["base_bed"], f + ".part"))
-            os.replace(os.path.join(p["base_bed"], f + ".part"), os.path.join(p["base_bed"], f))
+            copy_atomic(os.path.join(src, f), os.path.join(p["base_bed"], f))
         print(f"[reference] base bed {key} from {os.path.relpath(src, ROOT)} (kept, not rebuilt)")
     runs = os.path.join(kept, study["name"], "runs")
     for sx in study["realisations"]["shifts_x_dp"]:
@@ -104,9 +107,8 @@ def seed_from_kept(study, cfg, p, kept=KEPT):
                 print(f"[reference] kept run {os.path.relpath(k, ROOT)} is of another config or law: rerun")
                 continue
             os.makedirs(d, exist_ok=True)
-            for f in ("force.csv", "in.drag", "meta.json"):
-                shutil.copy(os.path.join(k, f), os.path.join(d, f + ".part"))
-                os.replace(os.path.join(d, f + ".part"), os.path.join(d, f))
+            for f in ("force.csv", "in.drag", "meta.json"):   # meta.json last: the run's marker
+                copy_atomic(os.path.join(k, f), os.path.join(d, f))
             print(f"[reference] run {os.path.basename(d)} from {os.path.relpath(k, ROOT)} (kept, not rerun)")
 
 
@@ -133,8 +135,11 @@ def tasks(study, cfg, p, stl):
     for sx in study["realisations"]["shifts_x_dp"]:      # realisation-major: a stopped study has every v once
         for v in study["velocities"]:
             d = run_dir(p, v, sx)
+            # restart files every restart_every_D of travel: a run longer than a session resumes
+            every = int(math.ceil(study["restart_every_D"] * cfg["derived"]["D"] / (v * cfg["derived"]["dt"])))
             cmd = solver.liggghts_run([p["config"], p["bed"], stl, repr(float(v)), d, "--law", study["law"],
-                                       "--shift-dp", repr(float(sx)), "--ranks", study["ranks"]])
+                                       "--shift-dp", repr(float(sx)), "--ranks", study["ranks"],
+                                       "--restart-every", every])
             out.append((f"reference v={v:g} shift {sx:g} d_p", cmd, d))
     return out
 
@@ -240,8 +245,7 @@ def keep(study, study_path, cfg, p, base, kept=KEPT):
     if not os.path.isfile(os.path.join(beds, "bed.txt")):
         os.makedirs(beds, exist_ok=True)
         for f in ("bed_summary.json", "bed.txt"):
-            shutil.copy(os.path.join(p["base_bed"], f), os.path.join(beds, f + ".part"))
-            os.replace(os.path.join(beds, f + ".part"), os.path.join(beds, f))
+            copy_atomic(os.path.join(p["base_bed"], f), os.path.join(beds, f))
     with open(os.path.join(tmp, "bed_key"), "w") as fh:
         fh.write(key + "\n")
     shutil.copy(study_path, os.path.join(tmp, "study.yaml"))

@@ -27,10 +27,9 @@ from analysis.config import ConfigError, resolve
 from analysis import solver as solver_cmd
 from analysis.pool import read_run, run_all
 from dragcore.files import write_if_changed
-from dragcore.steady import over_realisations
+from dragcore.steady import LOADING_D, loading_mean, over_realisations
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-LOADING_D = 0.1      # the loading ramp, before the first slip (earliest seen on the ci bed: 0.16 D; docs/validation.md)
 A_REL_TOL = 0.05     # issue 7: F_d within 5 % ...
 A_SIGMA = 2.0        # ... or 2 combined standard errors over realisations, whichever is larger
 RAMP_REL_TOL = 0.05  # loading-ramp means of A within 5 % in every realisation
@@ -87,7 +86,6 @@ def execute(cfg, cfg_path, base, bed, stl, jobs, table1=True):
 
 def collect(cfg, base, table1=True):
     D = cfg["derived"]["D"]
-    n_ramp = int(round(LOADING_D * D / cfg["derived"]["record_interval"]))  # the same rows in both solvers
     rows, hist = [], {}
     for r in runs(cfg, table1):
         done = read_run(run_dir(base, *r))
@@ -97,7 +95,7 @@ def collect(cfg, base, table1=True):
         hist[r] = h
         rows.append({"solver": r[0], "law": r[1], "velocity": r[2], "shift_dp": r[3],
                      "F_d_mean": m["F_d_mean"], "F_d_stderr": m["F_d_stderr"],
-                     "loading_mean": float(h.F_d.iloc[:n_ramp].mean()),
+                     "loading_mean": loading_mean(h.x, h.F_d, D),   # the same rows in both solvers
                      "wall_time_s": m["wall_time_s"], "us_per_particle_step": m["us_per_particle_step"],
                      "particles": m["particles"], "removed": m["removed"]})
     return pd.DataFrame(rows), hist

@@ -21,3 +21,10 @@ def write_if_changed(path, text):
             if fh.read() == text:
                 return
     write_text_atomic(path, text)
+
+
+def copy_atomic(src, dst):
+    """Copy src to dst through dst.part: a killed copy never leaves a dst that looks complete."""
+    import shutil
+    shutil.copyfile(src, dst + ".part")
+    os.replace(dst + ".part", dst)

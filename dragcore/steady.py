@@ -70,3 +70,16 @@ def window_trend(x, F, weights, window, blocks=BLOCKS):
     change = slope * (window[1] - window[0]) / mean if mean else float("nan")
     t = slope / se if se > 0 else (float("inf") if slope else 0.0)
     return float(change), float(t)
+
+
+# the loading ramp: the start of the drive before the bed first slips (the earliest first slip seen
+# on the ci bed: 0.16 D, docs/validation.md), nearly deterministic, so two scenes' ramps compare
+# run by run. One definition for every comparison (validate, inbed).
+LOADING_D = 0.1
+
+
+def loading_mean(x, F, D, extent_D=LOADING_D):
+    """Mean F_d over the rows with x <= extent_D * D (rows are equal intervals of travel)."""
+    x, F = np.asarray(x, float), np.asarray(F, float)
+    m = x <= extent_D * D * (1 + 1e-9)
+    return float(F[m].mean()) if m.any() else float("nan")

@@ -10,7 +10,7 @@ import pytest
 from analysis import fits, figures, results
 from analysis.config import resolve, run_list
 from dragcore.names import velocity_tag
-from dragcore.steady import steady_mean
+from dragcore.steady import LOADING_D, loading_mean, steady_mean
 
 
 def test_fits_recover_known_prefactors():
@@ -231,3 +231,17 @@ def test_figure3_draws_every_point_and_the_fits_where_figure4_says(tmp_path, mon
         assert len(lines) == 1, style
         xs, ys = lines[0]
         assert ys == pytest.approx(s.F0 + alpha * xs ** k, rel=1e-9)
+
+
+@pytest.mark.parametrize("interval_D", [0.02, 0.01, 0.025, 1 / 30])
+def test_loading_ramp_takes_the_rows_up_to_its_extent_whatever_the_record_interval(interval_D):
+    """One loading-ramp definition (validate and inbed): the rows whose x <= LOADING_D D, row
+    labels k * interval that land on the extent exactly included despite round-off."""
+    D = 0.02
+    k = np.arange(1, 61)
+    x = k * interval_D * D
+    F = k.astype(float)                        # row k carries F = k: the mean tells which rows
+    n = int(math.floor(LOADING_D / interval_D + 1e-9))
+    assert loading_mean(x, F, D) == pytest.approx(F[:n].mean(), rel=1e-15)
+    assert loading_mean(x, F, D, extent_D=0.2) == pytest.approx(F[:int(math.floor(0.2 / interval_D + 1e-9))].mean())
+    assert math.isnan(loading_mean(x, F, D, extent_D=0.5 * interval_D))

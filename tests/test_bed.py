@@ -90,3 +90,41 @@ def test_particle_count_and_sizes(bed):
     d = 2 * np.array([sp[3] for sp in spheres]) / cfg["bed"]["d_p"]
     assert d.min() >= 1 - cfg["bed"]["psd_halfwidth"] - 1e-12 and d.max() <= 1 + cfg["bed"]["psd_halfwidth"] + 1e-12
     assert abs(len(spheres) - cfg["derived"]["n_particles_estimate"]) < 0.02 * len(spheres)
+
+
+def test_stress_recomputed_from_the_file(bed):
+    """sigma_zz from bed.txt alone: the normal forces kn * overlap (CohFrictMat's kn = 2 E r1 r2 /
+    (r1 + r2), the ci law) carried across horizontal planes of the interior, against what vertical
+    balance demands of a laterally periodic bed: the target 1 kPa plus the weight of the free
+    spheres above the plane. The shear forces are not in the file: measured on ci the normal part
+    exceeds the balance by 6.7 to 10.0 % at the seven planes (the shear forces carry the rest
+    against the load). Bound: that 10 % plus the plate's own tolerance (bed.pressure_tolerance,
+    5 %) plus 5 %: 20 %. A bed at 0.5 or 2 kPa, or a wrong stiffness, fails."""
+    from scipy.spatial import cKDTree
+    cfg, s, ((Lx, Ly, z0, z1), spheres) = bed
+    assert cfg["drag"]["law"] == "cohfrict"
+    a = np.array(spheres)
+    P, R, fixed = a[:, :3], a[:, 3], a[:, 4] > 0
+    box = np.array([Lx, Ly, 4 * (z1 - z0)])
+    q = P - [0, 0, z0 - (z1 - z0)]
+    pairs = cKDTree(q % box, boxsize=box).query_pairs(2 * R.max(), output_type="ndarray")
+    i, j = pairs[:, 0], pairs[:, 1]
+    d = P[j] - P[i]
+    d[:, :2] -= np.array([Lx, Ly]) * np.round(d[:, :2] / np.array([Lx, Ly]))
+    dist = np.linalg.norm(d, axis=1)
+    ov = R[i] + R[j] - dist
+    c = ov > 0
+    i, j, d, dist, ov = i[c], j[c], d[c], dist[c], ov[c]
+    E = cfg["material"]["young"]
+    Fz = 2 * E * R[i] * R[j] / (R[i] + R[j]) * ov * np.abs(d[:, 2]) / dist
+    area = Lx * Ly
+    weight = 4 / 3 * math.pi * R ** 3 * cfg["material"]["density"] * cfg["gravity"]
+    d_p, t = cfg["bed"]["d_p"], cfg["bed"]["fixed_layer_dp"] * cfg["bed"]["d_p"]
+    ratios = []
+    for zc in np.linspace(z0 + t + d_p, z1 - t - d_p, 7):
+        across = (np.minimum(P[i, 2], P[j, 2]) < zc) & (np.maximum(P[i, 2], P[j, 2]) >= zc)
+        expected = cfg["bed"]["pressure"] + weight[~fixed & (P[:, 2] >= zc)].sum() / area
+        ratios.append(Fz[across].sum() / area / expected)
+    print("sigma_zz normal part / balance per plane:", [f"{r:.3f}" for r in ratios])
+    bound = 0.10 + cfg["bed"]["pressure_tolerance"] + 0.05
+    assert all(abs(r - 1) < bound for r in ratios), ratios

@@ -20,6 +20,7 @@ velocities: [1.0]
 realisations: {shifts_x_dp: [0.0, 3.0]}
 ranks: 1
 bed_threads: 1
+restart_every_D: 0.1
 """
 
 
@@ -33,7 +34,8 @@ def ref(tmp_path, *extra, study=STUDY):
 @pytest.mark.parametrize("old,new,msg", [("tiles: [2, 1]", "tiles: [0, 1]", "tiles [0, 1]"),
                                          ("law: matched_damped", "law: soft", "law 'soft'"),
                                          ("ranks: 1", "ranks: 0", "ranks = 0"),
-                                         ("drag.travel_D: 0.3", "drag.travel_D: -1", "drag.travel_D")])
+                                         ("drag.travel_D: 0.3", "drag.travel_D: -1", "drag.travel_D"),
+                                         ("restart_every_D: 0.1", "restart_every_D: -0.1", "restart_every_D = -0.1")])
 def test_bad_study_is_refused_before_any_work(tmp_path, old, new, msg):
     p = ref(tmp_path, "--keep", study=STUDY.replace(old, new))
     assert p.returncode != 0 and msg in p.stdout + p.stderr

@@ -125,3 +125,57 @@ def test_deck_refuses_a_ramped_start(ci_inputs, tmp_path):
     with pytest.raises(deck.DeckError, match="drag.ramp_D = 0.1"):
         deck.make(cfg, bed, os.path.join(shapes, "sphere.stl"), 1.0, "matched", str(tmp_path / "d"))
     assert not (tmp_path / "d").exists()
+
+
+def test_a_killed_run_resumes_from_its_restart_file(ci_inputs, tmp_path):
+    """--restart-every: a run killed during its drive, started again, resumes from the newest
+    complete restart file (not from the start), its rows before the restart are the uninterrupted
+    run's and the first rows after it match closely: LIGGGHTS' granular restarts are not bitwise
+    (its docs: the first force of a resumed run uses full-step velocities)."""
+    cfg_path, bed, shapes = ci_inputs
+    cfg = json.load(open(cfg_path))
+    D = cfg["derived"]["D"]
+    cfg["drag"].update(settle_damping=0.0, settle_steps=200, travel_D=0.3, window_D=[0.1, 0.3])
+    cfg["derived"].update(travel=0.3 * D, window=[0.1 * D, 0.3 * D])
+    cp = tmp_path / "cfg.json"
+    cp.write_text(json.dumps(cfg))
+    stl = os.path.join(shapes, "sphere.stl")
+    n_rec = int(round(cfg["derived"]["record_interval"] / (1.0 * cfg["derived"]["dt"])))
+    every = 3 * n_rec
+
+    def cmd(out):
+        return [sys.executable, "-m", "liggghts.run", str(cp), bed, stl, "1.0", str(out), "--law", "matched_damped",
+                "--restart-every", str(every)]
+    whole = tmp_path / "whole"
+    subprocess.run(cmd(whole), cwd=ROOT, check=True, capture_output=True, timeout=900)
+    killed = tmp_path / "killed"
+    work = tmp_path / "killed.work"
+    p = subprocess.Popen(cmd(killed), cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                         start_new_session=True)
+    import signal
+    import time
+    t0 = time.time()
+    while time.time() - t0 < 600:   # kill once the first restart file is known complete (a later row)
+        rows = (work / "force.txt").read_text().split("\n") if (work / "force.txt").exists() else []
+        steps = [int(r.split()[0]) for r in rows if r and not r.startswith("#")]
+        if steps and steps[-1] > every:
+            os.killpg(p.pid, signal.SIGKILL)
+            break
+        time.sleep(0.02)
+    p.wait()
+    assert not (killed / "meta.json").exists(), "the run finished before it could be killed: lengthen the travel"
+    r = subprocess.run(cmd(killed), cwd=ROOT, check=True, capture_output=True, text=True, timeout=900)
+    assert "resuming v=1 from drive step" in r.stdout
+    m = json.load(open(killed / "meta.json"))
+    assert m["resumed_from_steps"] and m["resumed_from_steps"][0] >= every
+    a = pd.read_csv(whole / "force.csv"); b = pd.read_csv(killed / "force.csv")
+    assert len(a) == len(b) and (a.x == b.x).all()
+    k = int(round(m["resumed_from_steps"][0] / n_rec))          # rows before the restart: the same run
+    assert (a.F_d[:k] == b.F_d[:k]).all()
+    # the first rows after it agree to round-off grown for a few hundred steps (measured: 7e-5 to
+    # 3e-4 of the peak over the first four rows); later the two part like twin realisations (6 % by
+    # 0.24 D further), as YADE's twins do, so only these rows can be held to the uninterrupted run.
+    # A mesh restored at the wrong place or lost contact histories show in the first row.
+    scale = a.F_d.abs().max()
+    assert (a.F_d[k:k + 4] - b.F_d[k:k + 4]).abs().max() < 1e-3 * scale
+    assert not work.exists()
