@@ -136,7 +136,7 @@ def tasks(study, cfg, p, stl):
         for v in study["velocities"]:
             d = run_dir(p, v, sx)
             # restart files every restart_every_D of travel: a run longer than a session resumes
-            every = int(math.ceil(study["restart_every_D"] * cfg["derived"]["D"] / (v * cfg["derived"]["dt"])))
+            every = int(math.ceil(study.get("restart_every_D", 0.0) * cfg["derived"]["D"] / (v * cfg["derived"]["dt"])))
             cmd = solver.liggghts_run([p["config"], p["bed"], stl, repr(float(v)), d, "--law", study["law"],
                                        "--shift-dp", repr(float(sx)), "--ranks", study["ranks"],
                                        "--restart-every", every])
