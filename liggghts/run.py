@@ -121,13 +121,14 @@ def run(cfg_path, bed, stl, velocity, out, law, shift_dp=0.0, progress=True, ran
     if restart is None:
         shutil.rmtree(work, ignore_errors=True)
         info = deck.make(cfg, bed, stl, velocity, law, work, shift_dp, restart_every=restart_every)
-        state = {"key": key, "info": info, "legs": [{"from_step": -1, "force_file": deck.FORCE_FILE, "wall_s": 0.0}],
-                 "git_commit": commit, "git_dirty": dirty}
+        state = {"key": key, "info": info, "legs": [{"from_step": -1, "force_file": deck.FORCE_FILE, "wall_s": 0.0,
+                                                     "git_commit": commit, "git_dirty": dirty}]}
         deck_file = "in.drag"
     else:
         info = state["info"]
         force_file = deck.resume(cfg, info, work, restart)
-        state["legs"].append({"from_step": step0, "force_file": force_file, "wall_s": 0.0})
+        state["legs"].append({"from_step": step0, "force_file": force_file, "wall_s": 0.0,
+                              "git_commit": commit, "git_dirty": dirty})
         deck_file = "in.resume"
         print(f"[liggghts {law}] resuming v={velocity:g} from drive step {step0} of {info['drive_steps']} "
               f"(leg {len(state['legs'])})", flush=True)
@@ -141,8 +142,13 @@ def run(cfg_path, bed, stl, velocity, out, law, shift_dp=0.0, progress=True, ran
     thermo, runs_seen = False, 0
     # a fresh deck runs the settle, resets the step counter and drives; a resumed one only drives on
     drive_offset = info["settle_steps"]
+    saved = t0
     for line in p.stdout:
         log.write(line)
+        if time.time() - saved > 60:   # a killed leg's wall time is counted too
+            saved = time.time()
+            state["legs"][-1]["wall_s"] = saved - t0
+            write_json_atomic(state_path, state)
         s = line.split()
         if s[:1] == ["Step"]:
             runs_seen += 1
@@ -177,7 +183,10 @@ def run(cfg_path, bed, stl, velocity, out, law, shift_dp=0.0, progress=True, ran
             fh.write(open(os.path.join(work, f"log.{k}.liggghts")).read())
     meta = {"solver": "liggghts", "law": law, "config": cfg, "bed": bed, "stl": stl, "velocity": velocity,
             "shift_dp": shift_dp, "ranks": ranks,
-            "provenance": {"liggghts": liggghts_version(), "git_commit": state["git_commit"], "git_dirty": state["git_dirty"]},
+            # the code of the first leg (the deck's); every leg's commit beside it
+            "provenance": {"liggghts": liggghts_version(), "git_commit": state["legs"][0]["git_commit"],
+                           "git_dirty": any(leg["git_dirty"] for leg in state["legs"]),
+                           "legs": [{k: leg[k] for k in ("from_step", "git_commit", "wall_s")} for leg in state["legs"]]},
             "particles": info["particles"], "removed": info["removed"], "dt": info["dt"],
             "steps_driven": info["drive_steps"], "wall_time_s": wall,
             "us_per_particle_step": 1e6 * wall / max(info["particles"] * total, 1),  # wall time, all ranks together
