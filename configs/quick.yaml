@@ -1,6 +1,7 @@
-# Default profile: a faithful, smaller version for a laptop (about an hour of
-# `make figure3` on two cores). A first guess, to be chosen later from the
-# measured speed-against-error front. Only the keys that differ from paper.
+# Default profile: a smaller version for a laptop. A first guess that the measured
+# front has not replaced (docs/convergence.md: no measured YADE scene is within 10 % of the
+# reference); `make figure3` on it took 142 min on two cores (estimate after the speed-ups:
+# 1.5-1.7 h), not the hour aimed at. Only the keys that differ from paper.
 profile: quick
 inherits: paper
 
