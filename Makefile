@@ -10,12 +10,17 @@ VENV       := .venv
 PY         := $(VENV)/bin/python
 RESULTS    ?= results
 CONFIG_DIR ?= configs
+# where the tests build the ci profile's inputs (empty: a folder under the system's temporary
+# directory, tests/conftest.py; TEST_RESULTS=results reuses the checkout's results/)
+TEST_RESULTS ?=
 R          := $(RESULTS)/$(PROFILE)
 CONFIG     := $(R)/config.json
 SUB        := $(MAKE) --no-print-directory PROFILE=$(PROFILE)
 # the Python-driven studies (validate, inbed, benchmark, convergence) build their solver commands in
 # analysis/solver.py from these, so RUN_PREFIX wraps their runs as it wraps `make runs`
 export YADE RUN_PREFIX
+# ... and write where make does (analysis.config.results_root)
+export INTRUDER_RESULTS := $(abspath $(RESULTS))
 # runs are independent: the verbs below run JOBS of them at once, nproc / drag.threads by
 # default, so runs do not oversubscribe the cores (override: JOBS=1)
 JOBS       ?= $(shell n=$$(( $$(nproc) / $(THREADS) )); [ $$n -ge 1 ] && echo $$n || echo 1)
@@ -142,12 +147,12 @@ inbed: config
 ## test: the test suite (installs everything first; uses the ci profile)
 test: setup
 	$(VENV)/bin/ruff check --no-cache .
-	$(PY) -m pytest -q tests
+	TEST_RESULTS=$(TEST_RESULTS) $(PY) -m pytest -q tests
 
 ## test-fast: only the tests that need no YADE run
 test-fast: setup
 	$(VENV)/bin/ruff check --no-cache .
-	$(PY) -m pytest -q -m "not yade and not liggghts and not slurm" tests
+	TEST_RESULTS=$(TEST_RESULTS) $(PY) -m pytest -q -m "not yade and not liggghts and not slurm" tests
 
 ## clean: remove results/$(PROFILE)
 clean:

@@ -27,7 +27,7 @@ import sys
 
 import pandas as pd
 
-from analysis.config import resolve
+from analysis.config import resolve, results_root
 from dragcore.files import write_if_changed
 from analysis import solver
 from analysis.pool import ROOT
@@ -76,7 +76,7 @@ def write_cfg(d, name, cfg):
 def plan(profile, d, steps, tiles, tiny):
     """[(case, bed label, threads, command, out_dir, result file)] for one repeat."""
     cfg = resolve(profile)
-    bed = os.path.join(ROOT, "results", profile, "bed", "bed.txt")
+    bed = os.path.join(results_root(), profile, "bed", "bed.txt")
     beds = {"default": bed} if tiny else {"default": bed, f"x{tiles[0]}x{tiles[1]}": tiled_bed(d, bed, *tiles)}
     base = write_cfg(d, "base", cfg)
     settle = "50" if tiny else "100"   # the cavity's first relaxation; the cost is measured after it
@@ -239,7 +239,7 @@ def main(argv=None):
             sys.exit(f"error: --{k.replace('_', '-')} {getattr(a, k)} is out of range (allowed: an integer >= 1)")
     if min(a.tiles) < 1 or a.tiles[0] * a.tiles[1] < 2:
         sys.exit(f"error: --tiles {a.tiles} out of range (allowed: integers >= 1, at least 2 tiles)")
-    d = a.out or os.path.join(ROOT, "results", a.profile, "benchmark")
+    d = a.out or os.path.join(results_root(), a.profile, "benchmark")
     os.makedirs(d, exist_ok=True)
     repeats = 1 if a.tiny else a.repeats
     steps = {"default": a.steps, f"x{a.tiles[0]}x{a.tiles[1]}": a.big_steps}

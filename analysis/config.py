@@ -388,13 +388,18 @@ def bed_key(cfg):
     return hashlib.sha1(text.encode()).hexdigest()[:10]
 
 
+def results_root():
+    """Where results go: $INTRUDER_RESULTS (the Makefile exports its RESULTS there, so a study run
+    by make writes where make does), else the checkout's results/."""
+    return os.environ.get("INTRUDER_RESULTS") or os.path.join(os.path.dirname(CONFIG_DIR), "results")
+
+
 def bed_dir(profile, cfg, beds_root):
     """Where the bed of `cfg` (the profile with a study's overrides) lives: the profile's own bed
     (`make bed`) when its bed keys are the profile's, else beds_root/<bed_key>/, a cache the
     studies share (a bed is built once for every study that needs it)."""
-    root = os.path.dirname(CONFIG_DIR)
     if bed_key(cfg) == bed_key(resolve(profile)):
-        return os.path.join(root, "results", profile, "bed")
+        return os.path.join(results_root(), profile, "bed")
     return os.path.join(beds_root, bed_key(cfg))
 
 

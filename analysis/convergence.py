@@ -25,7 +25,7 @@ import yaml
 
 from analysis import solver
 from analysis.benchmark import machine
-from analysis.config import ConfigError, bed_dir, bed_key, resolve
+from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root
 from dragcore.files import write_if_changed
 from analysis.pool import ROOT, read_run, run_all
 from analysis.reference import KEPT
@@ -353,14 +353,14 @@ def main(argv=None):
         unknown = set(a.variants) - {v["name"] for v in study["variants"]}
         if unknown:
             sys.exit(f"error: unknown variants {sorted(unknown)} (the study has {[v['name'] for v in study['variants']]})")
-    base = a.out or os.path.join(ROOT, "results", a.profile, "convergence")
+    base = a.out or os.path.join(results_root(), a.profile, "convergence")
     # the bed cache every study shares (results/beds/<bed key>/: the key hashes every bed input,
     # whatever the profile); a study written elsewhere (--out) keeps its own
-    beds_root = os.path.join(a.out, "beds") if a.out else os.path.join(ROOT, "results", "beds")
+    beds_root = os.path.join(a.out, "beds") if a.out else os.path.join(results_root(), "beds")
     prepared = prepare(a.profile, study, base, beds_root)
     # --variants: run only those; the report covers every variant with finished runs
     selected = [p for p in prepared if not a.variants or p[0]["name"] in a.variants]
-    stl = os.path.join(ROOT, "results", a.profile, "shapes", "sphere.stl")
+    stl = os.path.join(results_root(), a.profile, "shapes", "sphere.stl")
     if not os.path.isfile(stl):
         sys.exit(f"error: {stl} does not exist (make shapes PROFILE={a.profile})")
     failed = 0

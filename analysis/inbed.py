@@ -26,7 +26,7 @@ import sys
 import numpy as np
 import pandas as pd
 
-from analysis.config import ConfigError, resolve
+from analysis.config import ConfigError, resolve, results_root
 from analysis import solver
 from analysis.pool import ROOT, read_run, run_all
 from dragcore.steady import LOADING_D, loading_mean, over_realisations
@@ -272,7 +272,7 @@ def main(argv=None):
         _override(cfg, "study_velocities", a.study_velocities, 0, 100, "v")
     if a.mesh_dp is not None:
         _override(cfg, "mesh_dp", a.mesh_dp, 0.01, 1, "mesh edge (d_p)", lo_incl=True)
-    res = os.path.join(ROOT, "results", a.profile)
+    res = os.path.join(results_root(), a.profile)
     bed, stl = os.path.join(res, "bed", "bed.txt"), os.path.join(res, "shapes", "sphere.stl")
     for p, how in ((bed, "make bed"), (stl, "make shapes")):
         if not os.path.isfile(p):

@@ -27,7 +27,7 @@ import yaml
 
 from analysis import solver
 from analysis.benchmark import machine
-from analysis.config import ConfigError, bed_dir, bed_key, resolve, same_run_config
+from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root, same_run_config
 from dragcore.files import copy_atomic, write_if_changed
 from analysis.inbed import mesh_stl
 from analysis.pool import ROOT, read_run, run_all
@@ -274,8 +274,8 @@ def main(argv=None):
     ap.add_argument("--out")
     a = ap.parse_args(argv)
     study = load_study(a.study)
-    base = a.out or os.path.join(ROOT, "results", study["profile"], "reference", study["name"])
-    beds_root = os.path.join(a.out, "beds") if a.out else os.path.join(ROOT, "results", "beds")
+    base = a.out or os.path.join(results_root(), study["profile"], "reference", study["name"])
+    beds_root = os.path.join(a.out, "beds") if a.out else os.path.join(results_root(), "beds")
     cfg, p = prepare(study, base, beds_root)
     failed = 0
     if not a.report_only:

@@ -23,7 +23,7 @@ import sys
 import numpy as np
 import pandas as pd
 
-from analysis.config import ConfigError, resolve
+from analysis.config import ConfigError, resolve, results_root
 from analysis import solver as solver_cmd
 from analysis.pool import read_run, run_all
 from dragcore.files import write_if_changed
@@ -253,7 +253,7 @@ def main(argv=None):
         cfg = resolve(a.profile, overrides=over)
     except ConfigError as e:
         sys.exit(f"config error in profile {a.profile!r}: {e}")
-    res = os.path.join(ROOT, "results", a.profile)
+    res = os.path.join(results_root(), a.profile)
     base = os.path.abspath(a.out) if a.out else os.path.join(res, "validation")
     os.makedirs(base, exist_ok=True)
     cfg_path = os.path.join(base, "config.json")

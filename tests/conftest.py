@@ -1,15 +1,24 @@
+import hashlib
 import json
 import os
 import subprocess
+import tempfile
 
 import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-CI = os.path.join(ROOT, "results", "ci")
+# The tests write only under the system's temporary directory: the ci profile's pipeline products
+# (config, shapes, bed, runs, inbed: make targets, reused by the next test session on this machine,
+# one folder per checkout) and each test's own tmp_path. TEST_RESULTS=results reuses the checkout's.
+RESULTS = os.path.abspath(os.environ.get("TEST_RESULTS") or os.path.join(
+    tempfile.gettempdir(), "intruder-drag-tests-" + hashlib.sha1(ROOT.encode()).hexdigest()[:8]))
+os.environ["INTRUDER_RESULTS"] = RESULTS   # the studies the tests start directly write there too
+CI = os.path.join(RESULTS, "ci")
 
 
 def make(*targets, check=True):
-    p = subprocess.run(["make", "--no-print-directory", "PROFILE=ci", *targets], cwd=ROOT, capture_output=True, text=True)
+    p = subprocess.run(["make", "--no-print-directory", "PROFILE=ci", f"RESULTS={RESULTS}", *targets], cwd=ROOT,
+                       capture_output=True, text=True)
     if check and p.returncode:
         raise AssertionError(f"make {' '.join(targets)} failed:\n{p.stdout[-3000:]}\n{p.stderr[-3000:]}")
     return p

@@ -6,7 +6,7 @@ import os
 import numpy as np
 import pytest
 
-from conftest import ROOT, make
+from conftest import CI, make
 
 from dragcore import bedfile
 
@@ -16,8 +16,8 @@ pytestmark = pytest.mark.yade
 @pytest.fixture(scope="module")
 def bed(request):
     make("bed")
-    d = os.path.join(ROOT, "results", "ci", "bed")
-    cfg = json.load(open(os.path.join(ROOT, "results", "ci", "config.json")))
+    d = os.path.join(CI, "bed")
+    cfg = json.load(open(os.path.join(CI, "config.json")))
     return cfg, json.load(open(os.path.join(d, "bed_summary.json"))), bedfile.read_bed(os.path.join(d, "bed.txt"))
 
 
