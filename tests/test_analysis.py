@@ -233,15 +233,18 @@ def test_figure3_draws_every_point_and_the_fits_where_figure4_says(tmp_path, mon
         assert ys == pytest.approx(s.F0 + alpha * xs ** k, rel=1e-9)
 
 
+@pytest.mark.parametrize("overshoot", [0.0, 1e-3, 0.3])
 @pytest.mark.parametrize("interval_D", [0.02, 0.01, 0.025, 1 / 30])
-def test_loading_ramp_takes_the_rows_up_to_its_extent_whatever_the_record_interval(interval_D):
-    """One loading-ramp definition (validate and inbed): the rows whose x <= LOADING_D D, row
-    labels k * interval that land on the extent exactly included despite round-off."""
+def test_loading_ramp_takes_the_rows_up_to_its_extent_whatever_the_record_interval(interval_D, overshoot):
+    """One loading-ramp definition (validate and inbed): the rows up to LOADING_D D, the same rows
+    whether labelled k * interval exactly (LIGGGHTS, with round-off) or a little past it (YADE closes
+    a row at the first step beyond it: up to v dt, here up to 0.3 interval). Seen failing on CI with
+    an exact x <= extent rule: YADE's ramp lost its last row and read 21-27 % below LIGGGHTS'."""
     D = 0.02
     k = np.arange(1, 61)
-    x = k * interval_D * D
+    x = (k + overshoot) * interval_D * D
     F = k.astype(float)                        # row k carries F = k: the mean tells which rows
     n = int(math.floor(LOADING_D / interval_D + 1e-9))
     assert loading_mean(x, F, D) == pytest.approx(F[:n].mean(), rel=1e-15)
     assert loading_mean(x, F, D, extent_D=0.2) == pytest.approx(F[:int(math.floor(0.2 / interval_D + 1e-9))].mean())
-    assert math.isnan(loading_mean(x, F, D, extent_D=0.5 * interval_D))
+    assert math.isnan(loading_mean(x, F, D, extent_D=0.4 * interval_D))   # no row reaches it

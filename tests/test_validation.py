@@ -172,10 +172,11 @@ def test_a_killed_run_resumes_from_its_restart_file(ci_inputs, tmp_path):
     assert len(a) == len(b) and (a.x == b.x).all()
     k = int(round(m["resumed_from_steps"][0] / n_rec))          # rows before the restart: the same run
     assert (a.F_d[:k] == b.F_d[:k]).all()
-    # the first rows after it agree to round-off grown for a few hundred steps (measured: 7e-5 to
-    # 3e-4 of the peak over the first four rows); later the two part like twin realisations (6 % by
-    # 0.24 D further), as YADE's twins do, so only these rows can be held to the uninterrupted run.
-    # A mesh restored at the wrong place or lost contact histories show in the first row.
+    # the first rows after it agree to round-off grown for a few hundred steps, then the two part
+    # like twin realisations (6 % by 0.24 D further), as YADE's twins do. Measured, as a fraction of
+    # the peak, rows 1-4 after the restart: 7e-5, 7e-5, 3e-4, 2.5e-4 on one ci bed; 1.6e-4, 1.8e-4,
+    # 5.8e-4, 2.8e-3 on another (CI's). So the first two rows are held to 1e-3; a mesh restored at
+    # the wrong place or lost contact histories show there at order one.
     scale = a.F_d.abs().max()
-    assert (a.F_d[k:k + 4] - b.F_d[k:k + 4]).abs().max() < 1e-3 * scale
+    assert (a.F_d[k:k + 2] - b.F_d[k:k + 2]).abs().max() < 1e-3 * scale
     assert not work.exists()
