@@ -22,7 +22,7 @@ FACET_SUM_EVERY = 10  # raw-facet mode: Python sum over thousands of facets, eve
 
 
 class IntruderContact:
-    """What every mode answers; the defaults are the single mode's."""
+    """What every mode answers; the flags default to the single mode's values."""
     removes_spheres = True   # the spheres the intruder overlaps are taken out before the first step
     facets_collide = False   # facet bodies are drawn in the console; they collide only in "facets"
     proxy_collides = True    # the proxy meets the bed's spheres (its collision mask)
