@@ -1,6 +1,7 @@
 """Files a killed process never leaves half-written (stdlib only)."""
 import json
 import os
+import shutil
 
 
 def write_text_atomic(path, text):
@@ -25,6 +26,5 @@ def write_if_changed(path, text):
 
 def copy_atomic(src, dst):
     """Copy src to dst through dst.part: a killed copy never leaves a dst that looks complete."""
-    import shutil
     shutil.copyfile(src, dst + ".part")
     os.replace(dst + ".part", dst)

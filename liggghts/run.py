@@ -10,6 +10,7 @@ killed run resumes from the newest complete one (same config, bed, shape, veloci
 ranks), else it starts again.
 """
 import argparse
+import io
 import json
 import math
 import os
@@ -81,9 +82,12 @@ def read_rows(work, state):
         path = os.path.join(work, leg["force_file"])
         if not os.path.isfile(path) or os.path.getsize(path) == 0:
             continue
+        text = open(path).read()
+        # fix ave/time writes whole lines: a last line without its newline was cut by a kill
+        text = text[:text.rfind("\n") + 1]
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")    # a leg killed before its first row: a header only
-            data = np.loadtxt(path, comments="#", ndmin=2)
+            data = np.loadtxt(io.StringIO(text), comments="#", ndmin=2)
         if not len(data):
             continue
         for k in [k for k in by_step if k > leg["from_step"]]:
@@ -95,7 +99,8 @@ def read_rows(work, state):
 
 def usable_restart(work, state):
     """The newest restart file known complete: LIGGGHTS writes it at the end of its step, after
-    fix ave/time's row of that step, so a row of a later step proves it finished. Older ones go."""
+    fix ave/time's row of that step, so a row of a later step proves it finished. Older ones go
+    (a paper-box file is 46 MB; the running leg calls this too, so a run keeps one or two)."""
     steps = sorted(int(f.split(".")[1]) for f in os.listdir(work) if f.startswith("drive.") and f.endswith(".restart"))
     rows = read_rows(work, state)
     last = int(round(rows[-1][0])) if rows else -1
@@ -135,7 +140,7 @@ def run(cfg_path, bed, stl, velocity, out, law, shift_dp=0.0, progress=True, ran
     write_json_atomic(state_path, state)
     total = info["settle_steps"] + info["drive_steps"]
     t0 = time.time()
-    log = open(os.path.join(work, f"screen.{len(state['legs'])}.txt"), "w")
+    log = open(os.path.join(work, f"screen.{len(state['legs'])}.txt"), "w", buffering=1)   # line by line: readable while it runs
     p = subprocess.Popen(command(exe, ranks) + ["-in", deck_file, "-log", f"log.{len(state['legs'])}.liggghts"], cwd=work,
                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     prog = Progress(f"liggghts {law} v={velocity:g}", every=10.0)   # the scenes' ETA: the recent rate
@@ -149,6 +154,8 @@ def run(cfg_path, bed, stl, velocity, out, law, shift_dp=0.0, progress=True, ran
             saved = time.time()
             state["legs"][-1]["wall_s"] = saved - t0
             write_json_atomic(state_path, state)
+            if restart_every:
+                usable_restart(work, state)
         s = line.split()
         if s[:1] == ["Step"]:
             runs_seen += 1

@@ -180,3 +180,33 @@ def test_a_killed_run_resumes_from_its_restart_file(ci_inputs, tmp_path):
     scale = a.F_d.abs().max()
     assert (a.F_d[k:k + 2] - b.F_d[k:k + 2]).abs().max() < 1e-3 * scale
     assert not work.exists()
+
+
+def _leg_file(path, steps, cut=False, value=0.1):
+    text = "# Time-averaged data\n# TimeStep v_Fx\n" + "".join(f"{s} {s * value:.6g}\n" for s in steps)
+    path.write_text(text + ("12000 1.2" if cut else ""))   # a kill inside a write: no newline
+
+
+def test_rows_of_resumed_legs_replace_later_rows_and_drop_a_cut_line(tmp_path):
+    from liggghts.run import read_rows
+    _leg_file(tmp_path / "force.txt", [2000, 4000, 6000, 8000], cut=True)
+    _leg_file(tmp_path / "force.4000.txt", [6000, 8000, 10000], value=0.2)
+    state = {"legs": [{"from_step": -1, "force_file": "force.txt"}, {"from_step": 4000, "force_file": "force.4000.txt"}]}
+    rows = read_rows(str(tmp_path), state)
+    assert [int(r[0]) for r in rows] == [2000, 4000, 6000, 8000, 10000]
+    assert rows[2][1] == pytest.approx(1200.0)          # the resumed leg's row, not the killed leg's
+    assert read_rows(str(tmp_path), {"legs": state["legs"][:1]})[-1][0] == 8000   # the cut line is not a row
+
+
+def test_restart_files_are_pruned_to_the_newest_complete_one(tmp_path):
+    from liggghts.run import usable_restart
+    _leg_file(tmp_path / "force.txt", [2000, 4000, 6000, 8000])
+    for s in (2000, 4000, 6000, 8000):
+        (tmp_path / f"drive.{s}.restart").write_text("x")
+    state = {"legs": [{"from_step": -1, "force_file": "force.txt"}]}
+    step, path = usable_restart(str(tmp_path), state)
+    # 8000 has no later row yet (it may be half written): kept, not used; 6000 is used; older ones go
+    assert step == 6000 and path.endswith("drive.6000.restart")
+    assert sorted(p.name for p in tmp_path.glob("drive.*.restart")) == ["drive.6000.restart", "drive.8000.restart"]
+    (tmp_path / "force.txt").write_text("# header only\n")
+    assert usable_restart(str(tmp_path), state) == (None, None)
