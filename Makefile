@@ -28,7 +28,7 @@ JOBS       ?= $(shell n=$$(( $$(nproc) / $(THREADS) )); [ $$n -ge 1 ] && echo $$
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:
 .SECONDARY:
-.PHONY: help setup config shapes figure2 bed runs figure3 figures test test-fast benchmark convergence reference validate inbed clean
+.PHONY: help setup config shapes figure2 bed runs figure3 figures test test-fast benchmark convergence travel reference validate inbed clean
 
 ## help: list the targets (default)
 help:
@@ -129,6 +129,11 @@ benchmark: config
 convergence: config
 	@$(SUB) $(BED) $(R)/shapes/sphere.stl
 	$(PY) -m analysis.convergence --profile $(PROFILE) --jobs $$(nproc) $(CONV_ARGS)
+
+## travel: the travel and window knob, read from the profile's finished runs and the kept reference runs (configs/studies/travel.yaml; no new run beyond `runs`) -> results/<p>/travel/report.md
+travel: config
+	@$(SUB) -j$(JOBS) $(RUN_METAS)
+	$(PY) -m analysis.travel --config $(CONFIG) --runs reference --jobs $(JOBS) $(TRAVEL_ARGS)
 
 ## reference: the sphere in the paper's scene, LIGGGHTS on 2 MPI ranks, hours (configs/studies/reference.yaml; REF_ARGS=--keep stores it in reference/) -> results/paper/reference/report.md
 reference: setup

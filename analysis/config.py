@@ -214,6 +214,10 @@ def validate(cfg):
     travel = flat["drag.travel_D"]
     if not 0 <= w0 < w1 <= travel:
         raise ConfigError(f"drag.window_D = {[w0, w1]!r}: need 0 <= start < end <= drag.travel_D = {travel}")
+    rows = travel / flat["drag.record_interval_D"]
+    if abs(rows - round(rows)) > 1e-6 * max(rows, 1):   # the run ends on a row: else it stops short and writes nothing
+        raise ConfigError(f"drag.travel_D = {travel!r} is not a whole number of drag.record_interval_D = "
+                          f"{flat['drag.record_interval_D']!r} ({rows:.4g} rows; allowed: travel_D = k * record_interval_D)")
     if flat["drag.ramp_D"] > w0:
         raise ConfigError(f"drag.ramp_D = {flat['drag.ramp_D']!r}: the start-up ramp must end before the steady window "
                           f"(allowed: 0 <= drag.ramp_D <= drag.window_D[0] = {w0})")

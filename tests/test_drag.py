@@ -288,3 +288,23 @@ def test_lid_boundary_holds_the_pressure_at_rest_and_lets_the_bed_dilate(ci_inpu
               "--bench-steps", "1", "--settle-steps", "2000"])
     b = json.load(open(settle / "bench.json"))
     assert abs(b["lid_rise_dp"]) < 0.01
+
+
+def test_a_shorter_travel_is_the_first_rows_of_a_longer_run(ci_inputs, tmp_path):
+    """analysis/travel.py reads a shorter travel off a finished run's first rows: that is exact only
+    if nothing before x depends on how far the run goes. Checked bit for bit at one thread (YADE
+    is reproducible there), the single contact on the rough shape, 3 m/s, 0.2 D against 0.4 D."""
+    cfg_p, bed, shapes = ci_inputs
+    stl = os.path.join(shapes, "df2.6_rr0.2_s1.stl")
+    D = json.load(open(cfg_p))["derived"]["D"]
+    out = {}
+    for travel_D in (0.2, 0.4):   # whole numbers of ci's 0.02 D rows (the config requires it)
+        c = json.load(open(cfg_p))
+        c["drag"].update(travel_D=travel_D, window_D=[0.05, travel_D])
+        c["derived"].update(travel=travel_D * D, window=[0.05 * D, travel_D * D])
+        cp = tmp_path / f"t{travel_D}.json"; cp.write_text(json.dumps(c))
+        run_yade(["yade_scripts/drag.py", cp, bed, stl, "3.0", tmp_path / f"t{travel_D}"], timeout=1200)
+        out[travel_D] = pd.read_csv(tmp_path / f"t{travel_D}" / "force.csv")
+    short, long_ = out[0.2], out[0.4]
+    assert len(long_) > len(short) >= 5
+    assert short.equals(long_.iloc[:len(short)].reset_index(drop=True))
