@@ -1,7 +1,7 @@
 # Default profile: a smaller version for a laptop. A first guess that the measured
 # front has not replaced (docs/convergence.md: no measured YADE scene is within 10 % of the
-# reference); `make figure3` on it took 142 min on two cores (estimate after the speed-ups:
-# 1.5-1.7 h), not the hour aimed at. Only the keys that differ from paper.
+# reference); `make figure3` on it takes 105 min from a clean clone on two cores (measured in
+# session 8), not the hour aimed at. Only the keys that differ from paper.
 profile: quick
 inherits: paper
 
