@@ -128,7 +128,8 @@ def summarise(df):
 
 
 def makespan(walls, jobs):
-    """Longest-first list scheduling on `jobs` slots: what make -j runs the walls in (an estimate)."""
+    """Longest-first list scheduling on `jobs` slots: an estimate of a sweep's wall time. make -j
+    takes the runs in its own order, so it can be longer (quick: 86 min estimated, 91 measured)."""
     slots = [0.0] * max(jobs, 1)
     for w in sorted(walls, reverse=True):
         heapq.heappush(slots, heapq.heappop(slots) + w)
