@@ -30,7 +30,7 @@ import pandas as pd
 import yaml
 
 from analysis.config import run_list
-from analysis.pool import ROOT
+from analysis.pool import ROOT, read_run
 from dragcore.files import write_text_atomic
 from dragcore.steady import is_steady, steady_mean, window_trend
 
@@ -56,14 +56,6 @@ def load_study(path):
             sys.exit(f"error: {path}: candidate {name}: window_D = {w!r} (allowed: [start, end] with "
                      f"0 <= start < end <= travel_D = {t})")
     return cands
-
-
-def read_run(d):
-    """(meta, force rows) of a finished run folder (meta.json is written last), else None."""
-    mp, fp = os.path.join(d, "meta.json"), os.path.join(d, "force.csv")
-    if not (os.path.isfile(mp) and os.path.isfile(fp)):
-        return None
-    return json.load(open(mp)), pd.read_csv(fp)
 
 
 def found_runs(root):
