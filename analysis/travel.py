@@ -25,14 +25,13 @@ import math
 import os
 import sys
 
-import numpy as np
 import pandas as pd
 import yaml
 
 from analysis.config import run_list
 from analysis.pool import ROOT, read_run
 from dragcore.files import write_text_atomic
-from dragcore.steady import is_steady, steady_mean, window_trend
+from dragcore.steady import is_steady, rows_through, steady_mean, window_trend
 
 STUDY = os.path.join(ROOT, "configs", "studies", "travel.yaml")
 
@@ -74,11 +73,9 @@ def shape_of(meta):
 
 
 def drive_steps_to(h, x_end):
-    """Fraction of the drive's steps spent up to x_end (rows count within half an interval, as
-    loading_mean: a YADE row is labelled up to v dt past its nominal x)."""
-    x, steps = h["x"].to_numpy(float), h["steps"].to_numpy(float)
-    half = 0.5 * float(np.median(np.diff(x))) if len(x) > 1 else 0.0
-    return float(steps[x <= x_end + half].sum() / steps.sum())
+    """Fraction of the drive's steps spent in the rows up to x_end (dragcore.steady.rows_through)."""
+    steps = h["steps"].to_numpy(float)
+    return float(steps[rows_through(h["x"], x_end)].sum() / steps.sum())
 
 
 def compare(meta, h, cand, source, label):

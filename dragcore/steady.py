@@ -78,12 +78,18 @@ def window_trend(x, F, weights, window, blocks=BLOCKS):
 LOADING_D = 0.1
 
 
-def loading_mean(x, F, D, extent_D=LOADING_D):
-    """Mean F_d over the rows up to x = extent_D * D. Rows are equal intervals of travel; a YADE row
-    is labelled with the displacement at the step that closed it (up to v dt past the nominal
-    k * interval), a LIGGGHTS row with k * interval exactly, so a row counts when its x is within
-    half an interval of the extent: both solvers then average the same rows."""
-    x, F = np.asarray(x, float), np.asarray(F, float)
+def rows_through(x, x_end):
+    """The rows up to x_end. Rows are equal intervals of travel; a YADE row is labelled with the
+    displacement at the step that closed it (up to v dt past the nominal k * interval), a LIGGGHTS
+    row with k * interval exactly, so a row counts when its x is within half an interval of x_end:
+    both solvers then take the same rows."""
+    x = np.asarray(x, float)
     half = 0.5 * float(np.median(np.diff(x))) if len(x) > 1 else 0.0
-    m = x <= extent_D * D + half
+    return x <= x_end + half
+
+
+def loading_mean(x, F, D, extent_D=LOADING_D):
+    """Mean F_d over the rows up to x = extent_D * D (rows_through)."""
+    F = np.asarray(F, float)
+    m = rows_through(x, extent_D * D)
     return float(F[m].mean()) if m.any() else float("nan")
