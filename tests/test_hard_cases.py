@@ -39,27 +39,26 @@ def test_ten_metres_per_second(ci_inputs, tmp_path, contact):
         assert ic["max_overlap"] < MAX_OVERLAP_DP * d_p, ic["max_overlap"] / d_p
 
 
-# the reference's base bed, kept in the repository: 15 x 12.5 x 30 d_p built at 1 kPa under Table 1's
-# E = 1e10 (reference/beds/<key>/bed_summary.json), so Table 1's stiffness needs no bed build here
-KEPT_BED = os.path.join(ROOT, "reference", "beds", open(os.path.join(ROOT, "reference", "paper_sphere", "bed_key")).read().strip())
-
-
 def test_ten_metres_per_second_at_table1_stiffness(ci_inputs, tmp_path):
     """10 m/s at Table 1's E = 1e10 and dt = 1e-7 s (the paper profile on the reference's kept base
     bed), the roughest ci shape through the single contact, 0.3 D: stable, nothing through the
     intruder, and the overlap far below E = 1e8's 0.11 d_p: the impact estimate v sqrt(m/k) falls
     as E^-1/2, so 0.011 d_p expected; the bound is 0.025 d_p. Measured: 0.0099 d_p (x11 below
     E = 1e8's), F_d 6,594 +- 150 N over 0.1-0.3 D (a transient window), 123 s on one core."""
-    from analysis.config import resolve
+    from analysis.config import bed_key, resolve
     _, _, shapes = ci_inputs
     cfg = resolve("paper", overrides={"bed.size_dp": [15, 12.5, 30], "drag.settle_damping": 0.0, "drag.travel_D": 0.3,
                                       "drag.window_D": [0.1, 0.3], "drag.velocities": [10.0], "drag.threads": 1})
     assert cfg["material"]["young"] == 1e10 and cfg["derived"]["dt"] == 1e-7
-    bed_e = json.load(open(os.path.join(KEPT_BED, "bed_summary.json")))["young_final"]
+    # the reference's base bed, kept in the repository under this config's bed key (the reference
+    # finds it the same way): built at 1 kPa under Table 1's E, so no bed build here
+    kept_bed = os.path.join(ROOT, "reference", "beds", bed_key(cfg))
+    assert os.path.isfile(os.path.join(kept_bed, "bed.txt")), f"no kept bed for this config's key in {kept_bed}"
+    bed_e = json.load(open(os.path.join(kept_bed, "bed_summary.json")))["young_final"]
     assert bed_e == cfg["material"]["young"], "the kept bed must be Table 1's stiffness"
     cp = tmp_path / "cfg.json"; cp.write_text(json.dumps(cfg))
     out = tmp_path / "run"
-    run_yade(["yade_scripts/drag.py", cp, os.path.join(KEPT_BED, "bed.txt"), os.path.join(shapes, "df2.6_rr0.2_s1.stl"),
+    run_yade(["yade_scripts/drag.py", cp, os.path.join(kept_bed, "bed.txt"), os.path.join(shapes, "df2.6_rr0.2_s1.stl"),
               "10.0", out], timeout=1800)
     m = json.load(open(out / "meta.json"))
     h = pd.read_csv(out / "force.csv")
