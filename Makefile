@@ -28,7 +28,7 @@ JOBS       ?= $(shell n=$$(( $$(nproc) / $(THREADS) )); [ $$n -ge 1 ] && echo $$
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:
 .SECONDARY:
-.PHONY: help setup config shapes figure2 bed runs figure3 figures test test-fast benchmark convergence travel reference validate inbed clean
+.PHONY: help setup config shapes figure2 bed runs seed figure3 figures test test-fast benchmark convergence travel reference validate inbed clean
 
 ## help: list the targets (default)
 help:
@@ -106,6 +106,12 @@ $(R)/runs/%/meta.json: $(BED) $(R)/config.runs.json dragcore/steady.py yade_scri
 	  --shift-dp $(patsubst x%,%,$(word 1,$(subst _, ,$(word 3,$(subst /, ,$*))))) \
 	  --shift-y-dp $(patsubst y%,%,$(word 2,$(subst _, ,$(word 3,$(subst /, ,$*)))))
 	@$(PY) -m analysis.sweep $(CONFIG) $(R) --jobs $(JOBS)
+
+## seed: copy kept runs of the same run config into the profile instead of recomputing them (SEED_FROM=reference/quick_figure3; after the bed) -> runs/seeded.csv
+SEED_FROM ?= reference/quick_figure3
+seed: config
+	@$(SUB) $(BED) $(STLS)
+	$(PY) -m analysis.seed --config $(CONFIG) --results $(R) --from $(SEED_FROM)
 
 ## figure3: F_d histories and mean drag against velocity (the headline result)
 figure3: config

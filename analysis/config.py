@@ -334,8 +334,10 @@ def run_list(cfg):
 ADDED_KEYS = {"drag.ramp_D": 0.0}
 
 
-def same_run_config(kept, cfg):
-    """True when a kept run's config is this config, allowing for ADDED_KEYS missing from the kept one."""
+def same_run_config(kept, cfg, stage=None):
+    """True when a kept run's config is this config, allowing for ADDED_KEYS missing from the kept one;
+    with `stage` ("runs"), only the keys that stage reads are compared (a run of another profile
+    with the same run keys is the same run)."""
     kept = copy.deepcopy(kept)
     for key, neutral in ADDED_KEYS.items():
         *path, last = key.split(".")
@@ -343,7 +345,12 @@ def same_run_config(kept, cfg):
         for part in path:
             node = node.setdefault(part, {})
         node.setdefault(last, neutral)
-    return kept == cfg
+    if stage is None:
+        return kept == cfg
+    try:
+        return _pick(kept, STAGE_KEYS[stage]) == _pick(cfg, STAGE_KEYS[stage])
+    except KeyError:        # a kept config without one of the stage's keys is not this run
+        return False
 
 
 def resolve(name, config_dir=None, overrides=None):

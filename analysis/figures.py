@@ -13,6 +13,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from scipy import stats
 
 from . import fits, results
 
@@ -173,7 +174,10 @@ def summary(cfg, table, ftab, cdt, missing, path):
     nmin = int(table["n"].min())
     if nmin > 1:
         L.append(f"Each point is the mean over {nmin}-{int(table['n'].max())} realisations (the bed shifted periodically); "
-                 "error bars and fit weights are the standard error over them (runs: figures/runs.csv).")
+                 "error bars and fit weights are the standard error over them (runs: figures/runs.csv)"
+                 + (f", which has {nmin - 1} degree(s) of freedom: a 95 % interval is "
+                    f"± {stats.t.ppf(0.975, nmin - 1):.1f} SE." if nmin < 6 else "."))
+        L.append(spread_line(table))
     else:
         L.append("Points with one realisation carry that run's block standard error, which understates the realisation "
                  "spread several times on the small beds (docs/convergence.md): set drag.shifts_x_dp for more.")
@@ -223,6 +227,18 @@ def summary(cfg, table, ftab, cdt, missing, path):
     with open(tmp, "w") as fh:
         fh.write("\n".join(L) + "\n")
     os.replace(tmp, path)
+
+
+def spread_line(table):
+    """How far one run's block SE understates the spread over realisations, point by point."""
+    t = table[table["n"] > 1]
+    ratio = (t["F_d_sd"] / t["F_d_block_se"]).replace([np.inf, -np.inf], np.nan).dropna()
+    if ratio.empty:
+        return "Spread over realisations: no point with two or more."
+    return (f"Spread over realisations against one run's block SE: the SD over realisations is "
+            f"{ratio.median():.2g}× the runs' block SE (median over {len(ratio)} points; range "
+            f"{ratio.min():.2g}–{ratio.max():.2g}×); F_d moves by {(t['F_d_sd'] / t['F_d']).median():.0%} "
+            f"(median SD / mean) between realisations.")
 
 
 def shape_effect_row(table, yn):

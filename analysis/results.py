@@ -56,11 +56,13 @@ def aggregate(runs):
         mean, se, sd, many = over_realisations(g.F_d, g.F_d_se)
         out.append({"shape": shape, "D_f": g.D_f.iloc[0], "R_r": g.R_r.iloc[0], "seed": g.seed.iloc[0], "v": v, "n": len(g),
                     "F_d": mean, "F_d_se": se, "F_d_sd": sd,
+                    # the runs' own block SE (rms): what one realisation would claim, beside the spread
+                    "F_d_block_se": float((g.F_d_se.astype(float) ** 2).mean() ** 0.5),
                     "se_kind": "realisations" if many else "block",
                     "A_p": g.A_p.iloc[0], "wall_time_s": float(g.wall_time_s.sum()),
                     "us_per_particle_step": float(g.us_per_particle_step.mean()), "particles": g.particles.iloc[0],
                     "removed": g.removed.iloc[0], "trend_rel": float(g.trend_rel.mean()),
                     "not_steady": int((~g.steady.astype(bool)).sum()), "steady": bool(g.steady.astype(bool).all())})
-    return pd.DataFrame(out, columns=["shape", "D_f", "R_r", "seed", "v", "n", "F_d", "F_d_se", "F_d_sd", "se_kind", "A_p",
+    return pd.DataFrame(out, columns=["shape", "D_f", "R_r", "seed", "v", "n", "F_d", "F_d_se", "F_d_sd", "F_d_block_se", "se_kind", "A_p",
                                       "wall_time_s", "us_per_particle_step", "particles", "removed", "trend_rel",
                                       "not_steady", "steady"])

@@ -140,6 +140,12 @@ def test_points_are_means_over_realisations_with_their_spread(tmp_path):
         F = np.array(truth[(r.shape, r.v)])
         assert r.F_d == pytest.approx(F.mean()) and r.F_d_se == pytest.approx(F.std(ddof=1) / math.sqrt(3))
     assert len(pd.read_csv(R / "figures" / "runs.csv")) == 3 * len(truth)
+    assert np.allclose(t.F_d_block_se, 0.01)
+    assert figures.main(["--config", str(cfg_path), "--results", str(R)]) == 0   # summary.md: the spread said
+    ratio = np.median([np.std(F, ddof=1) / 0.01 for F in truth.values()])
+    s = (R / "summary.md").read_text()
+    assert f"the SD over realisations is {ratio:.2g}× the runs' block SE" in s
+    assert "2 degree(s) of freedom: a 95 % interval is ± 4.3 SE" in s
     f = figures.fit_table(t).set_index("shape")
     assert f.loc["sphere", "F0"] == pytest.approx(t[(t["shape"] == "sphere") & (t.v == 0.1)].F_d.iloc[0])
     assert f.loc["sphere", "F0_se"] == pytest.approx(t[(t["shape"] == "sphere") & (t.v == 0.1)].F_d_se.iloc[0])
