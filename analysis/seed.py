@@ -1,6 +1,6 @@
 """Copy kept drag runs into a profile's results instead of recomputing them.
 
-    python -m analysis.seed --config results/<p>/config.json --results results/<p> --from reference/quick_figure3
+    python -m analysis.seed --config results/<p>/config.json --results results/<p> --from reference/quick_figure3 [DIR ...]
 
 A kept run (FROM/runs/<shape>/v<v>/x<sx>_y<sy>/{force.csv, meta.json}) is copied into the profile
 only when it is one of the profile's runs and every config key a run reads (analysis.config
@@ -57,34 +57,37 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--config", required=True, help="the profile's effective config (results/<p>/config.json)")
     ap.add_argument("--results", required=True, help="the profile's results folder (results/<p>)")
-    ap.add_argument("--from", dest="src", required=True, help="a folder of kept runs (with runs/ below it)")
+    ap.add_argument("--from", dest="src", nargs="+", required=True,
+                    help="folders of kept runs (runs/ below each; the first that holds a run gives it)")
     a = ap.parse_args(argv)
-    if not os.path.isdir(os.path.join(a.src, "runs")):
-        sys.exit(f"error: --from {a.src!r}: no runs/ folder there (expected FROM/runs/<shape>/v<v>/x<sx>_y<sy>/)")
+    for src in a.src:
+        if not os.path.isdir(os.path.join(src, "runs")):
+            sys.exit(f"error: --from {src!r}: no runs/ folder there (expected FROM/runs/<shape>/v<v>/x<sx>_y<sy>/)")
     bed_summary = os.path.join(a.results, "bed", "bed_summary.json")
     if not os.path.isfile(os.path.join(a.results, "bed", "bed.txt")):
         sys.exit(f"error: {a.results}/bed/bed.txt does not exist: build the bed first (make bed), "
                  "or the Makefile would redo every copied run once it is built")
     with open(a.config) as fh:
         cfg = json.load(fh)
-    kept_bed = os.path.join(a.src, "bed_summary.json")
-    on_this_bed = (os.path.isfile(kept_bed) and
-                   same_bed(json.load(open(kept_bed)), json.load(open(bed_summary))))
-    bed_note = "this bed" if on_this_bed else "another build of this bed config"
     copied, skipped = [], []
-    for rid, kept, reason in plan(cfg, a.results, a.src):
-        if reason:
-            if reason != "not kept":
-                skipped.append((rid, reason))
-            continue
-        dst = os.path.join(a.results, "runs", rid)
-        os.makedirs(dst, exist_ok=True)
-        for f in ("force.csv", "meta.json"):        # meta.json last: the run's done marker
-            copy_atomic(os.path.join(kept, f), os.path.join(dst, f))
-        m = json.load(open(os.path.join(dst, "meta.json")))
-        copied.append({"run": rid, "source": os.path.relpath(kept), "source_commit": m.get("provenance", {}).get("git_commit"),
-                       "source_host": m.get("provenance", {}).get("host"), "bed": bed_note})
-        print(f"[seed] {rid} from {os.path.relpath(kept)} (kept, ran on {bed_note})")
+    for src in a.src:
+        kept_bed = os.path.join(src, "bed_summary.json")
+        on_this_bed = (os.path.isfile(kept_bed) and
+                       same_bed(json.load(open(kept_bed)), json.load(open(bed_summary))))
+        bed_note = "this bed" if on_this_bed else "another build of this bed config"
+        for rid, kept, reason in plan(cfg, a.results, src):
+            if reason:
+                if reason not in ("not kept", "already done here"):
+                    skipped.append((rid, reason))
+                continue
+            dst = os.path.join(a.results, "runs", rid)
+            os.makedirs(dst, exist_ok=True)
+            for f in ("force.csv", "meta.json"):        # meta.json last: the run's done marker
+                copy_atomic(os.path.join(kept, f), os.path.join(dst, f))
+            m = json.load(open(os.path.join(dst, "meta.json")))
+            copied.append({"run": rid, "source": os.path.relpath(kept), "source_commit": m.get("provenance", {}).get("git_commit"),
+                           "source_host": m.get("provenance", {}).get("host"), "bed": bed_note})
+            print(f"[seed] {rid} from {os.path.relpath(kept)} (kept, ran on {bed_note})")
     for rid, reason in skipped:
         print(f"[seed] {rid}: not copied ({reason})")
     log = os.path.join(a.results, "runs", "seeded.csv")
@@ -95,7 +98,7 @@ def main(argv=None):
         w.writeheader()
         w.writerows(old + copied)
         write_text_atomic(log, buf.getvalue())
-    print(f"[seed] {len(copied)} run(s) copied from {a.src}, {len(skipped)} not copied; the rest are computed by make runs")
+    print(f"[seed] {len(copied)} run(s) copied from {' '.join(a.src)}, {len(skipped)} not copied; the rest are computed by make runs")
 
 
 if __name__ == "__main__":

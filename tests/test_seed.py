@@ -89,3 +89,20 @@ def test_no_bed_yet_is_refused_before_copying(tmp_path):
     p = seed(kept, res)
     assert p.returncode != 0 and "bed.txt does not exist" in p.stderr
     assert not os.path.exists(os.path.join(res, "runs"))
+
+
+def test_two_kept_folders_fill_the_two_realisations(tmp_path):
+    kept, res = setup(tmp_path, resolve("quick"))
+    second = str(tmp_path / "kept2")
+    r2 = resolve("quick-r2")
+    for shape, v, sx, sy, rid in run_list(r2):
+        if sx == 10.0:
+            kept_run(second, r2, shape, v, sx, rid)
+    json.dump(dict(BED, phi_interior=0.5959), open(os.path.join(second, "bed_summary.json"), "w"))
+    p = subprocess.run([sys.executable, "-m", "analysis.seed", "--config", os.path.join(res, "config.json"),
+                        "--results", res, "--from", kept, second], cwd=ROOT, capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert "36 run(s) copied" in p.stdout and "not copied (" not in p.stdout
+    log = {row["run"]: row["bed"] for row in csv.DictReader(open(os.path.join(res, "runs", "seeded.csv")))}
+    assert len(log) == 36
+    assert log["sphere/v1/x0_y0"] == "this bed" and log["sphere/v1/x10_y0"] == "another build of this bed config"
