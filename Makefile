@@ -28,7 +28,7 @@ JOBS       ?= $(shell n=$$(( $$(nproc) / $(THREADS) )); [ $$n -ge 1 ] && echo $$
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:
 .SECONDARY:
-.PHONY: help setup config shapes figure2 bed runs seed figure3 figures test test-fast benchmark convergence travel reference validate inbed clean
+.PHONY: help setup config shapes figure2 bed runs seed figure3 figures test test-fast benchmark convergence mesh travel reference validate inbed clean
 
 ## help: list the targets (default)
 help:
@@ -135,6 +135,11 @@ benchmark: config
 convergence: config
 	@$(SUB) $(BED) $(R)/shapes/sphere.stl
 	$(PY) -m analysis.convergence --profile $(PROFILE) --jobs $$(nproc) $(CONV_ARGS)
+
+## mesh: the intruder's mesh edge knob (configs/studies/mesh.yaml): the sphere and the roughest shape at 0.2-0.025 d_p, single contact, on the profile's bed -> results/<p>/mesh/report.md
+mesh: config
+	@$(SUB) $(BED)
+	$(PY) -m analysis.meshstudy --profile $(PROFILE) --jobs $$(nproc) $(MESH_ARGS)
 
 ## travel: the travel and window knob, read from the profile's finished runs and the kept reference runs (configs/studies/travel.yaml; no new run beyond `runs`) -> results/<p>/travel/report.md
 travel: config

@@ -1,5 +1,6 @@
 """Stability on hard cases (issue 15, item 6), sized for CI on the ci bed: the fastest velocity of
-Table 1 and a time step above the stability limit. The stated bounds: no non-finite force, no
+Table 1, a time step above the stability limit, the impulsive against the ramped start and the
+roughest shape at the finest mesh. The stated bounds: no non-finite force, no
 sphere missed by the contact search, no sphere through the intruder (the largest intruder-sphere
 overlap below a quarter of d_p, half a radius), and an unstable integration stopped by the
 watchdog with a message and no result files.
@@ -11,6 +12,8 @@ Table 1's E = 1e10 (the kept reference bed) it is 0.0099 d_p."""
 import json
 import math
 import os
+import subprocess
+import sys
 
 import pandas as pd
 import pytest
@@ -120,3 +123,32 @@ def test_impulsive_and_ramped_start_give_the_same_window_mean(ci_inputs, tmp_pat
           f"{mr['F_d_stderr']:.2g} N ({100 * rel:+.1f} %); first 0.1 D: impulsive {hi.F_d[hi.x <= 0.1 * D].mean():.4g} N, "
           f"ramped {hr.F_d[hr.x <= 0.1 * D].mean():.4g} N")
     assert abs(rel) < 0.5
+
+
+def test_roughest_shape_at_the_finest_mesh(ci_inputs, tmp_path):
+    """The roughest ci shape at 0.05 d_p (81,920 faces) against Table 1's 0.1 d_p (20,480), single
+    contact, 3 m/s on the ci bed, through analysis.meshstudy (its machinery checked on the way), over
+    the loading ramp (0.2 D), where the two meshes compare paired and reproducibly (two starts 4 um
+    apart agree within 1 % there); past it the histories part chaotically and the largest overlap of
+    a run is an extreme of the jammed bed's load, not of the mesh (over 0.6 D: 0.064 and 0.097 d_p).
+    Bounds: finite forces, no sphere missed or pair dropped, no sphere centre through the surface
+    (largest overlap below r/2), and no mesh-made spike: the finer mesh's largest overlap within
+    1.5x and its largest row-to-row jump of F_d (relative to the median jump) within 2x the 0.1 d_p
+    mesh's. Measured over 0.2 D (docs/convergence.md): overlaps 0.040 and 0.042 d_p, largest jumps
+    46 and 56 N; the finer mesh reads 13-18 % lower in the ramp (a mesh effect on the rough shape,
+    not a spike)."""
+    study = tmp_path / "mesh.yaml"
+    study.write_text("shapes: [df2.6_rr0.2_s1]\nmeshes_dp: [0.1, 0.05]\nvelocities: [3.0]\nshifts_x_dp: [0.0]\n"
+                     "record_interval_D: 0.005\ntravel_D: 0.2\nwindow_D: [0.1, 0.2]\n")
+    p = subprocess.run([sys.executable, "-m", "analysis.meshstudy", "--profile", "ci", "--study", str(study),
+                        "--out", str(tmp_path / "mesh"), "--jobs", "2"], cwd=ROOT, capture_output=True, text=True, timeout=1800)
+    assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:]
+    df = pd.read_csv(tmp_path / "mesh" / "mesh.csv").set_index("mesh_dp")
+    print(df[["faces", "F_load", "F_early", "F_window", "max_overlap_dp", "max_jump_N", "max_jump_rel", "multi_patch_steps"]])
+    assert set(df.index) == {0.1, 0.05} and df.loc[0.05, "faces"] > 3 * df.loc[0.1, "faces"]
+    assert df.finite.all() and (df.missed == 0).all() and (df.dropped_pairs == 0).all()
+    assert (df.max_overlap_dp < MAX_OVERLAP_DP).all()
+    assert df.loc[0.05, "max_overlap_dp"] < 1.5 * df.loc[0.1, "max_overlap_dp"]
+    assert df.loc[0.05, "max_jump_rel"] < 2 * df.loc[0.1, "max_jump_rel"]
+    assert (tmp_path / "mesh" / "report.md").read_text().count("| df2.6_rr0.2_s1 |") == 2
+    assert (tmp_path / "mesh" / "mesh.png").stat().st_size > 10000
