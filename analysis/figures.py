@@ -95,7 +95,12 @@ def figure3(cfg, table, hist, missing, out_dir, ftab):
     b.set_xlabel("v (m/s)")
     nmin, nmax = int(table["n"].min()), int(table["n"].max())
     n_txt = f"{nmin}" if nmin == nmax else f"{nmin}-{nmax}"
-    b.set_ylabel(f"mean F_d (N), ± SE over {n_txt} realisations" if nmin > 1 else "mean F_d (N), ± one run's block SE")
+    if nmin > 1:
+        b.set_ylabel(f"mean F_d (N), ± SE over {n_txt} realisations")
+    elif nmax > 1:       # some points have one realisation: theirs is that run's block SE
+        b.set_ylabel(f"mean F_d (N), ± SE over {nmax} realisations\n(points with one: its block SE)", fontsize=8)
+    else:
+        b.set_ylabel("mean F_d (N), ± one run's block SE")
     b.set_title("(b) mean drag, Eq. 2 (--) and Eq. 3 (:); hollow: not steady in the window", fontsize=9)
     b.legend(fontsize=6, ncol=2)
     ins = b.inset_axes([0.12, 0.5, 0.35, 0.35])
@@ -165,10 +170,11 @@ def figure5(cfg, table, missing, out_dir):
 def summary(cfg, table, ftab, cdt, missing, path):
     """The paper's claims, each checked in numbers on this profile."""
     L = [f"# Summary - profile `{cfg['profile']}`", ""]
-    L.append(f"Runs: {len(table)} finished, {len(missing)} missing" + (f" ({', '.join(missing)})" if missing else "") + ".")
+    L.append(f"Runs: {int(table['n'].sum())} finished ({len(table)} points), {len(missing)} missing"
+             + (f" ({', '.join(missing)})" if missing else "") + ".")
     L.append(f"F_0 is taken at the profile's lowest velocity, {min(cfg['drag']['velocities']):g} m/s (the paper: 0.01 m/s).")
     ns = table[~table["steady"].astype(bool)]
-    L.append(f"Steady window: {len(table) - len(ns)} of {len(table)} runs steady; not steady (F_d changes by more than "
+    L.append(f"Steady window: {len(table) - len(ns)} of {len(table)} points steady (every realisation); not steady (a realisation's F_d changes by more than "
              f"10 % over the window at more than 3 SE of its trend, hollow in Figure 3): "
              + (", ".join(f"{r.shape} v={r.v:g} ({r.trend_rel:+.0%})" for r in ns.itertuples()) or "none") + ".")
     nmin = int(table["n"].min())
@@ -177,6 +183,13 @@ def summary(cfg, table, ftab, cdt, missing, path):
                  "error bars and fit weights are the standard error over them (runs: figures/runs.csv)"
                  + (f", which has {nmin - 1} degree(s) of freedom: a 95 % interval is "
                     f"± {stats.t.ppf(0.975, nmin - 1):.1f} SE." if nmin < 6 else "."))
+        L.append(spread_line(table))
+    elif int(table["n"].max()) > 1:
+        many = table[table["n"] > 1]
+        L.append(f"{len(many)} of {len(table)} points are means over {int(many['n'].min())}-{int(many['n'].max())} "
+                 "realisations (the bed shifted periodically; error bar and fit weight: the SE over them, with "
+                 f"{int(many['n'].min()) - 1} degree(s) of freedom at the least); the other {len(table) - len(many)} have one "
+                 "run, whose block SE understates the realisation spread (runs: figures/runs.csv).")
         L.append(spread_line(table))
     else:
         L.append("Points with one realisation carry that run's block standard error, which understates the realisation "

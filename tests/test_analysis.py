@@ -254,3 +254,22 @@ def test_loading_ramp_takes_the_rows_up_to_its_extent_whatever_the_record_interv
     assert loading_mean(x, F, D) == pytest.approx(F[:n].mean(), rel=1e-15)
     assert loading_mean(x, F, D, extent_D=0.2) == pytest.approx(F[:int(math.floor(0.2 / interval_D + 1e-9))].mean())
     assert math.isnan(loading_mean(x, F, D, extent_D=0.4 * interval_D))   # no row reaches it
+
+
+def test_a_sweep_with_some_second_realisations_says_which_points_have_them(tmp_path):
+    """quick-r2 part-way: the rough shapes have both realisations, the sphere only the first. Each
+    point says what its error bar is; the run count is of runs, not points."""
+    import shutil
+    cfg = resolve("quick", overrides={"drag.shifts_x_dp": [0.0, 10.0]})
+    R = _fake_results(tmp_path, cfg)
+    for v in cfg["drag"]["velocities"]:
+        shutil.rmtree(R / "runs" / "sphere" / velocity_tag(v) / "x10_y0")
+    cfg_path = tmp_path / "config.json"
+    cfg_path.write_text(json.dumps(cfg))
+    assert figures.main(["--config", str(cfg_path), "--results", str(R)]) == 0
+    t = pd.read_csv(R / "figures" / "figure3.csv")
+    assert set(t[t["shape"] == "sphere"].n) == {1} and set(t[t["shape"] != "sphere"].n) == {2}
+    assert set(t[t["shape"] == "sphere"].se_kind) == {"block"}
+    s = (R / "summary.md").read_text()
+    assert "Runs: 30 finished (18 points), 6 missing" in s
+    assert "12 of 18 points are means over 2-2 realisations" in s and "the other 6 have one run" in s
