@@ -107,8 +107,8 @@ $(R)/runs/%/meta.json: $(BED) $(R)/config.runs.json dragcore/steady.py yade_scri
 	  --shift-y-dp $(patsubst y%,%,$(word 2,$(subst _, ,$(word 3,$(subst /, ,$*)))))
 	@$(PY) -m analysis.sweep $(CONFIG) $(R) --jobs $(JOBS)
 
-## seed: copy kept runs of the same run config into the profile instead of recomputing them (SEED_FROM=reference/quick_figure3; after the bed) -> runs/seeded.csv
-SEED_FROM ?= reference/quick_figure3
+## seed: copy kept runs of the same run config into the profile instead of recomputing them (SEED_FROM: kept folders, default quick's two realisations; after the bed) -> runs/seeded.csv
+SEED_FROM ?= reference/quick_figure3 reference/quick-r2_figure3
 seed: config
 	@$(SUB) $(BED) $(STLS)
 	$(PY) -m analysis.seed --config $(CONFIG) --results $(R) --from $(SEED_FROM)
