@@ -136,7 +136,7 @@ convergence: config
 	@$(SUB) $(BED) $(R)/shapes/sphere.stl
 	$(PY) -m analysis.convergence --profile $(PROFILE) --jobs $$(nproc) $(CONV_ARGS)
 
-## mesh: the intruder's mesh edge knob (configs/studies/mesh.yaml): the sphere and the roughest shape at 0.2-0.025 d_p, single contact, on the profile's bed -> results/<p>/mesh/report.md
+## mesh: the intruder's mesh edge knob (configs/studies/mesh.yaml): the sphere and the roughest shape at 0.2, 0.1 and 0.05 d_p, single contact, on the profile's bed -> results/<p>/mesh/report.md
 mesh: config
 	@$(SUB) $(BED)
 	$(PY) -m analysis.meshstudy --profile $(PROFILE) --jobs $$(nproc) $(MESH_ARGS)
