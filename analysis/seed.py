@@ -34,22 +34,22 @@ def same_bed(kept_summary, summary):
 
 
 def plan(cfg, results, src):
-    """[(run id, kept dir, reason or None)]: None means copy; a reason says why a run is not copied."""
+    """[(run id, kept dir, kept meta or None, reason or None)]: no reason means copy; a reason says why not."""
     out = []
     for shape, v, sx, sy, rid in run_list(cfg):
         dst, kept = os.path.join(results, "runs", rid), os.path.join(src, "runs", rid)
         if os.path.isfile(os.path.join(dst, "meta.json")):
-            out.append((rid, kept, "already done here"))
+            out.append((rid, kept, None, "already done here"))
             continue
         if not (os.path.isfile(os.path.join(kept, "meta.json")) and os.path.isfile(os.path.join(kept, "force.csv"))):
-            out.append((rid, kept, "not kept"))
+            out.append((rid, kept, None, "not kept"))
             continue
         with open(os.path.join(kept, "meta.json")) as fh:
             m = json.load(fh)
         same = (same_run_config(m.get("config") or {}, cfg, stage="runs")
                 and m.get("shape", {}).get("name") == shape and float(m.get("velocity", -1)) == float(v)
                 and float(m.get("shift_dp", -1)) == float(sx) and float(m.get("shift_y_dp", -1)) == float(sy))
-        out.append((rid, kept, None if same else "kept run of another config: rerun"))
+        out.append((rid, kept, m, None if same else "kept run of another config: rerun"))
     return out
 
 
@@ -69,26 +69,26 @@ def main(argv=None):
                  "or the Makefile would redo every copied run once it is built")
     with open(a.config) as fh:
         cfg = json.load(fh)
-    copied, skipped = [], []
+    copied, skipped = [], {}
     for src in a.src:
         kept_bed = os.path.join(src, "bed_summary.json")
         on_this_bed = (os.path.isfile(kept_bed) and
                        same_bed(json.load(open(kept_bed)), json.load(open(bed_summary))))
         bed_note = "this bed" if on_this_bed else "another build of this bed config"
-        for rid, kept, reason in plan(cfg, a.results, src):
+        for rid, kept, m, reason in plan(cfg, a.results, src):
             if reason:
                 if reason not in ("not kept", "already done here"):
-                    skipped.append((rid, reason))
+                    skipped.setdefault(rid, reason)
                 continue
+            skipped.pop(rid, None)                      # an earlier folder's other-config run: this one gives it
             dst = os.path.join(a.results, "runs", rid)
             os.makedirs(dst, exist_ok=True)
             for f in ("force.csv", "meta.json"):        # meta.json last: the run's done marker
                 copy_atomic(os.path.join(kept, f), os.path.join(dst, f))
-            m = json.load(open(os.path.join(dst, "meta.json")))
             copied.append({"run": rid, "source": os.path.relpath(kept), "source_commit": m.get("provenance", {}).get("git_commit"),
                            "source_host": m.get("provenance", {}).get("host"), "bed": bed_note})
             print(f"[seed] {rid} from {os.path.relpath(kept)} (kept, ran on {bed_note})")
-    for rid, reason in skipped:
+    for rid, reason in skipped.items():
         print(f"[seed] {rid}: not copied ({reason})")
     log = os.path.join(a.results, "runs", "seeded.csv")
     old = list(csv.DictReader(open(log))) if os.path.isfile(log) else []
