@@ -1,7 +1,8 @@
-# Default profile: a smaller version for a laptop. A first guess that the measured
-# front has not replaced (docs/convergence.md: no measured YADE scene is within 10 % of the
-# reference); `make figure3` on it takes 105 min from a clean clone on two cores (measured in
-# session 8), not the hour aimed at. Only the keys that differ from paper.
+# Default profile: a smaller version for a laptop. Its E and box are a first guess that the
+# measured front has not replaced (docs/convergence.md: no measured YADE scene is within 10 % of
+# the reference); its mesh is Table 1's 0.1 d_p, chosen by `make mesh` (0.2 d_p inflated the
+# roughest shape's drag and saved no time). `make figure3` on it takes more than the hour aimed
+# at (docs/convergence.md gives the measured time). Only the keys that differ from paper.
 profile: quick
 inherits: paper
 
@@ -12,7 +13,6 @@ bed:
   size_dp: [20, 14, 20]    # about 6,300 spheres; 5.5 d_p of free bed above and below the intruder
 
 intruder:
-  mesh_dp: 0.2             # 4x fewer facets
   grid:
     sphere: true
     df: [2.6]
