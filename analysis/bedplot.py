@@ -3,13 +3,14 @@
 python -m analysis.bedplot results/<p>/bed/bed_summary.json results/<p>/bed/bed.png
 """
 import json
-import os
 import sys
 
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+
+from dragcore.files import atomic_path
 
 
 def main(argv=None):
@@ -27,8 +28,8 @@ def main(argv=None):
     b.set_xlabel("sigma_zz (Pa, Love-Weber)"); b.legend(fontsize=7)
     b.set_title(f"{s['particles']} spheres, {s['fixed']} fixed, Z = {s['coordination_free']:.2f}", fontsize=8)
     fig.suptitle(f"bed of profile {s['profile']}", fontsize=9)
-    tmp = argv[1] + ".tmp.png"
-    fig.savefig(tmp, dpi=130, bbox_inches="tight"); os.replace(tmp, argv[1])
+    with atomic_path(argv[1]) as tmp:
+        fig.savefig(tmp, dpi=130, bbox_inches="tight")
     return 0
 
 

@@ -28,7 +28,7 @@ import sys
 import pandas as pd
 
 from analysis.config import resolve, results_root
-from dragcore.files import write_if_changed
+from dragcore.files import atomic_path, write_if_changed, write_text_atomic
 from analysis import solver
 from analysis.pool import ROOT
 
@@ -201,9 +201,7 @@ def write_md(path, med, mach, profile):
         lines.append(f"| {r.bed} | {r.case} | {r.threads} | {r.particles} | {r.steps} | {r.us_per_particle_step:.3g} "
                      f"[{r.us_min:.3g}-{r.us_max:.3g}] | {r.ms_per_step:.3g} | {r.intruder_ms_per_step:.3g} | "
                      f"{r.overhead_vs_bed:+.0%} | {r.intruder_share:.0%} | {r.maxrss_MiB:.0f} |")
-    with open(path + ".tmp", "w") as fh:
-        fh.write("\n".join(lines).replace("+nan%", "–").replace("nan%", "–").replace("nan", "–") + "\n")
-    os.replace(path + ".tmp", path)
+    write_text_atomic(path, "\n".join(lines).replace("+nan%", "–").replace("nan%", "–").replace("nan", "–") + "\n")
 
 
 def plot(path, med):
@@ -221,7 +219,8 @@ def plot(path, med):
         ax.set_ylabel("µs per particle-step"); ax.set_title(f"bed {bedl} ({int(s.particles.max())} spheres)")
         ax.legend()
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=120)
 
 
 def main(argv=None):
@@ -270,17 +269,19 @@ def main(argv=None):
                  "the table is not written")
     t, med = table(rows)
     mach = machine()
-    t.to_csv(os.path.join(d, "benchmark.csv"), index=False)
-    med.to_csv(os.path.join(d, "table.csv"), index=False)
+    for name, frame in (("benchmark.csv", t), ("table.csv", med)):
+        with atomic_path(os.path.join(d, name)) as tmp:
+            frame.to_csv(tmp, index=False)
     eng = []
     for case, bedl, threads, cmd, out, result in cases:
         if result == "bench.json" and not case.startswith("profile_"):
             m = json.load(open(os.path.join(f"{out}_r0", "bench.json")))
             eng += [{"bed": bedl, "case": case, "threads": threads, "engine": e["engine"], "s": e["s"],
                      "ms_per_step": 1e3 * e["s"] / m["steps"], "count": e["count"]} for e in m["engines"]]
-    pd.DataFrame(eng).to_csv(os.path.join(d, "engines.csv"), index=False)
-    with open(os.path.join(d, "machine.json"), "w") as fh:
-        json.dump(dict(mach, profile=a.profile, repeats=repeats, steps=steps), fh, indent=1)
+    with atomic_path(os.path.join(d, "engines.csv")) as tmp:
+        pd.DataFrame(eng).to_csv(tmp, index=False)
+    write_text_atomic(os.path.join(d, "machine.json"),
+                      json.dumps(dict(mach, profile=a.profile, repeats=repeats, steps=steps), indent=1))
     write_md(os.path.join(d, "table.md"), med, mach, a.profile)
     plot(os.path.join(d, "benchmark.png"), med)
     print(open(os.path.join(d, "table.md")).read())

@@ -26,7 +26,7 @@ import yaml
 from analysis import solver
 from analysis.benchmark import machine
 from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root
-from dragcore.files import write_if_changed
+from dragcore.files import atomic_path, write_if_changed
 from analysis.pool import ROOT, read_run, run_all
 from analysis.reference import KEPT
 from dragcore.steady import CLIMB, CLIMB_T, is_steady, over_realisations, window_trend
@@ -267,7 +267,8 @@ def plot_front(path, f, ref_wall):
     ax.set_title("speed against error; lines join the Pareto front")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=120)
     plt.close(fig)
 
 
@@ -333,7 +334,8 @@ def plot(path, s, df):
         ax.legend()
     ax.set_xlabel("wall time per run (s)"); ax.set_ylabel("change of F̄_d against base (%)")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=120)
     plt.close(fig)
 
 
@@ -380,14 +382,13 @@ def main(argv=None):
     s_all = against_reference(pd.concat([s, scenes], ignore_index=True) if len(scenes) else s, ref)
     s = against_reference(s, ref)
     f = front_table(s_all)
-    f.to_csv(os.path.join(base, "front.csv.tmp"), index=False)
-    os.replace(os.path.join(base, "front.csv.tmp"), os.path.join(base, "front.csv"))
+    with atomic_path(os.path.join(base, "front.csv")) as tmp:
+        f.to_csv(tmp, index=False)
     ref_wall = dict(zip(ref.velocity, ref.wall_time_s)) if ref is not None and "wall_time_s" in ref else {}
     plot_front(os.path.join(base, "front.png"), f, ref_wall)
-    df.to_csv(os.path.join(base, "convergence.csv.tmp"), index=False)
-    os.replace(os.path.join(base, "convergence.csv.tmp"), os.path.join(base, "convergence.csv"))
-    s.to_csv(os.path.join(base, "summary.csv.tmp"), index=False)
-    os.replace(os.path.join(base, "summary.csv.tmp"), os.path.join(base, "summary.csv"))
+    for name, frame in (("convergence.csv", df), ("summary.csv", s)):
+        with atomic_path(os.path.join(base, name)) as tmp:
+            frame.to_csv(tmp, index=False)
     mach = machine()
     report(os.path.join(base, "report.md"), s, df, a.profile, a.study, f"{mach['cpu']}, {mach['cores']} cores", ref, f,
            os.path.relpath(a.reference, ROOT))

@@ -14,6 +14,7 @@ import numpy as np
 import trimesh
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
+from dragcore.files import atomic_path
 from dragcore.names import parse_shape_name
 
 
@@ -58,8 +59,9 @@ def main(argv=None):
     fig.suptitle(f"Figure 2 - intruders of profile {cfg['profile']} (motion along +x)", fontsize=9)
     os.makedirs(os.path.dirname(a.out), exist_ok=True)
     base = a.out[:-4] if a.out.endswith(".png") else a.out
-    fig.savefig(base + ".tmp.pdf", bbox_inches="tight"); os.replace(base + ".tmp.pdf", base + ".pdf")
-    fig.savefig(base + ".tmp.png", dpi=130, bbox_inches="tight"); os.replace(base + ".tmp.png", base + ".png")
+    for ext, dpi in (("pdf", None), ("png", 130)):   # png last: it is the make target
+        with atomic_path(f"{base}.{ext}") as tmp:
+            fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
     print(f"figure 2 written to {base}.png")
     return 0
 

@@ -15,6 +15,8 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
+from dragcore.files import atomic_path, write_text_atomic
+
 from . import fits, results
 
 MARKERS = {None: "o", 2.2: "s", 2.4: "^", 2.6: "D"}
@@ -32,9 +34,8 @@ def colour(rr, rrs):
 def save(fig, out_base):
     os.makedirs(os.path.dirname(out_base), exist_ok=True)
     for ext in ("pdf", "png"):  # png last: it is the make target
-        tmp = f"{out_base}.tmp.{ext}"
-        fig.savefig(tmp, dpi=150, bbox_inches="tight")
-        os.replace(tmp, f"{out_base}.{ext}")
+        with atomic_path(f"{out_base}.{ext}") as tmp:
+            fig.savefig(tmp, dpi=150, bbox_inches="tight")
     plt.close(fig)
 
 
@@ -113,7 +114,8 @@ def figure3(cfg, table, hist, missing, out_dir, ftab):
     missing_note(b, missing)
     fig.suptitle(f"Figure 3 - profile {cfg['profile']}", fontsize=9)
     save(fig, os.path.join(out_dir, "figure3"))
-    table.to_csv(os.path.join(out_dir, "figure3.csv"), index=False)
+    with atomic_path(os.path.join(out_dir, "figure3.csv")) as tmp:
+        table.to_csv(tmp, index=False)
 
 
 def figure4(cfg, ftab, missing, out_dir):
@@ -135,7 +137,8 @@ def figure4(cfg, ftab, missing, out_dir):
     missing_note(axs[0], missing)
     fig.suptitle(f"Figure 4 - profile {cfg['profile']} (R_r = 0 is the sphere)", fontsize=9)
     save(fig, os.path.join(out_dir, "figure4"))
-    ftab.to_csv(os.path.join(out_dir, "figure4.csv"), index=False)
+    with atomic_path(os.path.join(out_dir, "figure4.csv")) as tmp:
+        ftab.to_csv(tmp, index=False)
 
 
 def cd_table(cfg, table):
@@ -163,7 +166,8 @@ def figure5(cfg, table, missing, out_dir):
     missing_note(ax, missing)
     fig.suptitle(f"Figure 5 - profile {cfg['profile']}", fontsize=9)
     save(fig, os.path.join(out_dir, "figure5"))
-    t.to_csv(os.path.join(out_dir, "figure5.csv"), index=False)
+    with atomic_path(os.path.join(out_dir, "figure5.csv")) as tmp:
+        t.to_csv(tmp, index=False)
     return t
 
 
@@ -236,10 +240,7 @@ def summary(cfg, table, ftab, cdt, missing, path):
     L.append("")
     L.append(ftab[["shape", "F0", "v_split", "alpha1", "alpha1_sigma", "R2_lin", "alpha2", "alpha2_sigma", "R2_quad"]]
              .to_markdown(index=False) if hasattr(ftab, "to_markdown") and _has_tabulate() else ftab.to_string(index=False))
-    tmp = path + ".tmp"
-    with open(tmp, "w") as fh:
-        fh.write("\n".join(L) + "\n")
-    os.replace(tmp, path)
+    write_text_atomic(path, "\n".join(L) + "\n")
 
 
 def spread_line(table):
@@ -289,7 +290,8 @@ def main(argv=None):
     table = results.aggregate(runs)   # a point: the mean over its realisations, their SE its error bar
     out = os.path.join(a.results, "figures")
     os.makedirs(out, exist_ok=True)
-    runs.to_csv(os.path.join(out, "runs.csv"), index=False)
+    with atomic_path(os.path.join(out, "runs.csv")) as tmp:
+        runs.to_csv(tmp, index=False)
     ftab = fit_table(table)
     if a.only in (None, "figure3"):
         figure3(cfg, table, hist, missing, out, ftab)

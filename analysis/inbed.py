@@ -29,6 +29,7 @@ import pandas as pd
 from analysis.config import ConfigError, resolve, results_root
 from analysis import solver
 from analysis.pool import ROOT, read_run, run_all
+from dragcore.files import atomic_path, write_if_changed
 from dragcore.steady import LOADING_D, loading_mean, over_realisations
 from analysis.validate import bed_tag
 
@@ -209,7 +210,8 @@ def figure(cfg, df, summ, hist, path):
     ax.set_title(f"histories, v = {v_show:g} m/s, shift ({r0[0]:g}, {r0[1]:g}) d_p", fontsize=10)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=130)
     plt.close(fig)
 
 
@@ -282,11 +284,7 @@ def main(argv=None):
     os.makedirs(base, exist_ok=True)
     os.makedirs(out, exist_ok=True)
     cfg_path = os.path.join(out, "config.json")
-    text = json.dumps(cfg, indent=1, sort_keys=True)
-    if not os.path.isfile(cfg_path) or open(cfg_path).read() != text:
-        with open(cfg_path + ".tmp", "w") as fh:
-            fh.write(text)
-        os.replace(cfg_path + ".tmp", cfg_path)
+    write_if_changed(cfg_path, json.dumps(cfg, indent=1, sort_keys=True))
     rel = lambda p: os.path.relpath(p, ROOT)
     failed = 0
     if not a.report_only:
@@ -299,8 +297,9 @@ def main(argv=None):
         sys.exit(f"error: no finished runs under {base}")
     summ = summarise(df)
     comp = compare(df, summ)
-    df.to_csv(os.path.join(out, "inbed.csv"), index=False)
-    summ.to_csv(os.path.join(out, "summary.csv"), index=False)
+    for name, frame in (("inbed.csv", df), ("summary.csv", summ)):
+        with atomic_path(os.path.join(out, name)) as tmp:
+            frame.to_csv(tmp, index=False)
     with open(os.path.join(out, "comparison.json"), "w") as fh:
         json.dump(comp, fh, indent=1, default=float)
     figure(cfg, df, summ, hist, os.path.join(out, "inbed.png"))

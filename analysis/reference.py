@@ -28,7 +28,7 @@ import yaml
 from analysis import solver
 from analysis.benchmark import machine
 from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root, same_run_config
-from dragcore.files import copy_atomic, write_if_changed
+from dragcore.files import atomic_path, copy_atomic, write_if_changed
 from analysis.inbed import mesh_stl
 from analysis.pool import ROOT, read_run, run_all
 from dragcore.steady import CLIMB, CLIMB_T, is_steady, over_realisations, window_trend
@@ -195,7 +195,8 @@ def plot(path, study, p, df):
         ax.set_title(f"reference, sphere, v = {v:g} m/s")
         ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=120)
     plt.close(fig)
 
 
@@ -291,8 +292,8 @@ def main(argv=None):
         sys.exit("error: no finished reference runs yet: nothing to report (run without --report-only)")
     s = summarise(df)
     for name, frame in (("runs.csv", df), ("summary.csv", s)):
-        frame.to_csv(os.path.join(base, name + ".tmp"), index=False)
-        os.replace(os.path.join(base, name + ".tmp"), os.path.join(base, name))
+        with atomic_path(os.path.join(base, name)) as tmp:
+            frame.to_csv(tmp, index=False)
     mach = machine()
     report(os.path.join(base, "report.md"), study, a.study, cfg, summ_bed, df, s, f"{mach['cpu']}, {mach['cores']} cores")
     plot(os.path.join(base, "reference.png"), study, p, df)

@@ -30,7 +30,7 @@ import yaml
 
 from analysis.config import run_list
 from analysis.pool import ROOT, read_run
-from dragcore.files import write_text_atomic
+from dragcore.files import atomic_path, write_text_atomic
 from dragcore.steady import is_steady, rows_through, steady_mean, window_trend
 
 STUDY = os.path.join(ROOT, "configs", "studies", "travel.yaml")
@@ -167,9 +167,9 @@ def plot(path, df):
         ax.set_title(f"{src}: {g.run.nunique()} runs, own window {g.own_window_D.iloc[0]} D", fontsize=9)
         ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path + ".part.png", dpi=120)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=120)
     plt.close(fig)
-    os.replace(path + ".part.png", path)
 
 
 def report(df, s, missing, cfg, jobs):
@@ -244,8 +244,8 @@ def main(argv=None):
     s = summarise(df)
     os.makedirs(out, exist_ok=True)
     for name, frame in (("travel.csv", df), ("summary.csv", s)):
-        frame.to_csv(os.path.join(out, name + ".part"), index=False)
-        os.replace(os.path.join(out, name + ".part"), os.path.join(out, name))
+        with atomic_path(os.path.join(out, name)) as tmp:
+            frame.to_csv(tmp, index=False)
     plot(os.path.join(out, "travel.png"), df)
     write_text_atomic(os.path.join(out, "report.md"), report(df, s, missing, cfg, a.jobs))
     print(f"[travel] {df.run.nunique()} runs x {len(cands)} candidates -> {out}/report.md"

@@ -26,7 +26,7 @@ import pandas as pd
 from analysis.config import ConfigError, resolve, results_root
 from analysis import solver as solver_cmd
 from analysis.pool import read_run, run_all
-from dragcore.files import write_if_changed
+from dragcore.files import atomic_path, write_if_changed
 from dragcore.steady import LOADING_D, loading_mean, over_realisations
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -178,7 +178,8 @@ def figure(cfg, summ, hist, path):
     b.set_title(f"(b) histories at v = {v_show:g} m/s, shift {s0:g} d_p", fontsize=10)
     b.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=130)
     plt.close(fig)
 
 
@@ -271,8 +272,9 @@ def main(argv=None):
         sys.exit(f"error: no finished validation runs under {runs_base}")
     summ = summarise(df)
     comp = comparison_a(df, summ) if len(df) else []
-    df.to_csv(os.path.join(base, "validation.csv"), index=False)
-    summ.to_csv(os.path.join(base, "summary.csv"), index=False)
+    for name, frame in (("validation.csv", df), ("summary.csv", summ)):
+        with atomic_path(os.path.join(base, name)) as tmp:
+            frame.to_csv(tmp, index=False)
     with open(os.path.join(base, "comparison_a.json"), "w") as fh:
         json.dump(comp, fh, indent=1, default=float)
     if len(df):

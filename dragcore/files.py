@@ -2,6 +2,23 @@
 import json
 import os
 import shutil
+from contextlib import contextmanager
+
+
+@contextmanager
+def atomic_path(path):
+    """A temporary name beside path for a writer to fill; it becomes path only when the block ends
+    without an error, so a killed or failed writer never leaves a path that looks complete. The
+    temporary name keeps path's extension (matplotlib picks the format from it)."""
+    root, ext = os.path.splitext(path)
+    tmp = root + ".tmp" + ext
+    try:
+        yield tmp
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+    os.replace(tmp, path)
 
 
 def write_text_atomic(path, text):
