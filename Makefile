@@ -131,7 +131,7 @@ benchmark: config
 	@$(SUB) $(BED)
 	$(PY) -m analysis.benchmark --profile $(PROFILE) $(BENCH_ARGS)
 
-## convergence: one knob at a time (configs/studies/convergence.yaml), sphere body, over realisations (issue 15) -> results/<p>/convergence/report.md
+## convergence: one knob at a time (configs/studies/convergence.yaml), sphere body, over realisations (issue 15) -> results/<p>/convergence/report.md; CONV_ARGS=--keep keeps it in reference/convergence_<p>/
 convergence: config
 	@$(SUB) $(BED) $(R)/shapes/sphere.stl
 	$(PY) -m analysis.convergence --profile $(PROFILE) --jobs $$(nproc) $(CONV_ARGS)

@@ -1,7 +1,7 @@
 """The convergence study of issue 15: how F_d of the sphere moves when one knob of the scene changes.
 
     python -m analysis.convergence --profile P [--study configs/studies/convergence.yaml]
-                                   [--jobs N] [--variants A B ...] [--report-only]
+                                   [--jobs N] [--variants A B ...] [--report-only] [--keep]
 
 The study file lists variants of the base profile (overrides of config keys, validated as a
 profile is, and optionally the bed tiled in x and y). For each variant: its bed (compressed under
@@ -12,11 +12,19 @@ done, so a killed study resumes. Written: convergence.csv (one row per run, with
 trend), summary.csv (per variant and velocity: mean over realisations, its standard error, n,
 cost, change against the base with its uncertainty), report.md and convergence.png (F_d per
 knob and the cost against the change).
+
+What the repository keeps is not recomputed: reference/convergence_<P>/ (written by --keep) holds
+the report, CSVs and figures and every finished run with the bed summary of the build it ran on
+and its variant's spec. A kept run whose variant tiles and config keys (STAGE_KEYS["runs"]),
+velocity and start are this study's is copied in before anything runs (meta.json last), and a
+variant's bed is built only when it still has runs to do. Bed builds are not bitwise reproducible,
+so runs are paired against the base only on the same build (the bed summaries agree).
 """
 import argparse
 import json
 import math
 import os
+import shutil
 import sys
 
 import numpy as np
@@ -25,10 +33,11 @@ import yaml
 
 from analysis import solver
 from analysis.benchmark import machine
-from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root
-from dragcore.files import atomic_path, write_if_changed
+from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root, same_run_config
+from dragcore.files import atomic_path, copy_atomic, write_if_changed, write_json_atomic
 from analysis.pool import ROOT, read_run, run_all
 from analysis.reference import KEPT
+from analysis.seed import BED_FIELDS
 from dragcore.steady import CLIMB, CLIMB_T, is_steady, over_realisations, window_trend
 
 from dragcore import bedfile
@@ -82,6 +91,12 @@ def prepare(profile, study, base, beds_root):
     return out
 
 
+def pending(prepared, study, base):
+    """The variants that still have a run to do (a variant whose runs are all done or seeded needs no bed)."""
+    return [p for p in prepared if any(not os.path.isfile(os.path.join(run_dir(base, p[0]["name"], v, sx, sy), "meta.json"))
+                                       for sx, sy in realisations(study) for v in study["velocities"])]
+
+
 def build_beds(prepared, jobs):
     """Each distinct bed once (bed.py under that config), then the tiled ones."""
     todo = {}
@@ -102,6 +117,91 @@ def build_beds(prepared, jobs):
 
 def run_dir(base, name, v, sx, sy):
     return os.path.join(base, "runs", name, f"v{v:g}_x{sx:g}_y{sy:g}")
+
+
+def run_bed_summary(out, bdir):
+    """The summary of the bed build a run ran on: its own copy when it came from the kept study,
+    else the variant's bed here (None when neither exists)."""
+    for path in (os.path.join(out, "bed_summary.json"), os.path.join(bdir, "bed_summary.json")):
+        if os.path.isfile(path):
+            with open(path) as fh:
+                return json.load(fh)
+    return None
+
+
+def build_tag(summary):
+    """One bed build, as the fields bed.py derives from its spheres (analysis.seed.BED_FIELDS)."""
+    return "unknown" if summary is None else "|".join(repr(summary.get(k)) for k in BED_FIELDS)
+
+
+def seed_from_kept(prepared, study, base, src):
+    """Copy the kept runs of this study in (see the module's doc); returns how many were copied."""
+    copied = other = 0
+    for var, cfg, cfgp, bdir, bed in prepared:
+        for sx, sy in realisations(study):
+            for v in study["velocities"]:
+                dst, kept = run_dir(base, var["name"], v, sx, sy), run_dir(src, var["name"], v, sx, sy)
+                if os.path.isfile(os.path.join(dst, "meta.json")) or not all(
+                        os.path.isfile(os.path.join(kept, f)) for f in KEPT_RUN_FILES):
+                    continue
+                with open(os.path.join(kept, "meta.json")) as fh:
+                    m = json.load(fh)
+                with open(os.path.join(kept, "variant.json")) as fh:
+                    kv = json.load(fh)
+                same = (kv.get("tiles") == var.get("tiles") and m.get("contact") == "sphere"
+                        and float(m.get("velocity", -1)) == float(v) and float(m.get("shift_dp", -1)) == float(sx)
+                        and float(m.get("shift_y_dp", -1)) == float(sy)
+                        and same_run_config(m.get("config") or {}, cfg, stage="runs"))
+                if not same:
+                    other += 1
+                    print(f"[convergence] kept {os.path.relpath(kept, ROOT)} is of another config or variant: rerun")
+                    continue
+                os.makedirs(dst, exist_ok=True)
+                for f in KEPT_RUN_FILES:            # meta.json last: the run's done marker
+                    copy_atomic(os.path.join(kept, f), os.path.join(dst, f))
+                copied += 1
+    if copied or other:
+        print(f"[convergence] {copied} run(s) copied from {os.path.relpath(src, ROOT)} (kept, not rerun), {other} of another config")
+    return copied
+
+
+KEPT_RUN_FILES = ("force.csv", "bed_summary.json", "variant.json", "meta.json")
+KEPT_OUTPUTS = ("convergence.csv", "summary.csv", "front.csv", "report.md", "front.png", "convergence.png")
+
+
+def keep(prepared, study, study_path, base, dest):
+    """Write the report, its tables and figures and every finished run (with the bed summary of its
+    build and its variant's spec) into dest (tracked). Kept runs that this study did not produce
+    here stay (no result is lost); the folder is replaced whole, so a killed keep leaves the old one."""
+    tmp = dest + ".part"
+    shutil.rmtree(tmp, ignore_errors=True)
+    if os.path.isdir(os.path.join(dest, "runs")):
+        shutil.copytree(os.path.join(dest, "runs"), os.path.join(tmp, "runs"))
+    os.makedirs(os.path.join(tmp, "runs"), exist_ok=True)
+    for f in KEPT_OUTPUTS:
+        shutil.copy(os.path.join(base, f), os.path.join(tmp, f))
+    shutil.copy(study_path, os.path.join(tmp, "study.yaml"))
+    n = 0
+    for var, cfg, cfgp, bdir, bed in prepared:
+        for sx, sy in realisations(study):
+            for v in study["velocities"]:
+                out = run_dir(base, var["name"], v, sx, sy)
+                if not os.path.isfile(os.path.join(out, "meta.json")):
+                    continue
+                d = run_dir(tmp, var["name"], v, sx, sy)
+                shutil.rmtree(d, ignore_errors=True)
+                os.makedirs(d)
+                shutil.copy(os.path.join(out, "force.csv"), d)
+                summ = run_bed_summary(out, bdir)
+                if summ is None:
+                    sys.exit(f"error: no bed summary for {out} (its bed {bdir} is gone): not kept")
+                write_json_atomic(os.path.join(d, "bed_summary.json"), summ)
+                write_json_atomic(os.path.join(d, "variant.json"), var)
+                shutil.copy(os.path.join(out, "meta.json"), d)
+                n += 1
+    shutil.rmtree(dest, ignore_errors=True)
+    os.replace(tmp, dest)
+    print(f"[convergence] {n} runs and the report kept in {os.path.relpath(dest, ROOT)}")
 
 
 def realisations(study):
@@ -134,6 +234,7 @@ def collect(prepared, study, base):
                 rel, t = window_trend(h.x, h.F_d, h.steps, m["window"])
                 rows.append({"variant": var["name"], "knob": var["knob"], "value": str(var["value"]), "velocity": v,
                              "bed": os.path.relpath(bed, ROOT),
+                             "bed_build": build_tag(run_bed_summary(run_dir(base, var["name"], v, sx, sy), bdir)),
                              "shift_x_dp": sx, "shift_y_dp": sy, "F_d": m["F_d_mean"], "F_d_block_se": m["F_d_stderr"],
                              "trend_rel": rel, "trend_t": t,
                              "steady": is_steady(rel, t),
@@ -167,7 +268,7 @@ def summarise(df):
         mine = df[(df.variant == r.variant) & (df.velocity == r.velocity)]
         ref = df[(df.variant == "base") & (df.velocity == r.velocity)]
         pr = mine.merge(ref, on=["shift_x_dp", "shift_y_dp"], suffixes=("", "_b"))
-        pr = pr[pr.bed == pr.bed_b]
+        pr = pr[(pr.bed == pr.bed_b) & (pr.bed_build == pr.bed_build_b)]
         if len(pr):
             ratio = (pr.F_d / pr.F_d_b - 1).to_numpy()
             s.loc[i, "pairs"] = len(ratio)
@@ -349,6 +450,8 @@ def main(argv=None):
     ap.add_argument("--reference", default=DEFAULT_REF,
                     help="the kept reference's summary.csv the errors are taken against (default: reference/paper_sphere/)")
     ap.add_argument("--out")
+    ap.add_argument("--keep", action="store_true", help="copy the report and the finished runs into reference/convergence_<P>/ (tracked)")
+    ap.add_argument("--keep-dir", help="the kept study (default reference/convergence_<P>/): read before running, written by --keep")
     a = ap.parse_args(argv)
     study = load_study(a.study)
     if a.variants:
@@ -365,9 +468,11 @@ def main(argv=None):
     stl = os.path.join(results_root(), a.profile, "shapes", "sphere.stl")
     if not os.path.isfile(stl):
         sys.exit(f"error: {stl} does not exist (make shapes PROFILE={a.profile})")
+    kept = a.keep_dir or os.path.join(KEPT, f"convergence_{a.profile}")
+    seed_from_kept(prepared, study, base, kept)
     failed = 0
     if not a.report_only:
-        failed += build_beds(selected, a.jobs)
+        failed += build_beds(pending(selected, study, base), a.jobs)
         ready = [p for p in selected if os.path.isfile(p[4])]
         failed += run_all(run_tasks(ready, study, base, stl), a.jobs, "convergence")
     df = collect(prepared, study, base)
@@ -395,7 +500,9 @@ def main(argv=None):
     plot(os.path.join(base, "convergence.png"), s, df)
     print(open(os.path.join(base, "report.md")).read())
     if failed:
-        sys.exit(f"error: {failed} beds or runs failed (logs beside their folders under {base})")
+        sys.exit(f"error: {failed} beds or runs failed (logs beside their folders under {base}); nothing kept")
+    if a.keep:
+        keep(prepared, study, a.study, base, kept)
     return 0
 
 

@@ -1,8 +1,11 @@
 """Issue 15's study machinery on ci: variants as validated overrides, beds shared or tiled, runs over
 realisations kept as files (a rerun runs nothing), the summary against the base. Physics is the
 study's (make convergence), not this test's."""
+import glob
+import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 
@@ -24,6 +27,8 @@ def conv(tmp_path, *extra, study=STUDY):
     (tmp_path / "study.yaml").write_text(study)
     if "--reference" not in extra:   # never the kept reference of the repository: a test's result is its own
         extra = extra + ("--reference", str(tmp_path / "no-reference.csv"))
+    if "--keep-dir" not in extra:    # nor its kept study's runs
+        extra = extra + ("--keep-dir", str(tmp_path / "no-kept"))
     return subprocess.run([sys.executable, "-m", "analysis.convergence", "--profile", "ci", "--study",
                            str(tmp_path / "study.yaml"), "--out", str(tmp_path / "conv"), *extra],
                           cwd=ROOT, capture_output=True, text=True, timeout=3600)
@@ -90,3 +95,90 @@ def test_pareto_front_marks_only_the_undominated():
     # (wall, |error|): 3 is dominated by 2 (cheaper and closer); signs of errors do not matter
     assert pareto([1, 2, 3, 4], [0.5, -0.1, 0.3, 0.05]).tolist() == [True, True, False, True]
     assert pareto([1, 2], [float("nan"), 0.1]).tolist() == [False, True]   # no error known: not on the front
+
+
+KEEP_STUDY = """velocities: [1.0, 3.0]
+realisations: {shifts_x_dp: [0.0, 7.0], shifts_y_dp: [0.0]}
+variants:
+  - {name: base, knob: base, value: profile, overrides: {bed.seed: 91}}
+  - {name: dt0.2, knob: dt, value: "0.2", overrides: {bed.seed: 91, drag.dt_fraction: 0.2}}
+  - {name: tile2x1, knob: footprint, value: "2x1 tiles", tiles: [2, 1], overrides: {bed.seed: 91}}
+"""
+
+
+def fake_bed(bdir, phi):
+    os.makedirs(bdir, exist_ok=True)
+    summ = {"particles": 1000, "phi_interior": phi, "max_overlap_dp": 0.001, "height_dp": 13.0,
+            "cell": [1, 1, 1], "fixed": 200}
+    with open(os.path.join(bdir, "bed_summary.json"), "w") as fh:
+        json.dump(summ, fh)
+
+
+def fake_run(out, cfg, v, sx, F):
+    """A finished sphere-body run as drag.py leaves it (the fields the study reads)."""
+    os.makedirs(out, exist_ok=True)
+    x = np.linspace(0, 0.02, 51)
+    pd.DataFrame({"x": x, "F_d": F + 0 * x, "steps": np.arange(51)}).to_csv(os.path.join(out, "force.csv"), index=False)
+    meta = {"config": cfg, "contact": "sphere", "velocity": v, "shift_dp": sx, "shift_y_dp": 0.0, "F_d_mean": F,
+            "F_d_stderr": 1.0, "window": [0.008, 0.02], "particles": 1000, "steps_driven": 50, "dt": 1e-6,
+            "wall_time_s": 10.0, "us_per_particle_step": 2.0, "drive_wall_time_s": 9.0}
+    with open(os.path.join(out, "meta.json"), "w") as fh:
+        json.dump(meta, fh)
+
+
+def test_kept_runs_are_copied_in_and_paired_only_on_their_own_bed_build(tmp_path):
+    """No YADE: a study finished on machine A is kept; machine B copies exactly the matching runs
+    in, pairs a kept run with one of its own only when both ran on the same bed build, and its own
+    --keep adds to the kept folder without losing A's runs."""
+    from analysis import convergence as c
+    (tmp_path / "study.yaml").write_text(KEEP_STUDY)
+    study = c.load_study(str(tmp_path / "study.yaml"))
+    kept = str(tmp_path / "kept")
+    # machine A: every run done, then kept
+    a_base, a_beds = str(tmp_path / "A"), str(tmp_path / "A_beds")
+    prep_a = c.prepare("ci", study, a_base, a_beds)
+    fake_bed(prep_a[0][3], 0.5959)
+    for var, cfg, _, _, _ in prep_a:
+        for v in study["velocities"]:
+            for sx in (0.0, 7.0):
+                fake_run(c.run_dir(a_base, var["name"], v, sx, 0.0), cfg, v, sx, 100.0 * v + {"base": 0, "dt0.2": 20, "tile2x1": 50}[var["name"]])
+    for f in c.KEPT_OUTPUTS:
+        open(os.path.join(a_base, f), "w").write("x")
+    c.keep(prep_a, study, str(tmp_path / "study.yaml"), a_base, kept)
+    kept_runs = sorted(os.path.relpath(p, kept) for p in glob.glob(os.path.join(kept, "runs", "*", "*")))
+    assert len(kept_runs) == 12 and not os.path.exists(kept + ".part")
+    assert json.load(open(os.path.join(kept, "runs", "tile2x1", "v1_x0_y0", "variant.json")))["tiles"] == [2, 1]
+    # machine B studies only 1 m/s; the kept runs are copied in, meta.json last, nothing else
+    (tmp_path / "study_b.yaml").write_text(KEEP_STUDY.replace("[1.0, 3.0]", "[1.0]"))
+    study_b = c.load_study(str(tmp_path / "study_b.yaml"))
+    b_base, b_beds = str(tmp_path / "B"), str(tmp_path / "B_beds")
+    prep_b = c.prepare("ci", study_b, b_base, b_beds)
+    assert c.seed_from_kept(prep_b, study_b, b_base, kept) == 6
+    assert c.pending(prep_b, study_b, b_base) == []               # no bed to build for them
+    assert not os.path.exists(os.path.join(b_base, "runs", "base", "v3_x0_y0"))
+    # B's own bed build (phi differs: builds are not bitwise reproducible) and one run of its own
+    fake_bed(prep_b[0][3], 0.5955)
+    own = c.run_dir(b_base, "base", 1.0, 7.0, 0.0)
+    shutil.rmtree(own)
+    fake_run(own, prep_b[0][1], 1.0, 7.0, 80.0)
+    df = c.collect(prep_b, study_b, b_base)
+    assert df.bed_build.nunique() == 2
+    s = c.summarise(df).set_index("variant")
+    assert s.loc["dt0.2", "pairs"] == 1                           # shift 0 only: shift 7's base ran on B's build
+    assert s.loc["dt0.2", "paired_change"] == pytest.approx(120 / 100 - 1)
+    # a kept run of another config or another tiling is not copied
+    for old, new in (("value: profile, overrides: {bed.seed: 91}", "value: profile, overrides: {bed.seed: 91, drag.settle_steps: 7}"),
+                     ("tiles: [2, 1]", "tiles: [3, 1]")):
+        (tmp_path / "study_c.yaml").write_text(KEEP_STUDY.replace(old, new))
+        study_c = c.load_study(str(tmp_path / "study_c.yaml"))
+        c_base = str(tmp_path / f"C{len(new)}")
+        prep_c = c.prepare("ci", study_c, c_base, str(tmp_path / "C_beds"))
+        assert c.seed_from_kept(prep_c, study_c, c_base, kept) == 8   # the two variants that did not change
+    # B keeps: its own run replaces A's at that start, with B's bed summary; A's 3 m/s runs stay
+    for f in c.KEPT_OUTPUTS:
+        open(os.path.join(b_base, f), "w").write("y")
+    c.keep(prep_b, study_b, str(tmp_path / "study_b.yaml"), b_base, kept)
+    assert sorted(os.path.relpath(p, kept) for p in glob.glob(os.path.join(kept, "runs", "*", "*"))) == kept_runs
+    assert json.load(open(os.path.join(kept, "runs", "base", "v1_x7_y0", "bed_summary.json")))["phi_interior"] == 0.5955
+    assert json.load(open(os.path.join(kept, "runs", "base", "v1_x0_y0", "bed_summary.json")))["phi_interior"] == 0.5959
+    assert open(os.path.join(kept, "report.md")).read() == "y"
