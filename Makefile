@@ -28,7 +28,7 @@ JOBS       ?= $(shell n=$$(( $$(nproc) / $(THREADS) )); [ $$n -ge 1 ] && echo $$
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:
 .SECONDARY:
-.PHONY: help setup config shapes figure2 bed runs seed figure3 figures test test-fast benchmark convergence mesh travel reference validate inbed clean
+.PHONY: help setup config shapes figure2 bed runs seed keep figure3 figures test test-fast benchmark convergence mesh travel reference validate inbed clean
 
 ## help: list the targets (default)
 help:
@@ -112,6 +112,11 @@ SEED_FROM ?= reference/quick_figure3 reference/quick-r2_figure3
 seed: config
 	@$(SUB) $(BED) $(STLS)
 	$(PY) -m analysis.seed --config $(CONFIG) --results $(R) --from $(SEED_FROM)
+
+## keep: keep the profile's sweep (config, bed summary, figures, summary, the runs computed here) in KEEP_TO (default reference/<p>_figure3); make seed copies them back
+KEEP_TO ?= reference/$(PROFILE)_figure3
+keep: config
+	$(PY) -m analysis.keep --results $(R) --to $(KEEP_TO)
 
 ## figure3: F_d histories and mean drag against velocity (the headline result)
 figure3: config
