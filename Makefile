@@ -85,11 +85,16 @@ figure2: config
 $(R)/figures/figure2.png: $(STLS) analysis/figure2.py
 	$(PY) -m analysis.figure2 --config $(CONFIG) --shapes $(R)/shapes --out $@
 
-## bed: pour, compress and fix the profile's bed (YADE), with its picture bed.png
+## bed: pour, compress and fix the profile's bed (YADE), with its picture bed.png; a kept bed of the same bed keys (BED_FROM, default reference/beds) is copied instead (BED_FROM= builds it)
+# A kept bed is one fixed build (builds at two threads are not bitwise reproducible), with its
+# provenance in its bed_summary.json; analysis/bedseed.py verifies it before copying.
+BED_FROM ?= reference/beds
 bed: config
 	@$(SUB) $(R)/bed/bed.png
 $(BED): $(R)/config.bed.json yade_scripts/bed.py dragcore/bedfile.py yade_scripts/common.py
-	$(RUN_PREFIX) $(YADE) -j$(BED_THREADS) -n -x yade_scripts/bed.py $(CONFIG) $(R)/bed
+	@rc=3; [ -z "$(BED_FROM)" ] || { $(PY) -m analysis.bedseed --config $(CONFIG) --out $(R)/bed --from $(BED_FROM); rc=$$?; }; \
+	if [ $$rc -eq 3 ]; then $(RUN_PREFIX) $(YADE) -j$(BED_THREADS) -n -x yade_scripts/bed.py $(CONFIG) $(R)/bed; \
+	else exit $$rc; fi
 $(R)/bed/bed.png: $(BED) analysis/bedplot.py
 	$(PY) -m analysis.bedplot $(R)/bed/bed_summary.json $@
 
@@ -107,8 +112,8 @@ $(R)/runs/%/meta.json: $(BED) $(R)/config.runs.json dragcore/steady.py yade_scri
 	  --shift-y-dp $(patsubst y%,%,$(word 2,$(subst _, ,$(word 3,$(subst /, ,$*)))))
 	@$(PY) -m analysis.sweep $(CONFIG) $(R) --jobs $(JOBS)
 
-## seed: copy kept runs of the same run config into the profile instead of recomputing them (SEED_FROM: kept folders, default quick's two realisations; after the bed) -> runs/seeded.csv
-SEED_FROM ?= reference/quick_figure3 reference/quick-r2_figure3
+## seed: copy kept runs of the same run config into the profile instead of recomputing them (SEED_FROM: kept folders, default quick's kept sweep; after the bed) -> runs/seeded.csv
+SEED_FROM ?= reference/quick_figure3
 seed: config
 	@$(SUB) $(BED) $(STLS)
 	$(PY) -m analysis.seed --config $(CONFIG) --results $(R) --from $(SEED_FROM)

@@ -27,6 +27,7 @@ import yaml
 
 from analysis import solver
 from analysis.benchmark import machine
+from analysis.bedseed import copy_kept_bed
 from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root, same_run_config
 from dragcore.files import atomic_path, copy_atomic, write_if_changed
 from analysis.inbed import mesh_stl
@@ -88,13 +89,10 @@ def seed_from_kept(study, cfg, p, kept=KEPT):
     """What the repository keeps is not recomputed on a new machine: the kept base bed of this
     config's bed key, and each kept run of this study whose config and law are this study's, are
     copied in (meta.json last: it marks a run done). A kept run of another config is left alone and said."""
-    key = bed_key(cfg)
-    src = os.path.join(kept, "beds", key)
-    if not os.path.isfile(os.path.join(p["base_bed"], "bed.txt")) and os.path.isfile(os.path.join(src, "bed.txt")):
-        os.makedirs(p["base_bed"], exist_ok=True)
-        for f in ("bed_summary.json", "bed.txt"):        # bed.txt last: build_bed's done file
-            copy_atomic(os.path.join(src, f), os.path.join(p["base_bed"], f))
-        print(f"[reference] base bed {key} from {os.path.relpath(src, ROOT)} (kept, not rebuilt)")
+    if not os.path.isfile(os.path.join(p["base_bed"], "bed.txt")):
+        src = copy_kept_bed(cfg, p["base_bed"], os.path.join(kept, "beds"))
+        if src:
+            print(f"[reference] base bed {bed_key(cfg)} from {os.path.relpath(src, ROOT)} (kept, not rebuilt)")
     runs = os.path.join(kept, study["name"], "runs")
     for sx in study["realisations"]["shifts_x_dp"]:
         for v in study["velocities"]:

@@ -1,0 +1,63 @@
+"""Copy a kept bed into a profile instead of building it (`make bed`, when reference/beds/ holds one).
+
+    python -m analysis.bedseed --config results/<p>/config.json --out results/<p>/bed --from reference/beds
+
+A bed is kept under <from>/<bed key>/ (bed.txt, bed_summary.json), the key hashing every config
+key bed.py reads (analysis.config.bed_key), so a kept bed is used only by a config that would
+build the same bed. Bed builds at two threads are not bitwise reproducible: a kept bed is one
+fixed build, so runs on it rerun bit for bit at one thread, and a new build (make bed BED_FROM=)
+is another realisation of the bed. The kept bed.txt is verified (count and sha1 of its sphere
+lines, dragcore.bedfile.read_bed) before it is copied; bed.txt is copied last (make's target).
+
+Exit status: 0 copied, 3 no kept bed of this key (build it), 1 a kept bed that fails its check.
+"""
+import argparse
+import json
+import os
+import sys
+
+from analysis.config import bed_key
+from dragcore import bedfile
+from dragcore.files import copy_atomic
+
+NONE_KEPT = 3
+
+
+def copy_kept_bed(cfg, dest, kept_beds):
+    """Copy the kept bed of cfg's bed key into dest; returns its folder, or None if none is kept.
+    A kept bed.txt that fails its checksum raises ValueError (never copied)."""
+    src = os.path.join(kept_beds, bed_key(cfg))
+    if not (os.path.isfile(os.path.join(src, "bed.txt")) and os.path.isfile(os.path.join(src, "bed_summary.json"))):
+        return None
+    bedfile.read_bed(os.path.join(src, "bed.txt"))          # raises on a truncated or edited file
+    os.makedirs(dest, exist_ok=True)
+    for f in ("bed_summary.json", "bed.txt"):                # bed.txt last: the done marker
+        copy_atomic(os.path.join(src, f), os.path.join(dest, f))
+    return src
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--config", required=True, help="the profile's effective config")
+    ap.add_argument("--out", required=True, help="the profile's bed folder (results/<p>/bed)")
+    ap.add_argument("--from", dest="src", required=True, help="the kept beds (reference/beds)")
+    a = ap.parse_args(argv)
+    with open(a.config) as fh:
+        cfg = json.load(fh)
+    try:
+        src = copy_kept_bed(cfg, a.out, a.src)
+    except ValueError as e:
+        print(f"error: kept bed {os.path.join(a.src, bed_key(cfg))}: {e}", file=sys.stderr)
+        return 1
+    if src is None:
+        print(f"[bed] no kept bed of key {bed_key(cfg)} in {a.src}: building it")
+        return NONE_KEPT
+    s = json.load(open(os.path.join(a.out, "bed_summary.json")))
+    print(f"[bed] copied the kept bed {src} (not built; built at commit "
+          f"{(s.get('provenance') or {}).get('git_commit', '?')}, phi_interior {s.get('phi_interior')}); "
+          "make bed BED_FROM= builds a new one")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
