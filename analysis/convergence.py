@@ -32,6 +32,7 @@ import pandas as pd
 import yaml
 
 from analysis import solver
+from analysis.bedseed import copy_kept_bed
 from analysis.benchmark import machine
 from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root, same_run_config
 from dragcore.files import atomic_path, copy_atomic, write_if_changed, write_json_atomic
@@ -98,9 +99,11 @@ def pending(prepared, study, base):
 
 
 def build_beds(prepared, jobs):
-    """Each distinct bed once (bed.py under that config), then the tiled ones."""
+    """Each distinct bed once (a kept bed of its key copied, else bed.py under that config), then the tiled ones."""
     todo = {}
     for var, cfg, cfgp, bdir, bed in prepared:
+        if not os.path.isfile(os.path.join(bdir, "bed.txt")) and copy_kept_bed(cfg, bdir, os.path.join(KEPT, "beds")):
+            print(f"[convergence] bed of {var['name']} copied from reference/beds/{bed_key(cfg)} (kept, not built)")
         if not os.path.isfile(os.path.join(bdir, "bed.txt")):
             todo.setdefault(bdir, (var["name"], solver.yade("yade_scripts/bed.py", [cfgp, bdir], 1), bdir))
     tasks = list(todo.values())
@@ -194,7 +197,8 @@ def keep(prepared, study, study_path, base, dest):
                 shutil.copy(os.path.join(out, "force.csv"), d)
                 summ = run_bed_summary(out, bdir)
                 if summ is None:
-                    sys.exit(f"error: no bed summary for {out} (its bed {bdir} is gone): not kept")
+                    shutil.rmtree(tmp, ignore_errors=True)
+                    sys.exit(f"error: no bed summary for {out} (its bed {bdir} is gone): nothing kept")
                 write_json_atomic(os.path.join(d, "bed_summary.json"), summ)
                 write_json_atomic(os.path.join(d, "variant.json"), var)
                 shutil.copy(os.path.join(out, "meta.json"), d)
