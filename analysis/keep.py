@@ -3,7 +3,7 @@
     python -m analysis.keep --results results/<p> --to reference/<p>_figure3
 
 Copies into the kept folder: the effective config, the bed's summary, the figures and tables that
-exist (figure3/4/5 .png and .csv, summary.md, runs.csv) and every finished run of the profile that
+exist (figure3/4/5 .png and .csv, summary.md, the per-run table runs.csv) and every finished run of the profile that
 ran on this bed (force.csv, meta.json: config, solver versions, commit, machine, wall time). Runs
 that `make seed` copied in from another kept folder are not copied again (they are kept where they
 came from; keep.json lists them). keep.json records the commits the runs ran at (each meta.json
@@ -26,7 +26,8 @@ from analysis.config import run_list, same_run_config
 from analysis.seed import same_bed
 from dragcore.gitinfo import git_commit
 
-OUTPUTS = [os.path.join("figures", f"figure{n}.{ext}") for n in (3, 4, 5) for ext in ("png", "csv")] + ["summary.md"]
+OUTPUTS = ([os.path.join("figures", f"figure{n}.{ext}") for n in (3, 4, 5) for ext in ("png", "csv")]
+           + [os.path.join("figures", "runs.csv"), "summary.md"])
 
 
 def plan(cfg, results):
@@ -70,7 +71,7 @@ def main(argv=None):
     os.makedirs(tmp, exist_ok=True)
     shutil.copy(cfg_path, os.path.join(tmp, "config.json"))
     shutil.copy(bed_path, os.path.join(tmp, "bed_summary.json"))
-    for rel in OUTPUTS + [os.path.join("runs", "runs.csv")]:
+    for rel in OUTPUTS:
         src = os.path.join(a.results, rel)
         if os.path.isfile(src):
             shutil.copy(src, os.path.join(tmp, os.path.basename(rel)))

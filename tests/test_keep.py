@@ -25,6 +25,7 @@ def sweep(tmp_path, name="res", bed=BED, cfg=None, only_x=None):
     open(os.path.join(res, "bed", "bed.txt"), "w").write("bed\n")
     json.dump(bed, open(os.path.join(res, "bed", "bed_summary.json"), "w"))
     open(os.path.join(res, "figures", "figure3.png"), "w").write("png")
+    open(os.path.join(res, "figures", "runs.csv"), "w").write("shape,v\n")
     for shape, v, sx, sy, rid in run_list(cfg):
         if only_x is None or sx == only_x:
             kept_run(res, cfg, shape, v, sx, rid)
@@ -38,7 +39,8 @@ def test_keep_then_seed_round_trip(tmp_path):
     assert p.returncode == 0, p.stderr
     info = json.load(open(os.path.join(to, "keep.json")))
     assert len(info["computed_here"]) == 36 and info["missing"] == [] and info["runs_ran_at_commits"] == ["abc"]
-    assert os.path.isfile(os.path.join(to, "figure3.png")) and not os.path.exists(to + ".part")
+    assert all(os.path.isfile(os.path.join(to, f)) for f in ("figure3.png", "runs.csv", "config.json", "bed_summary.json"))
+    assert not os.path.exists(to + ".part")
     # a new checkout of the same profile and bed config copies them all back
     new = str(tmp_path / "new")
     os.makedirs(os.path.join(new, "bed"))

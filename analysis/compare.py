@@ -1,0 +1,106 @@
+"""Two sweeps compared point by point: F_d per (shape, v), their change, and the shape effect in each.
+
+    python -m analysis.compare A B --labels "0.2 d_p" "0.1 d_p" --out DIR
+
+A and B are folders with a runs.csv as analysis.figures writes it (results/<p>/figures/ or a kept
+folder such as reference/quick_figure3/). Points are matched on (shape, v) and averaged over the
+realisations each sweep has there. Errors: the standard error over realisations where a point has
+two or more, else the run's block SE (which understates the realisation spread: docs/convergence.md);
+the change B/A - 1 carries both combined. The shape effect is each shape minus the sphere at the same
+velocity, in each sweep. Written: compare.csv and compare.png (F_d against v, both sweeps; and the
+change with its error bars).
+"""
+import argparse
+import math
+import os
+import sys
+
+import numpy as np
+import pandas as pd
+
+from dragcore.files import atomic_path
+
+
+def points(runs):
+    """Per (shape, v): mean F_d, its SE (over realisations if n >= 2, else the block SE) and n."""
+    out = []
+    for (shape, v), g in runs.groupby(["shape", "v"], sort=True):
+        n = len(g)
+        se = float(g.F_d.std(ddof=1) / math.sqrt(n)) if n >= 2 else float(g.F_d_se.iloc[0])
+        out.append({"shape": shape, "v": float(v), "F_d": float(g.F_d.mean()), "se": se, "n": n,
+                    "not_steady": int((~g.steady.astype(bool)).sum()) if "steady" in g else 0})
+    return pd.DataFrame(out)
+
+
+def compare(a, b):
+    """The matched points of sweeps a and b (runs.csv frames), with change and shape effects."""
+    pa, pb = points(a), points(b)
+    m = pa.merge(pb, on=["shape", "v"], suffixes=("_a", "_b"))
+    if m.empty:
+        raise ValueError("the two sweeps share no (shape, v) point")
+    m["change"] = m.F_d_b / m.F_d_a - 1
+    m["change_se"] = (m.F_d_b / m.F_d_a) * np.hypot(m.se_a / m.F_d_a, m.se_b / m.F_d_b)
+    for s in ("a", "b"):
+        sph = m[m["shape"] == "sphere"].set_index("v")
+        eff, eff_se = [], []
+        for r in m.itertuples():
+            if r.v in sph.index and r.shape != "sphere":
+                eff.append(getattr(r, f"F_d_{s}") - sph.loc[r.v, f"F_d_{s}"])
+                eff_se.append(math.hypot(getattr(r, f"se_{s}"), sph.loc[r.v, f"se_{s}"]))
+            else:
+                eff.append(math.nan)
+                eff_se.append(math.nan)
+        m[f"effect_{s}"], m[f"effect_se_{s}"] = eff, eff_se
+    return m
+
+
+def plot(path, m, labels):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    shapes = list(dict.fromkeys(m["shape"]))
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.2))
+    for i, shape in enumerate(shapes):
+        g = m[m["shape"] == shape].sort_values("v")
+        c = f"C{i}"
+        ax.errorbar(g.v, g.F_d_a, g.se_a, color=c, ls="--", marker="o", mfc="none", capsize=2, label=f"{shape}, {labels[0]}")
+        ax.errorbar(g.v, g.F_d_b, g.se_b, color=c, ls="-", marker="o", capsize=2, label=f"{shape}, {labels[1]}")
+        bx.errorbar(g.v * (1 + 0.04 * (i - 1)), 100 * g.change, 100 * g.change_se, color=c, marker="o", ls="", capsize=2, label=shape)
+    ax.set_xscale("log"); ax.set_xlabel("v (m/s)"); ax.set_ylabel("F̄_d (N)"); ax.legend(fontsize=6)
+    ax.set_title(f"dashed: {labels[0]}, solid: {labels[1]}", fontsize=9)
+    bx.axhline(0, color="0.6", lw=0.8)
+    bx.set_xscale("log"); bx.set_xlabel("v (m/s)"); bx.set_ylabel(f"{labels[1]} / {labels[0]} - 1 (%)"); bx.legend(fontsize=7)
+    bx.set_title("change, combined SE (block SE where one realisation)", fontsize=9)
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=120)
+    plt.close(fig)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("a"); ap.add_argument("b")
+    ap.add_argument("--labels", nargs=2, default=["A", "B"])
+    ap.add_argument("--out", required=True)
+    a = ap.parse_args(argv)
+    frames = []
+    for d in (a.a, a.b):
+        p = os.path.join(d, "runs.csv")
+        if not os.path.isfile(p):
+            sys.exit(f"error: {p} does not exist (a folder with analysis.figures' runs.csv: results/<p>/figures or a kept sweep)")
+        frames.append(pd.read_csv(p))
+    try:
+        m = compare(*frames)
+    except ValueError as e:
+        sys.exit(f"error: {a.a} and {a.b}: {e}")
+    os.makedirs(a.out, exist_ok=True)
+    with atomic_path(os.path.join(a.out, "compare.csv")) as tmp:
+        m.to_csv(tmp, index=False)
+    plot(os.path.join(a.out, "compare.png"), m, a.labels)
+    cols = ["shape", "v", "F_d_a", "se_a", "n_a", "F_d_b", "se_b", "n_b", "change", "change_se", "effect_a", "effect_b"]
+    print(m[cols].to_string(index=False, float_format=lambda x: f"{x:.3g}"))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
