@@ -170,10 +170,10 @@ inbed: config
 	@$(SUB) $(BED) $(R)/shapes/sphere.stl
 	$(PY) -m analysis.inbed --profile $(PROFILE) --jobs $$(nproc)
 
-## test: the test suite (installs everything first; uses the ci profile)
+## test: the test suite (installs everything first; uses the ci profile; lists the 25 slowest tests)
 test: setup
 	$(VENV)/bin/ruff check --no-cache .
-	TEST_RESULTS=$(TEST_RESULTS) $(PY) -m pytest -q tests
+	TEST_RESULTS=$(TEST_RESULTS) $(PY) -m pytest -q --durations=25 tests
 
 ## test-fast: only the tests that need no YADE run
 test-fast: setup
