@@ -8,6 +8,8 @@ bed:
   max_prep_steps: 400000
 
 intruder:
+  mesh_dp: 0.2             # the tests' calibration (quick's mesh until session 10; quick now meshes at
+                           # Table 1's 0.1 d_p): the machinery the tests check does not depend on it
   grid:
     sphere: true
     df: [2.6]
