@@ -321,12 +321,15 @@ def shape_names(cfg):
 
 
 def run_list(cfg):
-    """Every run of the profile, realisation-major (a sweep stopped early has every point once):
-    [(shape, v, sx, sy, run id)], the run id being its folder under runs/ (shape/v<v>/x<sx>_y<sy>)."""
+    """Every run of the profile, realisation-major (a sweep stopped early has every point once) and,
+    within a realisation, the slowest velocity first for every shape: a run's cost goes as 1/v, so
+    `make -j N` starts the longest runs first and ends on short ones (longest-first scheduling)
+    instead of on one long run with the other cores idle. [(shape, v, sx, sy, run id)], the run id
+    being its folder under runs/ (shape/v<v>/x<sx>_y<sy>)."""
     d = cfg["drag"]
     return [(s, v, sx, sy, run_id(s, v, sx, sy))
             for sx in d["shifts_x_dp"] for sy in d["shifts_y_dp"]
-            for s in cfg["derived"]["shapes"] for v in d["velocities"]]
+            for v in sorted(d["velocities"]) for s in cfg["derived"]["shapes"]]
 
 
 # Keys added after runs were kept in reference/, each with the value that reproduces what the code

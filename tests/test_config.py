@@ -115,3 +115,16 @@ def test_shape_names_round_trip():
     for bad in ("df2.6_rr0.2", "xx2.6_rr0.2_s1", "df2.6_rr0.2_sA", ""):
         with pytest.raises(ShapeNameError, match="expected 'sphere'"):
             parse_shape_name(bad)
+
+
+def test_run_list_is_realisation_major_and_slowest_first():
+    """make -j takes runs in this order: every point of a realisation before the next, and within one
+    the slowest velocity (the longest runs) first, whatever order the profile lists them in."""
+    run_list = C.run_list
+    cfg = C.resolve("quick-r2", overrides={"drag.velocities": [1.0, 0.1, 0.3]})
+    runs = run_list(cfg)
+    shapes = cfg["derived"]["shapes"]
+    assert len(runs) == 2 * 3 * len(shapes)
+    assert [r[2] for r in runs] == [0.0] * (3 * len(shapes)) + [10.0] * (3 * len(shapes))
+    assert [r[1] for r in runs[:3 * len(shapes)]] == [0.1] * len(shapes) + [0.3] * len(shapes) + [1.0] * len(shapes)
+    assert len({r[4] for r in runs}) == len(runs)
