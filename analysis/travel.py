@@ -118,7 +118,8 @@ def summarise(df):
 
 def makespan(walls, jobs):
     """Longest-first list scheduling on `jobs` slots: an estimate of a sweep's wall time. make -j
-    takes the runs in its own order, so it can be longer (quick: 86 min estimated, 91 measured)."""
+    takes the runs in run_list's order, slowest velocity first since session 10, which is this up
+    to the shapes' differences (before: shape by shape, quick 86 min estimated, 91 measured)."""
     slots = [0.0] * max(jobs, 1)
     for w in sorted(walls, reverse=True):
         heapq.heappush(slots, heapq.heappop(slots) + w)
