@@ -18,6 +18,9 @@ variants:
   - {name: tile2x2,  knob: footprint, value: "2x2 tiles",        tiles: [2, 2]}
   - {name: tall30,   knob: height,    value: "Lz = 30 d_p",      overrides: {bed.size_dp: [20, 14, 30]}}
   - {name: lid,      knob: boundary,  value: "lid at 1 kPa",     overrides: {drag.boundary: lid}}
+  # solid fraction: the compaction friction sets phi (0.1: 0.596; 0.2: 0.5815, bed kept in
+  # reference/beds/f22da5c270; 0.3: 0.566, outside 0.59 +- 0.01 and refused; session 10)
+  - {name: phi0.58,  knob: solid fraction, value: "phi 0.5815 (prep friction 0.2)", overrides: {bed.prep_friction: 0.2}}
   # YADE on the reference's own base bed (15 x 12.5 x 30 d_p at Table 1's E, built once for both in
   # results/beds/): the reference's scene but 16x smaller and without the dashpots (CohFrictMat):
   # ties the YADE pipeline to the LIGGGHTS reference (configs/studies/reference.yaml)
