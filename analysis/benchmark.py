@@ -270,16 +270,14 @@ def main(argv=None):
     t, med = table(rows)
     mach = machine()
     for name, frame in (("benchmark.csv", t), ("table.csv", med)):
-        with atomic_path(os.path.join(d, name)) as tmp:
-            frame.to_csv(tmp, index=False)
+        write_text_atomic(os.path.join(d, name), frame.to_csv(index=False))
     eng = []
     for case, bedl, threads, cmd, out, result in cases:
         if result == "bench.json" and not case.startswith("profile_"):
             m = json.load(open(os.path.join(f"{out}_r0", "bench.json")))
             eng += [{"bed": bedl, "case": case, "threads": threads, "engine": e["engine"], "s": e["s"],
                      "ms_per_step": 1e3 * e["s"] / m["steps"], "count": e["count"]} for e in m["engines"]]
-    with atomic_path(os.path.join(d, "engines.csv")) as tmp:
-        pd.DataFrame(eng).to_csv(tmp, index=False)
+    write_text_atomic(os.path.join(d, "engines.csv"), pd.DataFrame(eng).to_csv(index=False))
     write_text_atomic(os.path.join(d, "machine.json"),
                       json.dumps(dict(mach, profile=a.profile, repeats=repeats, steps=steps), indent=1))
     write_md(os.path.join(d, "table.md"), med, mach, a.profile)

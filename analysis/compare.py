@@ -18,7 +18,7 @@ import sys
 import numpy as np
 import pandas as pd
 
-from dragcore.files import atomic_path
+from dragcore.files import atomic_path, write_text_atomic
 
 
 def points(runs):
@@ -94,8 +94,7 @@ def main(argv=None):
     except ValueError as e:
         sys.exit(f"error: {a.a} and {a.b}: {e}")
     os.makedirs(a.out, exist_ok=True)
-    with atomic_path(os.path.join(a.out, "compare.csv")) as tmp:
-        m.to_csv(tmp, index=False)
+    write_text_atomic(os.path.join(a.out, "compare.csv"), m.to_csv(index=False))
     plot(os.path.join(a.out, "compare.png"), m, a.labels)
     cols = ["shape", "v", "F_d_a", "se_a", "n_a", "F_d_b", "se_b", "n_b", "change", "change_se", "effect_a", "effect_b"]
     print(m[cols].to_string(index=False, float_format=lambda x: f"{x:.3g}"))

@@ -114,8 +114,7 @@ def figure3(cfg, table, hist, missing, out_dir, ftab):
     missing_note(b, missing)
     fig.suptitle(f"Figure 3 - profile {cfg['profile']}", fontsize=9)
     save(fig, os.path.join(out_dir, "figure3"))
-    with atomic_path(os.path.join(out_dir, "figure3.csv")) as tmp:
-        table.to_csv(tmp, index=False)
+    write_text_atomic(os.path.join(out_dir, "figure3.csv"), table.to_csv(index=False))
 
 
 def figure4(cfg, ftab, missing, out_dir):
@@ -137,8 +136,7 @@ def figure4(cfg, ftab, missing, out_dir):
     missing_note(axs[0], missing)
     fig.suptitle(f"Figure 4 - profile {cfg['profile']} (R_r = 0 is the sphere)", fontsize=9)
     save(fig, os.path.join(out_dir, "figure4"))
-    with atomic_path(os.path.join(out_dir, "figure4.csv")) as tmp:
-        ftab.to_csv(tmp, index=False)
+    write_text_atomic(os.path.join(out_dir, "figure4.csv"), ftab.to_csv(index=False))
 
 
 def cd_table(cfg, table):
@@ -166,8 +164,7 @@ def figure5(cfg, table, missing, out_dir):
     missing_note(ax, missing)
     fig.suptitle(f"Figure 5 - profile {cfg['profile']}", fontsize=9)
     save(fig, os.path.join(out_dir, "figure5"))
-    with atomic_path(os.path.join(out_dir, "figure5.csv")) as tmp:
-        t.to_csv(tmp, index=False)
+    write_text_atomic(os.path.join(out_dir, "figure5.csv"), t.to_csv(index=False))
     return t
 
 
@@ -290,8 +287,7 @@ def main(argv=None):
     table = results.aggregate(runs)   # a point: the mean over its realisations, their SE its error bar
     out = os.path.join(a.results, "figures")
     os.makedirs(out, exist_ok=True)
-    with atomic_path(os.path.join(out, "runs.csv")) as tmp:
-        runs.to_csv(tmp, index=False)
+    write_text_atomic(os.path.join(out, "runs.csv"), runs.to_csv(index=False))
     ftab = fit_table(table)
     if a.only in (None, "figure3"):
         figure3(cfg, table, hist, missing, out, ftab)

@@ -29,7 +29,7 @@ import pandas as pd
 from analysis.config import ConfigError, resolve, results_root
 from analysis import solver
 from analysis.pool import ROOT, read_run, run_all
-from dragcore.files import atomic_path, write_if_changed
+from dragcore.files import atomic_path, write_if_changed, write_text_atomic
 from dragcore.steady import LOADING_D, loading_mean, over_realisations
 from analysis.validate import bed_tag
 
@@ -298,8 +298,7 @@ def main(argv=None):
     summ = summarise(df)
     comp = compare(df, summ)
     for name, frame in (("inbed.csv", df), ("summary.csv", summ)):
-        with atomic_path(os.path.join(out, name)) as tmp:
-            frame.to_csv(tmp, index=False)
+        write_text_atomic(os.path.join(out, name), frame.to_csv(index=False))
     with open(os.path.join(out, "comparison.json"), "w") as fh:
         json.dump(comp, fh, indent=1, default=float)
     figure(cfg, df, summ, hist, os.path.join(out, "inbed.png"))

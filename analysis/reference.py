@@ -29,7 +29,7 @@ from analysis import solver
 from analysis.benchmark import machine
 from analysis.bedseed import copy_kept_bed
 from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root, same_run_config
-from dragcore.files import atomic_path, copy_atomic, write_if_changed
+from dragcore.files import atomic_path, copy_atomic, write_if_changed, write_text_atomic
 from analysis.inbed import mesh_stl
 from analysis.pool import ROOT, read_run, run_all
 from dragcore.steady import CLIMB, CLIMB_T, is_steady, over_realisations, window_trend
@@ -290,8 +290,7 @@ def main(argv=None):
         sys.exit("error: no finished reference runs yet: nothing to report (run without --report-only)")
     s = summarise(df)
     for name, frame in (("runs.csv", df), ("summary.csv", s)):
-        with atomic_path(os.path.join(base, name)) as tmp:
-            frame.to_csv(tmp, index=False)
+        write_text_atomic(os.path.join(base, name), frame.to_csv(index=False))
     mach = machine()
     report(os.path.join(base, "report.md"), study, a.study, cfg, summ_bed, df, s, f"{mach['cpu']}, {mach['cores']} cores")
     plot(os.path.join(base, "reference.png"), study, p, df)

@@ -245,8 +245,7 @@ def main(argv=None):
     s = summarise(df)
     os.makedirs(out, exist_ok=True)
     for name, frame in (("travel.csv", df), ("summary.csv", s)):
-        with atomic_path(os.path.join(out, name)) as tmp:
-            frame.to_csv(tmp, index=False)
+        write_text_atomic(os.path.join(out, name), frame.to_csv(index=False))
     plot(os.path.join(out, "travel.png"), df)
     write_text_atomic(os.path.join(out, "report.md"), report(df, s, missing, cfg, a.jobs))
     print(f"[travel] {df.run.nunique()} runs x {len(cands)} candidates -> {out}/report.md"

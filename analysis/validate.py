@@ -26,7 +26,7 @@ import pandas as pd
 from analysis.config import ConfigError, resolve, results_root
 from analysis import solver as solver_cmd
 from analysis.pool import read_run, run_all
-from dragcore.files import atomic_path, write_if_changed
+from dragcore.files import atomic_path, write_if_changed, write_text_atomic
 from dragcore.steady import LOADING_D, loading_mean, over_realisations
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -273,8 +273,7 @@ def main(argv=None):
     summ = summarise(df)
     comp = comparison_a(df, summ) if len(df) else []
     for name, frame in (("validation.csv", df), ("summary.csv", summ)):
-        with atomic_path(os.path.join(base, name)) as tmp:
-            frame.to_csv(tmp, index=False)
+        write_text_atomic(os.path.join(base, name), frame.to_csv(index=False))
     with open(os.path.join(base, "comparison_a.json"), "w") as fh:
         json.dump(comp, fh, indent=1, default=float)
     if len(df):

@@ -22,10 +22,9 @@ def atomic_path(path):
 
 
 def write_text_atomic(path, text):
-    tmp = path + ".tmp"
-    with open(tmp, "w") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        with open(tmp, "w") as fh:
+            fh.write(text)
 
 
 def write_json_atomic(path, data):
