@@ -35,7 +35,7 @@ from analysis import solver
 from analysis.bedseed import copy_kept_bed
 from analysis.benchmark import machine
 from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root, same_run_config
-from dragcore.files import atomic_path, copy_atomic, write_if_changed, write_json_atomic
+from dragcore.files import atomic_path, copy_atomic, write_if_changed, write_json_atomic, write_text_atomic
 from analysis.pool import ROOT, read_run, run_all
 from analysis.reference import KEPT
 from analysis.seed import BED_FIELDS
@@ -92,10 +92,18 @@ def prepare(profile, study, base, beds_root):
     return out
 
 
+def variant_runs(prepared, study):
+    """Every run of the study, variant by variant: ((var, cfg, cfg path, bed dir, bed), v, sx, sy)."""
+    for p in prepared:
+        for sx, sy in realisations(study):
+            for v in study["velocities"]:
+                yield p, v, sx, sy
+
+
 def pending(prepared, study, base):
     """The variants that still have a run to do (a variant whose runs are all done or seeded needs no bed)."""
     return [p for p in prepared if any(not os.path.isfile(os.path.join(run_dir(base, p[0]["name"], v, sx, sy), "meta.json"))
-                                       for sx, sy in realisations(study) for v in study["velocities"])]
+                                       for _, v, sx, sy in variant_runs([p], study))]
 
 
 def build_beds(prepared, jobs):
@@ -140,29 +148,27 @@ def build_tag(summary):
 def seed_from_kept(prepared, study, base, src):
     """Copy the kept runs of this study in (see the module's doc); returns how many were copied."""
     copied = other = 0
-    for var, cfg, cfgp, bdir, bed in prepared:
-        for sx, sy in realisations(study):
-            for v in study["velocities"]:
-                dst, kept = run_dir(base, var["name"], v, sx, sy), run_dir(src, var["name"], v, sx, sy)
-                if os.path.isfile(os.path.join(dst, "meta.json")) or not all(
-                        os.path.isfile(os.path.join(kept, f)) for f in KEPT_RUN_FILES):
-                    continue
-                with open(os.path.join(kept, "meta.json")) as fh:
-                    m = json.load(fh)
-                with open(os.path.join(kept, "variant.json")) as fh:
-                    kv = json.load(fh)
-                same = (kv.get("tiles") == var.get("tiles") and m.get("contact") == "sphere"
-                        and float(m.get("velocity", -1)) == float(v) and float(m.get("shift_dp", -1)) == float(sx)
-                        and float(m.get("shift_y_dp", -1)) == float(sy)
-                        and same_run_config(m.get("config") or {}, cfg, stage="runs"))
-                if not same:
-                    other += 1
-                    print(f"[convergence] kept {os.path.relpath(kept, ROOT)} is of another config or variant: rerun")
-                    continue
-                os.makedirs(dst, exist_ok=True)
-                for f in KEPT_RUN_FILES:            # meta.json last: the run's done marker
-                    copy_atomic(os.path.join(kept, f), os.path.join(dst, f))
-                copied += 1
+    for (var, cfg, cfgp, bdir, bed), v, sx, sy in variant_runs(prepared, study):
+        dst, kept = run_dir(base, var["name"], v, sx, sy), run_dir(src, var["name"], v, sx, sy)
+        if os.path.isfile(os.path.join(dst, "meta.json")) or not all(
+                os.path.isfile(os.path.join(kept, f)) for f in KEPT_RUN_FILES):
+            continue
+        with open(os.path.join(kept, "meta.json")) as fh:
+            m = json.load(fh)
+        with open(os.path.join(kept, "variant.json")) as fh:
+            kv = json.load(fh)
+        same = (kv.get("tiles") == var.get("tiles") and m.get("contact") == "sphere"
+                and float(m.get("velocity", -1)) == float(v) and float(m.get("shift_dp", -1)) == float(sx)
+                and float(m.get("shift_y_dp", -1)) == float(sy)
+                and same_run_config(m.get("config") or {}, cfg, stage="runs"))
+        if not same:
+            other += 1
+            print(f"[convergence] kept {os.path.relpath(kept, ROOT)} is of another config or variant: rerun")
+            continue
+        os.makedirs(dst, exist_ok=True)
+        for f in KEPT_RUN_FILES:            # meta.json last: the run's done marker
+            copy_atomic(os.path.join(kept, f), os.path.join(dst, f))
+        copied += 1
     if copied or other:
         print(f"[convergence] {copied} run(s) copied from {os.path.relpath(src, ROOT)} (kept, not rerun), {other} of another config")
     return copied
@@ -185,24 +191,22 @@ def keep(prepared, study, study_path, base, dest):
         shutil.copy(os.path.join(base, f), os.path.join(tmp, f))
     shutil.copy(study_path, os.path.join(tmp, "study.yaml"))
     n = 0
-    for var, cfg, cfgp, bdir, bed in prepared:
-        for sx, sy in realisations(study):
-            for v in study["velocities"]:
-                out = run_dir(base, var["name"], v, sx, sy)
-                if not os.path.isfile(os.path.join(out, "meta.json")):
-                    continue
-                d = run_dir(tmp, var["name"], v, sx, sy)
-                shutil.rmtree(d, ignore_errors=True)
-                os.makedirs(d)
-                shutil.copy(os.path.join(out, "force.csv"), d)
-                summ = run_bed_summary(out, bdir)
-                if summ is None:
-                    shutil.rmtree(tmp, ignore_errors=True)
-                    sys.exit(f"error: no bed summary for {out} (its bed {bdir} is gone): nothing kept")
-                write_json_atomic(os.path.join(d, "bed_summary.json"), summ)
-                write_json_atomic(os.path.join(d, "variant.json"), var)
-                shutil.copy(os.path.join(out, "meta.json"), d)
-                n += 1
+    for (var, cfg, cfgp, bdir, bed), v, sx, sy in variant_runs(prepared, study):
+        out = run_dir(base, var["name"], v, sx, sy)
+        if not os.path.isfile(os.path.join(out, "meta.json")):
+            continue
+        d = run_dir(tmp, var["name"], v, sx, sy)
+        shutil.rmtree(d, ignore_errors=True)
+        os.makedirs(d)
+        shutil.copy(os.path.join(out, "force.csv"), d)
+        summ = run_bed_summary(out, bdir)
+        if summ is None:
+            shutil.rmtree(tmp, ignore_errors=True)
+            sys.exit(f"error: no bed summary for {out} (its bed {bdir} is gone): nothing kept")
+        write_json_atomic(os.path.join(d, "bed_summary.json"), summ)
+        write_json_atomic(os.path.join(d, "variant.json"), var)
+        shutil.copy(os.path.join(out, "meta.json"), d)
+        n += 1
     shutil.rmtree(dest, ignore_errors=True)
     os.replace(tmp, dest)
     print(f"[convergence] {n} runs and the report kept in {os.path.relpath(dest, ROOT)}")
@@ -228,23 +232,21 @@ def run_tasks(prepared, study, base, stl):
 
 def collect(prepared, study, base):
     rows = []
-    for var, cfg, cfgp, bdir, bed in prepared:
-        for sx, sy in realisations(study):
-            for v in study["velocities"]:
-                done = read_run(run_dir(base, var["name"], v, sx, sy))
-                if done is None:
-                    continue
-                m, h = done
-                rel, t = window_trend(h.x, h.F_d, h.steps, m["window"])
-                rows.append({"variant": var["name"], "knob": var["knob"], "value": str(var["value"]), "velocity": v,
-                             "bed": os.path.relpath(bed, ROOT),
-                             "bed_build": build_tag(run_bed_summary(run_dir(base, var["name"], v, sx, sy), bdir)),
-                             "shift_x_dp": sx, "shift_y_dp": sy, "F_d": m["F_d_mean"], "F_d_block_se": m["F_d_stderr"],
-                             "trend_rel": rel, "trend_t": t,
-                             "steady": is_steady(rel, t),
-                             "particles": m["particles"], "steps": m["steps_driven"], "dt": m["dt"],
-                             "wall_time_s": m["wall_time_s"], "us_per_particle_step": m["us_per_particle_step"],
-                             "particle_steps_per_s": m["particles"] * m["steps_driven"] / max(m["drive_wall_time_s"], 1e-9)})
+    for (var, cfg, cfgp, bdir, bed), v, sx, sy in variant_runs(prepared, study):
+        done = read_run(run_dir(base, var["name"], v, sx, sy))
+        if done is None:
+            continue
+        m, h = done
+        rel, t = window_trend(h.x, h.F_d, h.steps, m["window"])
+        rows.append({"variant": var["name"], "knob": var["knob"], "value": str(var["value"]), "velocity": v,
+                     "bed": os.path.relpath(bed, ROOT),
+                     "bed_build": build_tag(run_bed_summary(run_dir(base, var["name"], v, sx, sy), bdir)),
+                     "shift_x_dp": sx, "shift_y_dp": sy, "F_d": m["F_d_mean"], "F_d_block_se": m["F_d_stderr"],
+                     "trend_rel": rel, "trend_t": t,
+                     "steady": is_steady(rel, t),
+                     "particles": m["particles"], "steps": m["steps_driven"], "dt": m["dt"],
+                     "wall_time_s": m["wall_time_s"], "us_per_particle_step": m["us_per_particle_step"],
+                     "particle_steps_per_s": m["particles"] * m["steps_driven"] / max(m["drive_wall_time_s"], 1e-9)})
     return pd.DataFrame(rows)
 
 
@@ -491,13 +493,11 @@ def main(argv=None):
     s_all = against_reference(pd.concat([s, scenes], ignore_index=True) if len(scenes) else s, ref)
     s = against_reference(s, ref)
     f = front_table(s_all)
-    with atomic_path(os.path.join(base, "front.csv")) as tmp:
-        f.to_csv(tmp, index=False)
+    write_text_atomic(os.path.join(base, "front.csv"), f.to_csv(index=False))
     ref_wall = dict(zip(ref.velocity, ref.wall_time_s)) if ref is not None and "wall_time_s" in ref else {}
     plot_front(os.path.join(base, "front.png"), f, ref_wall)
     for name, frame in (("convergence.csv", df), ("summary.csv", s)):
-        with atomic_path(os.path.join(base, name)) as tmp:
-            frame.to_csv(tmp, index=False)
+        write_text_atomic(os.path.join(base, name), frame.to_csv(index=False))
     mach = machine()
     report(os.path.join(base, "report.md"), s, df, a.profile, a.study, f"{mach['cpu']}, {mach['cores']} cores", ref, f,
            os.path.relpath(a.reference, ROOT))
