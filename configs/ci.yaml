@@ -17,6 +17,7 @@ intruder:
     seeds: [1]
 
 drag:
+  dt_fraction: 0.1         # the tests' calibration (quick's until session 11, when quick took 0.2)
   velocities: [1.0, 3.0]
   travel_D: 0.6
   window_D: [0.3, 0.6]

@@ -22,6 +22,8 @@ intruder:
 drag:
   velocities: [0.1, 0.3, 1.0, 2.0, 3.0, 5.0]
   dt: auto
+  dt_fraction: 0.2         # 2x paper.yaml's 0.1 sqrt(m_min/kn_max): half the steps; its error is measured
+                           # run by run against the kept dt 0.1 sweep (docs/convergence.md, session 11)
   travel_D: 1.0
   window_D: [0.4, 1.0]
   threads: 1
