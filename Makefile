@@ -100,13 +100,14 @@ $(R)/bed/bed.png: $(BED) analysis/bedplot.py
 
 ## runs: every (shape, velocity, realisation) drag run of the profile, runs/<shape>/v<v>/x<sx>_y<sy>/ (make -j N runs N at once)
 runs: config
-	@$(SUB) -j$(JOBS) $(BED) $(STLS)
+	@$(SUB) -j$(JOBS) _inputs
 	@$(SUB) -j$(JOBS) _runs
 _runs: $(RUN_METAS)
-# The verbs make the bed and the shapes before the runs, in a make of their own: with them still
-# pending, make -j starts the runs in the order their inputs finish, not in run_list's order
-# (measured in session 11: a fresh clone started the 0.3 m/s runs first), and the slowest-first
-# order is what keeps the last minutes from running on one core.
+# The verbs make the bed and the shapes (_inputs) before the runs, in a make of their own (whose
+# STLS is expanded with the venv present): with them still pending, make -j started the runs in
+# the order their inputs finished, not in run_list's (session 11: a fresh clone started the 0.3 m/s
+# runs first), and the slowest-first order is what keeps the last minutes from running on one core.
+_inputs: $(BED) $(STLS)
 # each run depends on its own shape's STL (the stem's first component), through secondary expansion
 .SECONDEXPANSION:
 $(R)/runs/%/meta.json: $(BED) $(R)/config.runs.json dragcore/steady.py yade_scripts/drag.py yade_scripts/common.py \
@@ -130,7 +131,7 @@ keep: config
 
 ## figure3: F_d histories and mean drag against velocity (the headline result)
 figure3: config
-	@$(SUB) -j$(JOBS) $(BED) $(STLS)
+	@$(SUB) -j$(JOBS) _inputs
 	@$(SUB) -j$(JOBS) $(R)/figures/figure3.png
 	@echo "figure 3 written to $(R)/figures/figure3.png (and .pdf, table figure3.csv)"
 $(R)/figures/figure3.png: $(RUN_METAS) $(wildcard analysis/*.py)
@@ -138,7 +139,7 @@ $(R)/figures/figure3.png: $(RUN_METAS) $(wildcard analysis/*.py)
 
 ## figures: figures 2 to 5, their tables and results/<profile>/summary.md
 figures: config
-	@$(SUB) -j$(JOBS) $(BED) $(STLS)
+	@$(SUB) -j$(JOBS) _inputs
 	@$(SUB) -j$(JOBS) $(R)/summary.md
 $(R)/summary.md: $(RUN_METAS) $(R)/figures/figure2.png $(wildcard analysis/*.py)
 	$(PY) -m analysis.figures --config $(CONFIG) --results $(R)
