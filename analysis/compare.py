@@ -1,6 +1,6 @@
 """Two sweeps compared point by point: F_d per (shape, v), their change, and the shape effect in each.
 
-    python -m analysis.compare A B --labels "0.2 d_p" "0.1 d_p" --out DIR
+    python -m analysis.compare A B --labels "0.2 d_p" "0.1 d_p" --out DIR [--paired]
 
 A and B are folders with a runs.csv as analysis.figures writes it (results/<p>/figures/ or a kept
 folder such as reference/quick_figure3/). Points are matched on (shape, v) and averaged over the
@@ -9,16 +9,26 @@ two or more, else the run's block SE (which understates the realisation spread: 
 the change B/A - 1 carries both combined. The shape effect is each shape minus the sphere at the same
 velocity, in each sweep. Written: compare.csv and compare.png (F_d against v, both sweeps; and the
 change with its error bars).
+
+--paired: the two sweeps ran on the same bed build (their bed summaries are equal) from the same
+starts, so each run of B has its twin in A, and a knob that changes only the run (dt, say) is
+measured run by run: the change is that of the window means, its SE the block SE of the difference
+history (the window cut into the same 5 x-blocks in both runs; the two histories' common part, the
+bed's own fluctuation, cancels). Written beside: paired.csv, and paired.png.
 """
 import argparse
 import math
 import os
 import sys
 
+import json
+
 import numpy as np
 import pandas as pd
 
 from dragcore.files import atomic_path, write_text_atomic
+from dragcore.names import run_id
+from dragcore.steady import BLOCKS
 
 
 def points(runs):
@@ -54,6 +64,77 @@ def compare(a, b):
     return m
 
 
+def _sweep_paths(d):
+    """(runs folder, bed summary path) of a sweep folder: a kept one (runs/ and bed_summary.json in
+    it) or results/<p>/figures (both one level up)."""
+    for base, bed in ((d, "bed_summary.json"), (os.path.dirname(os.path.abspath(d)), os.path.join("bed", "bed_summary.json"))):
+        if os.path.isdir(os.path.join(base, "runs")) and os.path.isfile(os.path.join(base, bed)):
+            return os.path.join(base, "runs"), os.path.join(base, bed)
+    raise ValueError(f"{d}: no runs/ folder with a bed summary beside it (a kept sweep, or results/<p>/figures)")
+
+
+def block_means(x, F, w, window, blocks=BLOCKS):
+    """The window (window[0], window[1]] cut into `blocks` equal x-ranges: their weighted F means."""
+    x, F, w = (np.asarray(a, float) for a in (x, F, w))
+    edges = np.linspace(window[0], window[1], blocks + 1)
+    edges[-1] *= 1 + 1e-9
+    out = []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        m = (x > lo) & (x <= hi)
+        if not m.any():
+            raise ValueError(f"no force row in x ({lo:.4g}, {hi:.4g}]: the record interval is too coarse for {blocks} blocks")
+        out.append(float(np.sum(F[m] * w[m]) / np.sum(w[m])))
+    return np.array(out)
+
+
+def paired(dir_a, dir_b, runs_a, runs_b):
+    """Run-by-run change of B against A on the same bed build and starts (see the module doc)."""
+    (ra, bed_a), (rb, bed_b) = _sweep_paths(dir_a), _sweep_paths(dir_b)
+    sa, sb = json.load(open(bed_a)), json.load(open(bed_b))
+    if sa != sb:
+        diff = sorted(k for k in set(sa) | set(sb) if sa.get(k) != sb.get(k))
+        raise ValueError(f"not the same bed build (bed summaries differ in {', '.join(diff)}): "
+                         "a paired comparison needs both sweeps on one bed; compare them unpaired")
+    key = ["shape", "v", "shift_x_dp", "shift_y_dp"]
+    m = runs_a.merge(runs_b, on=key, suffixes=("_a", "_b"))
+    if m.empty:
+        raise ValueError("the two sweeps share no run")
+    rows = []
+    for r in m.itertuples():
+        rid = run_id(r.shape, r.v, r.shift_x_dp, r.shift_y_dp)
+        bm = []
+        for base in (ra, rb):
+            meta = json.load(open(os.path.join(base, rid, "meta.json")))
+            h = pd.read_csv(os.path.join(base, rid, "force.csv"))
+            bm.append(block_means(h["x"], h["F_d"], h["steps"], meta["window"]))
+        d = bm[1] - bm[0]
+        diff, diff_se = float(d.mean()), float(d.std(ddof=1) / math.sqrt(len(d)))
+        rows.append({"shape": r.shape, "v": float(r.v), "shift_x_dp": r.shift_x_dp, "shift_y_dp": r.shift_y_dp,
+                     "F_d_a": r.F_d_a, "F_d_b": r.F_d_b, "diff": diff, "diff_se": diff_se,
+                     "change": diff / float(bm[0].mean()), "change_se": diff_se / float(bm[0].mean()),
+                     "wall_a": getattr(r, "wall_time_s_a", math.nan), "wall_b": getattr(r, "wall_time_s_b", math.nan)})
+    return pd.DataFrame(rows)
+
+
+def plot_paired(path, p, labels):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    for i, (shape, g) in enumerate(p.groupby("shape", sort=False)):
+        g = g.sort_values("v")
+        ax.errorbar(g.v * (1 + 0.04 * (i - 1)), 100 * g.change, 100 * g.change_se, marker="o", ls="", capsize=2,
+                    color=f"C{i}", label=shape)
+    ax.axhline(0, color="0.6", lw=0.8)
+    ax.set_xscale("log"); ax.set_xlabel("v (m/s)"); ax.set_ylabel(f"{labels[1]} / {labels[0]} - 1 (%)")
+    ax.set_title("paired, run by run (same bed, same start): block SE of the difference", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=120)
+    plt.close(fig)
+
+
 def plot(path, m, labels):
     import matplotlib
     matplotlib.use("Agg")
@@ -82,6 +163,7 @@ def main(argv=None):
     ap.add_argument("a"); ap.add_argument("b")
     ap.add_argument("--labels", nargs=2, default=["A", "B"])
     ap.add_argument("--out", required=True)
+    ap.add_argument("--paired", action="store_true", help="run by run, on the same bed build (module doc)")
     a = ap.parse_args(argv)
     frames = []
     for d in (a.a, a.b):
@@ -91,6 +173,7 @@ def main(argv=None):
         frames.append(pd.read_csv(p))
     try:
         m = compare(*frames)
+        p = paired(a.a, a.b, *frames) if a.paired else None
     except ValueError as e:
         sys.exit(f"error: {a.a} and {a.b}: {e}")
     os.makedirs(a.out, exist_ok=True)
@@ -98,6 +181,13 @@ def main(argv=None):
     plot(os.path.join(a.out, "compare.png"), m, a.labels)
     cols = ["shape", "v", "F_d_a", "se_a", "n_a", "F_d_b", "se_b", "n_b", "change", "change_se", "effect_a", "effect_b"]
     print(m[cols].to_string(index=False, float_format=lambda x: f"{x:.3g}"))
+    if p is not None:
+        write_text_atomic(os.path.join(a.out, "paired.csv"), p.to_csv(index=False))
+        plot_paired(os.path.join(a.out, "paired.png"), p, a.labels)
+        print("\npaired, run by run:")
+        print(p.to_string(index=False, float_format=lambda x: f"{x:.3g}"))
+        w = p[["wall_a", "wall_b"]].sum()
+        print(f"run time: {w.wall_a:.0f} s ({a.labels[0]}) against {w.wall_b:.0f} s ({a.labels[1]})")
     return 0
 
 

@@ -38,3 +38,39 @@ def test_no_shared_point_is_an_error(tmp_path):
     p = subprocess.run([sys.executable, "-m", "analysis.compare", str(tmp_path / "a"), str(tmp_path / "nope"), "--out",
                         str(tmp_path / "out")], cwd=ROOT, capture_output=True, text=True)
     assert p.returncode != 0 and "nope/runs.csv does not exist" in p.stderr
+
+
+def sweep(root, F_of_x, bed, rid="sphere/v1/x0_y0", wall=100.0):
+    """A kept-style sweep folder: runs.csv, bed_summary.json and one run's force.csv and meta.json."""
+    import json
+    import numpy as np
+    d = root / rid
+    d.mkdir(parents=True)
+    x = np.linspace(0.001, 0.02, 200)
+    F = F_of_x(x)
+    pd.DataFrame({"x": x, "F_d": F, "steps": 10}).to_csv(d / "force.csv", index=False)
+    json.dump({"window": [0.008, 0.02]}, open(d / "meta.json", "w"))
+    json.dump(bed, open(root.parent / "bed_summary.json", "w"))
+    m = (x > 0.008)
+    pd.DataFrame([{"shape": "sphere", "v": 1.0, "shift_x_dp": 0.0, "shift_y_dp": 0.0, "F_d": F[m].mean(),
+                   "F_d_se": 50.0, "steady": True, "wall_time_s": wall}]).to_csv(root.parent / "runs.csv", index=False)
+    return root.parent
+
+
+def test_paired_change_cancels_the_common_history(tmp_path):
+    """Twin runs whose histories share a large fluctuation and differ by 5 % plus a little noise: the
+    paired SE is that of the difference (small), not the runs' block SEs (large)."""
+    import numpy as np
+    from analysis.compare import paired
+    common = lambda x: 200 + 80 * np.sin(900 * x)                     # the bed's fluctuation, in both
+    noise = np.random.default_rng(1).normal(0, 1, 200)
+    a = sweep(tmp_path / "a" / "runs", common, {"phi_interior": 0.596})
+    b = sweep(tmp_path / "b" / "runs", lambda x: 1.05 * common(x) + noise, {"phi_interior": 0.596}, wall=50.0)
+    p = paired(str(a), str(b), pd.read_csv(a / "runs.csv"), pd.read_csv(b / "runs.csv")).iloc[0]
+    assert p.change == pytest.approx(0.05, abs=0.01) and p.change_se < 0.02 and p.wall_b == 50.0
+    # a different bed build is refused: the pairing would then measure the build, not the knob
+    c = sweep(tmp_path / "c" / "runs", common, {"phi_interior": 0.5955})
+    proc = subprocess.run([sys.executable, "-m", "analysis.compare", str(a), str(c), "--paired", "--out",
+                           str(tmp_path / "out")], cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode != 0 and "not the same bed build" in proc.stderr and "phi_interior" in proc.stderr
+    assert not (tmp_path / "out").exists()
