@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from dragcore.files import atomic_path
+from analysis.plotting import save_figure
 
 
 def main(argv=None):
@@ -28,8 +28,7 @@ def main(argv=None):
     b.set_xlabel("sigma_zz (Pa, Love-Weber)"); b.legend(fontsize=7)
     b.set_title(f"{s['particles']} spheres, {s['fixed']} fixed, Z = {s['coordination_free']:.2f}", fontsize=8)
     fig.suptitle(f"bed of profile {s['profile']}", fontsize=9)
-    with atomic_path(argv[1]) as tmp:
-        fig.savefig(tmp, dpi=130, bbox_inches="tight")
+    save_figure(fig, argv[1], dpi=130, bbox_inches="tight")
     return 0
 
 

@@ -28,7 +28,8 @@ import sys
 import pandas as pd
 
 from analysis.config import resolve, results_root
-from dragcore.files import atomic_path, write_if_changed, write_text_atomic
+from dragcore.files import write_if_changed, write_text_atomic
+from analysis.plotting import save_figure
 from analysis import solver
 from analysis.pool import ROOT
 
@@ -219,8 +220,7 @@ def plot(path, med):
         ax.set_ylabel("µs per particle-step"); ax.set_title(f"bed {bedl} ({int(s.particles.max())} spheres)")
         ax.legend()
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120)
+    save_figure(fig, path, dpi=120)
 
 
 def main(argv=None):

@@ -26,7 +26,8 @@ import json
 import numpy as np
 import pandas as pd
 
-from dragcore.files import atomic_path, write_text_atomic
+from dragcore.files import write_text_atomic
+from analysis.plotting import save_figure
 from dragcore.names import run_id
 from dragcore.steady import BLOCKS
 
@@ -130,9 +131,7 @@ def plot_paired(path, p, labels):
     ax.set_title("paired, run by run (same bed, same start): block SE of the difference", fontsize=9)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
 
 
 def plot(path, m, labels):
@@ -153,9 +152,7 @@ def plot(path, m, labels):
     bx.set_xscale("log"); bx.set_xlabel("v (m/s)"); bx.set_ylabel(f"{labels[1]} / {labels[0]} - 1 (%)"); bx.legend(fontsize=7)
     bx.set_title("change, combined SE (block SE where one realisation)", fontsize=9)
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
 
 
 def main(argv=None):

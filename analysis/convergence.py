@@ -35,7 +35,8 @@ from analysis import solver
 from analysis.bedseed import copy_kept_bed
 from analysis.benchmark import machine
 from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root, same_run_config
-from dragcore.files import atomic_path, copy_atomic, write_if_changed, write_json_atomic, write_text_atomic
+from dragcore.files import copy_atomic, write_if_changed, write_json_atomic, write_text_atomic
+from analysis.plotting import save_figure
 from analysis.pool import ROOT, read_run, run_all
 from analysis.reference import KEPT
 from analysis.seed import BED_FIELDS
@@ -374,9 +375,7 @@ def plot_front(path, f, ref_wall):
     ax.set_title("speed against error; lines join the Pareto front")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
 
 
 def report(path, s, df, profile, study_path, mach, ref=None, front=None, ref_path=""):
@@ -441,9 +440,7 @@ def plot(path, s, df):
         ax.legend()
     ax.set_xlabel("wall time per run (s)"); ax.set_ylabel("change of F̄_d against base (%)")
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
 
 
 def main(argv=None):

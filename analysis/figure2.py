@@ -14,7 +14,7 @@ import numpy as np
 import trimesh
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-from dragcore.files import atomic_path
+from analysis.plotting import save_figure
 from dragcore.names import parse_shape_name
 
 
@@ -59,9 +59,7 @@ def main(argv=None):
     fig.suptitle(f"Figure 2 - intruders of profile {cfg['profile']} (motion along +x)", fontsize=9)
     os.makedirs(os.path.dirname(a.out), exist_ok=True)
     base = a.out[:-4] if a.out.endswith(".png") else a.out
-    for ext, dpi in (("pdf", None), ("png", 130)):   # png last: it is the make target
-        with atomic_path(f"{base}.{ext}") as tmp:
-            fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
+    save_figure(fig, [f"{base}.pdf", f"{base}.png"], dpi=130, bbox_inches="tight")   # png last: make's target
     print(f"figure 2 written to {base}.png")
     return 0
 

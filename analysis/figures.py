@@ -15,7 +15,8 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from dragcore.files import atomic_path, write_text_atomic
+from dragcore.files import write_text_atomic
+from analysis.plotting import save_figure
 
 from . import fits, results
 
@@ -33,10 +34,7 @@ def colour(rr, rrs):
 
 def save(fig, out_base):
     os.makedirs(os.path.dirname(out_base), exist_ok=True)
-    for ext in ("pdf", "png"):  # png last: it is the make target
-        with atomic_path(f"{out_base}.{ext}") as tmp:
-            fig.savefig(tmp, dpi=150, bbox_inches="tight")
-    plt.close(fig)
+    save_figure(fig, [f"{out_base}.pdf", f"{out_base}.png"], dpi=150, bbox_inches="tight")   # png last: make's target
 
 
 def missing_note(ax, missing):

@@ -29,7 +29,8 @@ import pandas as pd
 from analysis.config import ConfigError, resolve, results_root
 from analysis import solver
 from analysis.pool import ROOT, read_run, run_all
-from dragcore.files import atomic_path, write_if_changed, write_text_atomic
+from dragcore.files import write_if_changed, write_text_atomic
+from analysis.plotting import save_figure
 from dragcore.steady import LOADING_D, loading_mean, over_realisations
 from analysis.validate import bed_tag
 
@@ -210,9 +211,7 @@ def figure(cfg, df, summ, hist, path):
     ax.set_title(f"histories, v = {v_show:g} m/s, shift ({r0[0]:g}, {r0[1]:g}) d_p", fontsize=10)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=130)
-    plt.close(fig)
+    save_figure(fig, path, dpi=130)
 
 
 def report(cfg, df, summ, comp, path, failed):

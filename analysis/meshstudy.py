@@ -30,7 +30,8 @@ import yaml
 from analysis import solver
 from analysis.config import ConfigError, bed_key, resolve, results_root
 from analysis.pool import ROOT, read_run, run_all
-from dragcore.files import atomic_path, write_if_changed, write_text_atomic
+from dragcore.files import write_if_changed, write_text_atomic
+from analysis.plotting import save_figure
 from dragcore.names import parse_shape_name
 from dragcore.steady import loading_mean, steady_mean
 
@@ -233,9 +234,7 @@ def plot(path, s):
                 ax.legend(fontsize=7)
     fig.suptitle("Mesh study: F_d against the intruder's mesh edge (dotted: Table 1's 0.1 d_p)", fontsize=10)
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
 
 
 def main(argv=None):

@@ -29,7 +29,8 @@ from analysis import solver
 from analysis.benchmark import machine
 from analysis.bedseed import copy_kept_bed
 from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root, same_run_config
-from dragcore.files import atomic_path, copy_atomic, write_if_changed, write_text_atomic
+from dragcore.files import copy_atomic, write_if_changed, write_text_atomic
+from analysis.plotting import save_figure
 from analysis.inbed import mesh_stl
 from analysis.pool import ROOT, read_run, run_all
 from dragcore.steady import CLIMB, CLIMB_T, is_steady, over_realisations, window_trend
@@ -193,9 +194,7 @@ def plot(path, study, p, df):
         ax.set_title(f"reference, sphere, v = {v:g} m/s")
         ax.legend(fontsize=7)
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
 
 
 def report(path, study, study_path, cfg, summ_bed, df, s, mach):

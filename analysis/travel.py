@@ -30,7 +30,8 @@ import yaml
 
 from analysis.config import run_list
 from analysis.pool import ROOT, read_run
-from dragcore.files import atomic_path, write_text_atomic
+from dragcore.files import write_text_atomic
+from analysis.plotting import save_figure
 from dragcore.steady import is_steady, rows_through, steady_mean, window_trend
 
 STUDY = os.path.join(ROOT, "configs", "studies", "travel.yaml")
@@ -168,9 +169,7 @@ def plot(path, df):
         ax.set_title(f"{src}: {g.run.nunique()} runs, own window {g.own_window_D.iloc[0]} D", fontsize=9)
         ax.legend(fontsize=7)
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
 
 
 def report(df, s, missing, cfg, jobs):

@@ -26,7 +26,8 @@ import pandas as pd
 from analysis.config import ConfigError, resolve, results_root
 from analysis import solver as solver_cmd
 from analysis.pool import read_run, run_all
-from dragcore.files import atomic_path, write_if_changed, write_text_atomic
+from dragcore.files import write_if_changed, write_text_atomic
+from analysis.plotting import save_figure
 from dragcore.steady import LOADING_D, loading_mean, over_realisations
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -178,9 +179,7 @@ def figure(cfg, summ, hist, path):
     b.set_title(f"(b) histories at v = {v_show:g} m/s, shift {s0:g} d_p", fontsize=10)
     b.legend(fontsize=7)
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=130)
-    plt.close(fig)
+    save_figure(fig, path, dpi=130)
 
 
 def _table(df):
