@@ -1,8 +1,10 @@
 # Default profile: a smaller version for a laptop. Its E and box are a first guess that the
 # measured front has not replaced (docs/convergence.md: no measured YADE scene is within 10 % of
 # the reference); its mesh is Table 1's 0.1 d_p, chosen by `make mesh` (0.2 d_p inflated the
-# roughest shape's drag and saved no time). `make figure3` on it takes more than the hour aimed
-# at (docs/convergence.md gives the measured time). Only the keys that differ from paper.
+# roughest shape's drag and saved no time); its dt is 0.2 sqrt(m_min/kn_max) since session 11
+# (paired run by run against 0.1 on one bed: within the realisation spread, docs/convergence.md),
+# which brought `make figure3` from a fresh clone to 56 min (measured). Only the keys that differ
+# from paper.
 profile: quick
 inherits: paper
 

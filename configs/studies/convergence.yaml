@@ -13,7 +13,8 @@ realisations:
   shifts_y_dp: [0.0]
 variants:
   - {name: base,     knob: base,      value: "profile"}
-  - {name: dt0.2,    knob: dt,        value: "0.2 sqrt(m/k)",   overrides: {drag.dt_fraction: 0.2}}
+  # quick runs at dt 0.2 sqrt(m/k) since session 11; 0.1 is paper.yaml's fraction (the dt knob's other side)
+  - {name: dt0.1,    knob: dt,        value: "0.1 sqrt(m/k)",   overrides: {drag.dt_fraction: 0.1}}
   - {name: E1e9,     knob: stiffness, value: "E = 1e9 Pa",       overrides: {material.young: 1.0e+9}}
   - {name: tile2x2,  knob: footprint, value: "2x2 tiles",        tiles: [2, 2]}
   - {name: tall30,   knob: height,    value: "Lz = 30 d_p",      overrides: {bed.size_dp: [20, 14, 30]}}
