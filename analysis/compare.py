@@ -14,14 +14,15 @@ change with its error bars).
 starts, so each run of B has its twin in A, and a knob that changes only the run (dt, say) is
 measured run by run: the change is that of the window means, its SE the block SE of the difference
 history (the window cut into the same 5 x-blocks in both runs; the two histories' common part, the
-bed's own fluctuation, cancels). Written beside: paired.csv, and paired.png.
+bed's own fluctuation, cancels). Where the two histories part as two realisations do (quick below
+2 m/s, dt halved: docs/convergence.md) that SE understates the change's spread, as one run's block SE
+understates the realisation spread. Written beside: paired.csv, and paired.png.
 """
 import argparse
+import json
 import math
 import os
 import sys
-
-import json
 
 import numpy as np
 import pandas as pd
