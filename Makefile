@@ -121,7 +121,7 @@ $(R)/runs/%/meta.json: $(BED) $(R)/config.runs.json dragcore/steady.py yade_scri
 ## seed: copy kept runs of the same run config into the profile instead of recomputing them (SEED_FROM: kept folders, default quick's kept sweep; after the bed) -> runs/seeded.csv
 SEED_FROM ?= reference/quick_figure3
 seed: config
-	@$(SUB) $(BED) $(STLS)
+	@$(SUB) _inputs
 	$(PY) -m analysis.seed --config $(CONFIG) --results $(R) --from $(SEED_FROM)
 
 ## keep: keep the profile's sweep (config, bed summary, figures, summary, the runs computed here) in KEEP_TO (default reference/<p>_figure3); make seed copies them back

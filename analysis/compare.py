@@ -29,6 +29,8 @@ import pandas as pd
 
 from dragcore.files import write_text_atomic
 from analysis.plotting import save_figure
+from analysis.pool import read_run
+from analysis.seed import BED_FIELDS, same_bed
 from dragcore.names import run_id
 from dragcore.steady import BLOCKS
 
@@ -93,8 +95,8 @@ def paired(dir_a, dir_b, runs_a, runs_b):
     """Run-by-run change of B against A on the same bed build and starts (see the module doc)."""
     (ra, bed_a), (rb, bed_b) = _sweep_paths(dir_a), _sweep_paths(dir_b)
     sa, sb = json.load(open(bed_a)), json.load(open(bed_b))
-    if sa != sb:
-        diff = sorted(k for k in set(sa) | set(sb) if sa.get(k) != sb.get(k))
+    if not same_bed(sa, sb):
+        diff = [k for k in BED_FIELDS if sa.get(k) != sb.get(k)]
         raise ValueError(f"not the same bed build (bed summaries differ in {', '.join(diff)}): "
                          "a paired comparison needs both sweeps on one bed; compare them unpaired")
     key = ["shape", "v", "shift_x_dp", "shift_y_dp"]
@@ -106,8 +108,10 @@ def paired(dir_a, dir_b, runs_a, runs_b):
         rid = run_id(r.shape, r.v, r.shift_x_dp, r.shift_y_dp)
         bm = []
         for base in (ra, rb):
-            meta = json.load(open(os.path.join(base, rid, "meta.json")))
-            h = pd.read_csv(os.path.join(base, rid, "force.csv"))
+            done = read_run(os.path.join(base, rid))
+            if done is None:
+                raise ValueError(f"{os.path.join(base, rid)}: runs.csv lists it, but it has no meta.json")
+            meta, h = done
             bm.append(block_means(h["x"], h["F_d"], h["steps"], meta["window"]))
         d = bm[1] - bm[0]
         diff, diff_se = float(d.mean()), float(d.std(ddof=1) / math.sqrt(len(d)))
