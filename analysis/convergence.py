@@ -45,7 +45,10 @@ from dragcore.steady import CLIMB, CLIMB_T, is_steady, over_realisations, window
 from dragcore import bedfile
 
 STUDY = os.path.join(ROOT, "configs", "studies", "convergence.yaml")
-DEFAULT_REF = os.path.join(KEPT, "paper_sphere", "summary.csv")
+# the errors are taken against both kept references, first the one the YADE law can aim at: the paper
+# box with e = 0.9 and no rolling dashpot (Eq. 1's beta_r has no value in the paper; CohFrictMat has
+# none), then the one with the project's eta_r = 0.3 (docs/convergence.md, "The reference and the law")
+DEFAULT_REFS = [os.path.join(KEPT, "paper_sphere_norolldamp", "summary.csv"), os.path.join(KEPT, "paper_sphere", "summary.csv")]
 
 
 def load_study(path):
@@ -301,6 +304,8 @@ def kept_scenes(kept, exclude):
         if name == exclude or not (os.path.isfile(os.path.join(d, "summary.csv")) and os.path.isfile(os.path.join(d, "study.yaml"))):
             continue
         st = yaml.safe_load(open(os.path.join(d, "study.yaml")))
+        if not {"law", "tiles"} <= set(st or {}):   # a kept study of another kind (a convergence study): not a scene
+            continue
         extra = ", ".join(f"{k}={v}" for k, v in (st.get("overrides") or {}).items() if k.startswith(("validation.", "material.")))
         for r in pd.read_csv(os.path.join(d, "summary.csv")).itertuples():
             rows.append({"variant": f"liggghts:{name}", "knob": "LIGGGHTS scene",
@@ -330,6 +335,21 @@ def against_reference(s, ref):
     return s
 
 
+def read_references(paths):
+    """[(label, path, frame)] for each reference file that exists (its folder's name the label); a
+    missing one is said and skipped (no error is invented against it), a malformed one is refused."""
+    refs = []
+    for path in paths:
+        if not os.path.isfile(path):
+            print(f"[convergence] no reference at {path}: no errors against it")
+            continue
+        ref = pd.read_csv(path)
+        if not {"velocity", "F_d", "F_d_se"} <= set(ref.columns):
+            sys.exit(f"error: reference {path}: needs the columns velocity, F_d, F_d_se (has {list(ref.columns)})")
+        refs.append((os.path.basename(os.path.dirname(os.path.abspath(path))), path, ref))
+    return refs
+
+
 def pareto(wall, err):
     """True where no other point is at least as cheap and at least as accurate, and better in one."""
     wall, err = np.asarray(wall, float), np.abs(np.asarray(err, float))
@@ -346,39 +366,47 @@ def front_table(s):
     """The front CSV of issue 15: one row per variant and velocity, the Pareto front marked per velocity."""
     cols = ["variant", "knob", "value", "velocity", "F_d", "F_d_se", "n", "wall_time_s", "particle_steps_per_s",
             "ref_F_d", "ref_se", "error", "error_se"]
-    f = s[cols].copy()
+    f = s[cols + (["reference"] if "reference" in s else [])].copy()
     f.insert(4, "shape", "sphere")
     f["pareto"] = False
-    for v, g in f.groupby("velocity"):
+    for _, g in f.groupby(["velocity", "reference"] if "reference" in f else "velocity"):
         f.loc[g.index, "pareto"] = pareto(g.wall_time_s, g.error)
     return f
 
 
-def plot_front(path, f, ref_wall):
+def plot_front(path, f, refs):
+    """Wall time against |error|, a panel per reference (refs: label -> its summary frame)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6.5, 4.5))
-    for v, g in f[f.error.notna()].groupby("velocity"):
-        line = ax.errorbar(g.wall_time_s, 100 * g.error.abs(), yerr=100 * g.error_se.fillna(0), fmt="o", capsize=3,
-                           label=f"v = {v:g} m/s", alpha=0.8)
-        on = g[g.pareto].sort_values("wall_time_s")
-        ax.plot(on.wall_time_s, 100 * on.error.abs(), "-", color=line[0].get_color(), lw=1)
-        for r in g.itertuples():
-            ax.annotate(r.variant, (r.wall_time_s, 100 * abs(r.error)), fontsize=7, xytext=(3, 3), textcoords="offset points")
-        if v in ref_wall:
-            ax.axvline(ref_wall[v], color=line[0].get_color(), ls=":", lw=1)
-    ax.axhline(10, color="k", ls="--", lw=0.6)
-    ax.set_xscale("log"); ax.set_yscale("log")
-    ax.set_xlabel("wall time per run (s; dotted: the reference's own run, 2 MPI ranks)")
-    ax.set_ylabel("|F̄_d / F̄_ref - 1| (%); dashed: the 10 % target")
-    ax.set_title("speed against error; lines join the Pareto front")
-    ax.legend(fontsize=8)
+    labels = list(refs) or [""]
+    fig, axes = plt.subplots(1, len(labels), figsize=(6.5 * len(labels), 4.5), squeeze=False)
+    for ax, label in zip(axes[0], labels):
+        ref = refs.get(label)
+        ref_wall = dict(zip(ref.velocity, ref.wall_time_s)) if ref is not None and "wall_time_s" in ref else {}
+        g_ref = f[(f.reference == label) & f.error.notna()]
+        for v, g in g_ref.groupby("velocity"):
+            line = ax.errorbar(g.wall_time_s, 100 * g.error.abs(), yerr=100 * g.error_se.fillna(0), fmt="o", capsize=3,
+                               label=f"v = {v:g} m/s", alpha=0.8)
+            on = g[g.pareto].sort_values("wall_time_s")
+            ax.plot(on.wall_time_s, 100 * on.error.abs(), "-", color=line[0].get_color(), lw=1)
+            for r in g.itertuples():
+                ax.annotate(r.variant, (r.wall_time_s, 100 * abs(r.error)), fontsize=7, xytext=(3, 3), textcoords="offset points")
+            if v in ref_wall:
+                ax.axvline(ref_wall[v], color=line[0].get_color(), ls=":", lw=1)
+        ax.axhline(10, color="k", ls="--", lw=0.6)
+        if len(g_ref):
+            ax.set_xscale("log"); ax.set_yscale("log")
+            ax.legend(fontsize=8)
+        ax.set_xlabel("wall time per run (s; dotted: the reference's own run, 2 MPI ranks)")
+        ax.set_ylabel("|F̄_d / F̄_ref - 1| (%); dashed: the 10 % target")
+        ax.set_title(f"against {label}: lines join the Pareto front" if label else "no reference: no errors")
     fig.tight_layout()
     save_figure(fig, path, dpi=120)
 
 
-def report(path, s, df, profile, study_path, mach, ref=None, front=None, ref_path=""):
+def report(path, s, df, profile, study_path, mach, refs, front):
+    """refs: [(label, path, frame)]; front: the front table, a row per variant, velocity and reference."""
     lines = [f"# Convergence study, base profile `{profile}`", "",
              f"Study: `{os.path.relpath(study_path, ROOT)}`. Machine: {mach}. The sphere as one YADE sphere body; "
              "F_d is the steady-window mean of each run, averaged over realisations (the bed shifted); "
@@ -397,13 +425,13 @@ def report(path, s, df, profile, study_path, mach, ref=None, front=None, ref_pat
         lines.append(f"| {r.variant} | {r.knob} | {r.value} | {r.velocity:g} | {r.n} | {r.F_d:.4g} | {r.F_d_se:.2g} | "
                      f"{pm(r.rel_change, r.rel_change_se)} | {pm(r.paired_change, r.paired_change_se, r.pairs)} | "
                      f"{r.not_steady} | {r.particles} | {r.wall_time_s:.0f} | {r.us_per_particle_step:.3g} |")
-    if ref is not None:
-        lines += ["", f"## Against the reference ({ref_path}: the paper's scene, LIGGGHTS)", "",
+    for label, ref_path, _ in refs or []:
+        lines += ["", f"## Against the reference {label} ({ref_path}: the paper's scene, LIGGGHTS)", "",
                   "Error = F̄_d / F̄_ref - 1 with the combined SE (blank where the reference has no point or one "
                   "side has one realisation). `front`: no other variant is both cheaper and closer.", "",
                   "| v (m/s) | F̄_ref (N) | variant | F_d (N) | error | wall per run (s) | front |", "|---|---|---|---|---|---|---|"]
-        f = front_table(s) if front is None else front
-        for r in f[f.error.notna()].sort_values(["velocity", "wall_time_s"]).itertuples():
+        g = front[(front.reference == label) & front.error.notna()]
+        for r in g.sort_values(["velocity", "wall_time_s"]).itertuples():
             lines.append(f"| {r.velocity:g} | {r.ref_F_d:.4g} ± {r.ref_se:.2g} | {r.variant} | {r.F_d:.4g} | "
                          f"{pm(r.error, r.error_se)} | {r.wall_time_s:.0f} | {'yes' if r.pareto else ''} |")
     lines += ["", "Runs (one row per realisation): convergence.csv. Figures: convergence.png, front.png (front.csv)."]
@@ -450,8 +478,9 @@ def main(argv=None):
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--variants", nargs="*", help="only these variants (default: all)")
     ap.add_argument("--report-only", action="store_true")
-    ap.add_argument("--reference", default=DEFAULT_REF,
-                    help="the kept reference's summary.csv the errors are taken against (default: reference/paper_sphere/)")
+    ap.add_argument("--reference", action="append",
+                    help="a reference's summary.csv the errors are taken against; may be given again "
+                         "(default: reference/paper_sphere_norolldamp/ and reference/paper_sphere/)")
     ap.add_argument("--out")
     ap.add_argument("--keep", action="store_true", help="copy the report and the finished runs into reference/convergence_<P>/ (tracked)")
     ap.add_argument("--keep-dir", help="the kept study (default reference/convergence_<P>/): read before running, written by --keep")
@@ -469,7 +498,7 @@ def main(argv=None):
     # --variants: run only those; the report covers every variant with finished runs
     selected = [p for p in prepared if not a.variants or p[0]["name"] in a.variants]
     stl = os.path.join(results_root(), a.profile, "shapes", "sphere.stl")
-    if not os.path.isfile(stl):
+    if not a.report_only and not os.path.isfile(stl):
         sys.exit(f"error: {stl} does not exist (make shapes PROFILE={a.profile})")
     kept = a.keep_dir or os.path.join(KEPT, f"convergence_{a.profile}")
     seed_from_kept(prepared, study, base, kept)
@@ -481,23 +510,26 @@ def main(argv=None):
     df = collect(prepared, study, base)
     if df.empty:
         sys.exit("error: no finished convergence runs yet: nothing to report (run without --report-only)")
-    ref = pd.read_csv(a.reference) if os.path.isfile(a.reference) else None
-    if ref is not None and not {"velocity", "F_d", "F_d_se"} <= set(ref.columns):
-        sys.exit(f"error: reference {a.reference}: needs the columns velocity, F_d, F_d_se (has {list(ref.columns)})")
+    refs = read_references(a.reference or DEFAULT_REFS)
     s = with_rates(summarise(df), df)
-    # the kept LIGGGHTS scenes join the front when the errors are taken against the kept reference
-    scenes = kept_scenes(KEPT, "paper_sphere") if os.path.abspath(a.reference) == os.path.abspath(DEFAULT_REF) else pd.DataFrame()
-    s_all = against_reference(pd.concat([s, scenes], ignore_index=True) if len(scenes) else s, ref)
-    s = against_reference(s, ref)
-    f = front_table(s_all)
+    fronts = []
+    for label, path, ref in refs:
+        # the other kept LIGGGHTS scenes join the front when the errors are taken against a kept reference
+        kept_ref = os.path.dirname(os.path.dirname(os.path.abspath(path))) == os.path.abspath(KEPT)
+        scenes = kept_scenes(KEPT, label) if kept_ref else pd.DataFrame()
+        rows = against_reference(pd.concat([s, scenes], ignore_index=True) if len(scenes) else s, ref)
+        fronts.append(front_table(rows.assign(reference=label)))
+    # summary.csv carries the errors against the first reference; front.csv has a row per reference
+    s = against_reference(s, refs[0][2] if refs else None)
+    f = pd.concat(fronts, ignore_index=True) if fronts else front_table(s.assign(reference=""))
     write_text_atomic(os.path.join(base, "front.csv"), f.to_csv(index=False))
-    ref_wall = dict(zip(ref.velocity, ref.wall_time_s)) if ref is not None and "wall_time_s" in ref else {}
-    plot_front(os.path.join(base, "front.png"), f, ref_wall)
+    plot_front(os.path.join(base, "front.png"), f, {label: ref for label, _, ref in refs})
     for name, frame in (("convergence.csv", df), ("summary.csv", s)):
         write_text_atomic(os.path.join(base, name), frame.to_csv(index=False))
     mach = machine()
-    report(os.path.join(base, "report.md"), s, df, a.profile, a.study, f"{mach['cpu']}, {mach['cores']} cores", ref, f,
-           os.path.relpath(a.reference, ROOT))
+    report(os.path.join(base, "report.md"), s, df, a.profile, a.study, f"{mach['cpu']}, {mach['cores']} cores",
+           [(label, os.path.relpath(path, ROOT), ref) for label, path, ref in refs], f)
+    print(open(os.path.join(base, "report.md")).read())
     plot(os.path.join(base, "convergence.png"), s, df)
     print(open(os.path.join(base, "report.md")).read())
     if failed:

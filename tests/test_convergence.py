@@ -182,3 +182,63 @@ def test_kept_runs_are_copied_in_and_paired_only_on_their_own_bed_build(tmp_path
     assert json.load(open(os.path.join(kept, "runs", "base", "v1_x7_y0", "bed_summary.json")))["phi_interior"] == 0.5955
     assert json.load(open(os.path.join(kept, "runs", "base", "v1_x0_y0", "bed_summary.json")))["phi_interior"] == 0.5959
     assert open(os.path.join(kept, "report.md")).read() == "y"
+
+
+def test_errors_against_each_reference_without_yade(tmp_path):
+    """--report-only on finished runs: one front row per variant, velocity and reference, the errors
+    against each reference its own, the Pareto front marked per reference; a missing reference is
+    skipped and said, a malformed one refused."""
+    from analysis import convergence as c
+    (tmp_path / "study.yaml").write_text(KEEP_STUDY)
+    study = c.load_study(str(tmp_path / "study.yaml"))
+    base = str(tmp_path / "conv")
+    prep = c.prepare("ci", study, base, os.path.join(base, "beds"))
+    fake_bed(prep[0][3], 0.5959)
+    for var, cfg, _, _, _ in prep:
+        for v in study["velocities"]:
+            for sx in (0.0, 7.0):
+                fake_run(c.run_dir(base, var["name"], v, sx, 0.0), cfg, v, sx, 100.0 * v + {"base": 0, "dt0.2": 20, "tile2x1": 50}[var["name"]] + sx)
+    refs = []
+    for name, F in (("refA", 50.0), ("refB", 400.0)):
+        os.makedirs(tmp_path / name)
+        pd.DataFrame({"velocity": [1.0, 3.0], "F_d": [F, 3 * F], "F_d_se": [5.0, 15.0], "wall_time_s": [1e4, 4e3]}).to_csv(
+            tmp_path / name / "summary.csv", index=False)
+        refs += ["--reference", str(tmp_path / name / "summary.csv")]
+    args = ["--profile", "ci", "--study", str(tmp_path / "study.yaml"), "--out", base, "--report-only",
+            "--keep-dir", str(tmp_path / "no-kept")]
+    assert c.main(args + refs + ["--reference", str(tmp_path / "missing.csv")]) == 0
+    f = pd.read_csv(os.path.join(base, "front.csv"))
+    assert len(f) == 2 * 3 * 2 and set(f.reference) == {"refA", "refB"}
+    r = f.set_index(["reference", "variant", "velocity"])
+    base_1 = 100.0 + 3.5                                            # mean over the starts 0 and 7 d_p
+    assert r.loc[("refA", "base", 1.0), "error"] == pytest.approx(base_1 / 50 - 1)
+    assert r.loc[("refB", "base", 1.0), "error"] == pytest.approx(base_1 / 400 - 1)
+    for _, g in f.groupby(["reference", "velocity"]):   # equal walls: the front is the closest variant, per reference
+        assert g[g.pareto].variant.tolist() == [g.loc[g.error.abs().idxmin(), "variant"]]
+    assert set(f[f.pareto & (f.reference == "refA")].variant) != set(f[f.pareto & (f.reference == "refB")].variant)
+    # summary.csv carries the first reference's errors
+    s = pd.read_csv(os.path.join(base, "summary.csv")).set_index(["variant", "velocity"])
+    assert s.loc[("base", 1.0), "error"] == pytest.approx(base_1 / 50 - 1)
+    text = open(os.path.join(base, "report.md")).read()
+    assert "Against the reference refA" in text and "Against the reference refB" in text
+    assert os.path.getsize(os.path.join(base, "front.png")) > 10000
+    (tmp_path / "bad.csv").write_text("velocity,force\n1,2\n")
+    with pytest.raises(SystemExit, match="bad.csv: needs the columns"):
+        c.main(args + ["--reference", str(tmp_path / "bad.csv")])
+
+
+def test_kept_scenes_are_the_liggghts_studies_only(tmp_path):
+    """reference/ holds LIGGGHTS scenes (study.yaml with a law and tiles) beside kept convergence
+    studies with a summary.csv and study.yaml of their own: only the scenes join the front, and
+    never the reference the errors are taken against."""
+    from analysis.convergence import kept_scenes
+    summ = "velocity,n,F_d,F_d_se,wall_time_s,us_per_particle_step\n3.0,1,2000.0,260.0,2300.0,0.28\n"
+    for name, study in (("scene", "law: matched\ntiles: [4, 4]\noverrides: {validation.rolling_damping: 0.0}\n"),
+                        ("the_ref", "law: matched_damped\ntiles: [4, 4]\n"),
+                        ("convergence_quick", KEEP_STUDY)):
+        os.makedirs(tmp_path / name)
+        (tmp_path / name / "summary.csv").write_text(summ)
+        (tmp_path / name / "study.yaml").write_text(study)
+    rows = kept_scenes(str(tmp_path), "the_ref")
+    assert rows.variant.tolist() == ["liggghts:scene"]
+    assert "validation.rolling_damping=0.0" in rows.value.iloc[0] and math.isnan(rows.F_d_se.iloc[0])
