@@ -363,13 +363,14 @@ def pareto(wall, err):
 
 
 def front_table(s):
-    """The front CSV of issue 15: one row per variant and velocity, the Pareto front marked per velocity."""
+    """The front CSV of issue 15: one row per variant, velocity and reference (s has its `reference`
+    column), the Pareto front marked per velocity and reference."""
     cols = ["variant", "knob", "value", "velocity", "F_d", "F_d_se", "n", "wall_time_s", "particle_steps_per_s",
-            "ref_F_d", "ref_se", "error", "error_se"]
-    f = s[cols + (["reference"] if "reference" in s else [])].copy()
+            "ref_F_d", "ref_se", "error", "error_se", "reference"]
+    f = s[cols].copy()
     f.insert(4, "shape", "sphere")
     f["pareto"] = False
-    for _, g in f.groupby(["velocity", "reference"] if "reference" in f else "velocity"):
+    for _, g in f.groupby(["velocity", "reference"]):
         f.loc[g.index, "pareto"] = pareto(g.wall_time_s, g.error)
     return f
 
@@ -529,7 +530,6 @@ def main(argv=None):
     mach = machine()
     report(os.path.join(base, "report.md"), s, df, a.profile, a.study, f"{mach['cpu']}, {mach['cores']} cores",
            [(label, os.path.relpath(path, ROOT), ref) for label, path, ref in refs], f)
-    print(open(os.path.join(base, "report.md")).read())
     plot(os.path.join(base, "convergence.png"), s, df)
     print(open(os.path.join(base, "report.md")).read())
     if failed:
