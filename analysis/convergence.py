@@ -34,7 +34,7 @@ import yaml
 from analysis import solver
 from analysis.bedseed import copy_kept_bed
 from analysis.benchmark import machine
-from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root, same_run_config
+from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root, same_run_config, shape_names
 from dragcore.files import copy_atomic, write_if_changed, write_json_atomic, write_text_atomic
 from analysis.plotting import save_figure
 from analysis.pool import ROOT, read_run, run_all
@@ -242,9 +242,11 @@ def collect(prepared, study, base):
             continue
         m, h = done
         rel, t = window_trend(h.x, h.F_d, h.steps, m["window"])
+        summ = run_bed_summary(run_dir(base, var["name"], v, sx, sy), bdir)
         rows.append({"variant": var["name"], "knob": var["knob"], "value": str(var["value"]), "velocity": v,
                      "bed": os.path.relpath(bed, ROOT),
-                     "bed_build": build_tag(run_bed_summary(run_dir(base, var["name"], v, sx, sy), bdir)),
+                     "bed_build": build_tag(summ),
+                     "phi": float(summ.get("phi_interior", math.nan)) if summ else math.nan,
                      "shift_x_dp": sx, "shift_y_dp": sy, "F_d": m["F_d_mean"], "F_d_block_se": m["F_d_stderr"],
                      "trend_rel": rel, "trend_t": t,
                      "steady": is_steady(rel, t),
@@ -435,8 +437,85 @@ def report(path, s, df, profile, study_path, mach, refs, front):
         for r in g.sort_values(["velocity", "wall_time_s"]).itertuples():
             lines.append(f"| {r.velocity:g} | {r.ref_F_d:.4g} ± {r.ref_se:.2g} | {r.variant} | {r.F_d:.4g} | "
                          f"{pm(r.error, r.error_se)} | {r.wall_time_s:.0f} | {'yes' if r.pareto else ''} |")
+    lines += targets(s, df, front, refs or [], profile)
     lines += ["", "Runs (one row per realisation): convergence.csv. Figures: convergence.png, front.png (front.csv)."]
     write_text(path, "\n".join(lines).replace("| nan |", "| – |") + "\n")
+
+
+TARGET = 0.10   # issue 15: the default's F_d within 10 % of the reference, error bars included
+PHI_TOL = 0.01  # the paper's phi = 0.59 +- 0.01
+
+
+def phi_slopes(s, df):
+    """d ln F_d / d phi of each solid-fraction variant against the base at the same velocity, from
+    the mean interior phi of the beds their runs ran on: [(variant, v, phi, phi_base, slope)]."""
+    out = []
+    for r in s[s.knob == "solid fraction"].itertuples():
+        b = s[(s.variant == "base") & (s.velocity == r.velocity)]
+        phi = df[(df.variant == r.variant) & (df.velocity == r.velocity)].phi.mean()
+        phi_b = df[(df.variant == "base") & (df.velocity == r.velocity)].phi.mean()
+        if b.empty or not (math.isfinite(phi) and math.isfinite(phi_b)) or abs(phi - phi_b) < 1e-4 or r.F_d <= 0:
+            continue
+        out.append((r.variant, r.velocity, phi, phi_b, math.log(r.F_d / b.F_d.iloc[0]) / (phi - phi_b)))
+    return out
+
+
+def targets(s, df, front, refs, profile):
+    """The targets of issue 15 as measured, and what the first would take: lines of report.md.
+    refs: [(label, path, frame)]; front: the front table (YADE variants and kept LIGGGHTS scenes)."""
+    L = ["", "## The targets of issue 15: met or not, and what each would take", "",
+         f"**F̄_d within {TARGET:.0%} of the reference at 1 and 3 m/s, error bars included** (met when "
+         f"|error| + its SE ≤ {TARGET:.0%}; the closest YADE variant of this study):", "",
+         "| reference | v (m/s) | closest variant | error | met |", "|---|---|---|---|---|"]
+    yade = front[~front.variant.str.startswith("liggghts:") & front.error.notna()]
+    for (label, v), g in yade.groupby(["reference", "velocity"], sort=False):
+        r = g.loc[g.error.abs().idxmin()]
+        met = math.isfinite(r.error_se) and abs(r.error) + r.error_se <= TARGET
+        tail = f" ± {r.error_se:.1%}" if math.isfinite(r.error_se) else " (no SE)"
+        L.append(f"| {label} | {v:g} | {r.variant} | {r.error:+.1%}{tail} | {'yes' if met else '**no**'} |")
+    # the one scene known to meet it is the reference's own: its cost in YADE at this study's rate
+    # the fastest base run: walls of shared cores are slower, never faster, than the machine's own rate
+    rate = df[df.variant == "base"].us_per_particle_step.min()
+    try:
+        cfg = resolve(profile)
+        vels, n_shapes = cfg["drag"]["velocities"], len(shape_names(cfg))
+    except ConfigError:
+        vels, n_shapes = [], 0
+    for label, path, _ in refs:
+        runs_csv = os.path.join(ROOT, os.path.dirname(path), "runs.csv")
+        if not (os.path.isfile(runs_csv) and math.isfinite(rate)):
+            continue
+        runs = pd.read_csv(runs_csv)
+        if not {"velocity", "particles", "steps", "wall_time_s"} <= set(runs.columns) or runs.empty:
+            continue
+        L += ["", f"What it would take, from {label}'s runs (the scene that meets it by definition) at this study's "
+              f"YADE rate ({rate:.3g} µs per particle-step, the base variant's fastest run, one core; sphere body):", ""]
+        for r in runs.sort_values("velocity").itertuples():
+            ps = r.particles * r.steps
+            L.append(f"- {r.velocity:g} m/s: {r.particles:,} spheres × {r.steps:,} steps = {ps:.3g} particle-steps: "
+                     f"YADE ≈ {ps * rate * 1e-6 / 3600:.3g} h a run; LIGGGHTS took {r.wall_time_s / 3600:.2g} h "
+                     f"({getattr(r, 'ranks', '?')} MPI ranks).")
+        r0 = runs.sort_values("velocity").iloc[0]
+        if vels and n_shapes:
+            # same travel and dt: the steps scale as 1 / v
+            ps = sum(r0.particles * r0.steps * r0.velocity / v for v in vels) * n_shapes
+            L.append(f"- `{profile}`'s Figure 3 ({n_shapes} shapes × {len(vels)} velocities, "
+                     f"{min(vels):g}–{max(vels):g} m/s) in that scene, steps ∝ 1 / v: {ps:.3g} particle-steps, "
+                     f"YADE ≈ {ps * rate * 1e-6 / 3600:,.0f} core-hours; at LIGGGHTS' rate here "
+                     f"{ps * r0.wall_time_s / (r0.particles * r0.steps) / 3600:,.0f} h on {int(r0.get('ranks', 2))} cores.")
+        break   # one reference's runs give the scale; the other's scene is the same box
+    slopes = phi_slopes(s, df)
+    if slopes:
+        L += ["", f"**The reference itself is defined only up to the paper's φ = 0.59 ± {PHI_TOL:g}.** "
+              "Measured here, d ln F̄_d / d φ of the fixed-layer scene against the base bed:", ""]
+        for name, v, phi, phi_b, k in slopes:
+            L.append(f"- {name}, {v:g} m/s: φ {phi_b:.4f} → {phi:.4f}: {k:+.3g}, a factor "
+                     f"{math.exp(abs(k) * PHI_TOL):.3g} per {PHI_TOL:g} of φ.")
+    L += ["", "The other targets are the figure sweep's: the shape effect (sphere against D_f 2.6, R_r 0.2 apart by "
+          "more than 3 combined SE at every velocity, with the realisations it would need) is judged in summary.md of "
+          f"`make figures PROFILE={profile}-r2`, and `make figure3`'s time from a fresh clone is measured, not "
+          "asserted (README)."]
+    return L
 
 
 def plot(path, s, df):

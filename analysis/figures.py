@@ -231,6 +231,9 @@ def summary(cfg, table, ftab, cdt, missing, path):
         rel_hi = hi.groupby("v")["C_d"].agg(lambda c: c.std() / c.mean()).mean()
         L.append(f"| shape effect larger in the inertial regime | relative spread of C_d across shapes: {rel_lo:.3g} (Fr < 10) vs {rel_hi:.3g} (Fr >= 10) | {yn(bool(rel_hi > rel_lo))} |")
     L.append("")
+    cost = shape_effect_cost(table)
+    if cost:
+        L += [cost, ""]
     L.append("Fits (Eq. 2 / Eq. 3, weighted, F_0 fixed):")
     L.append("")
     L.append(ftab[["shape", "F0", "v_split", "alpha1", "alpha1_sigma", "R2_lin", "alpha2", "alpha2_sigma", "R2_quad"]]
@@ -248,6 +251,37 @@ def spread_line(table):
             f"{ratio.median():.2g}× the runs' block SE (median over {len(ratio)} points; range "
             f"{ratio.min():.2g}–{ratio.max():.2g}×); F_d moves by {(t['F_d_sd'] / t['F_d']).median():.0%} "
             f"(median SD / mean) between realisations.")
+
+
+def shape_effect_cost(table):
+    """What resolving the shape effect would take, point by point, at the measured difference and
+    spread: the SE over realisations falls as 1/sqrt(n), so 3 combined SE need n (3 / z)^2
+    realisations (an estimate: difference and spread are themselves read off few realisations),
+    at the point's measured wall time per run.
+    None when no common point has its SE over two or more realisations on both sides."""
+    ex = table[(table["D_f"] == EXAMPLE[0]) & (table["R_r"] == EXAMPLE[1])].set_index("v")
+    sp = table[table["shape"] == "sphere"].set_index("v")
+    parts = []
+    for v in sorted(set(ex.index) & set(sp.index)):
+        a, b = ex.loc[v], sp.loc[v]
+        if min(a["n"], b["n"]) < 2 or a["se_kind"] != "realisations" or b["se_kind"] != "realisations":
+            continue
+        n = int(min(a["n"], b["n"]))
+        z = (a["F_d"] - b["F_d"]) / math.hypot(a["F_d_se"], b["F_d_se"])
+        if z >= 3:
+            parts.append(f"{v:g} m/s resolved with {n}")
+        elif z <= 0:
+            parts.append(f"{v:g} m/s none (the measured difference is not positive)")
+        else:
+            need = math.ceil(n * (3 / z) ** 2)
+            # both shapes' runs at this point's measured mean wall time per run
+            hours = need * (a["wall_time_s"] + b["wall_time_s"]) / 3600
+            parts.append(f"{v:g} m/s ≈ {need} (≈ {hours:,.0f} h of run time for the two shapes)" if hours >= 10 else
+                         f"{v:g} m/s ≈ {need} (≈ {hours:.1f} h of run time for the two shapes)")
+    if not parts:
+        return None
+    return ("Realisations a point would need to resolve the shape effect (> 3 combined SE) at the measured "
+            "difference and spread, n (3 / z)^2: " + ", ".join(parts) + ".")
 
 
 def shape_effect_row(table, yn):

@@ -146,6 +146,7 @@ def test_points_are_means_over_realisations_with_their_spread(tmp_path):
     s = (R / "summary.md").read_text()
     assert f"the SD over realisations is {ratio:.2g}× the runs' block SE" in s
     assert "2 degree(s) of freedom: a 95 % interval is ± 4.3 SE" in s
+    assert "Realisations a point would need to resolve the shape effect" in s   # its cost, from these realisations
     f = figures.fit_table(t).set_index("shape")
     assert f.loc["sphere", "F0"] == pytest.approx(t[(t["shape"] == "sphere") & (t.v == 0.1)].F_d.iloc[0])
     assert f.loc["sphere", "F0_se"] == pytest.approx(t[(t["shape"] == "sphere") & (t.v == 0.1)].F_d_se.iloc[0])

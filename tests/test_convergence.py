@@ -242,3 +242,44 @@ def test_kept_scenes_are_the_liggghts_studies_only(tmp_path):
     rows = kept_scenes(str(tmp_path), "the_ref")
     assert rows.variant.tolist() == ["liggghts:scene"]
     assert "validation.rolling_damping=0.0" in rows.value.iloc[0] and math.isnan(rows.F_d_se.iloc[0])
+
+
+def test_targets_are_met_only_inside_the_error_bars_and_priced_from_the_reference_runs(tmp_path):
+    """The report's targets section: a point meets the 10 % target only when |error| + SE <= 10 %
+    (an unknown SE never meets it); the reference scene's cost is its runs' particle-steps at the
+    base variant's fastest rate; the solid-fraction slope is d ln F / d phi from the beds' phi."""
+    from analysis import convergence as c
+    ref_dir = tmp_path / "refX"
+    os.makedirs(ref_dir)
+    pd.DataFrame({"velocity": [1.0, 3.0], "particles": [1000, 1000], "steps": [30000, 10000],
+                  "wall_time_s": [36.0, 12.0], "ranks": [2, 2]}).to_csv(ref_dir / "runs.csv", index=False)
+    front = pd.DataFrame({"variant": ["base", "close", "liggghts:scene", "base", "close"],
+                          "velocity": [1.0, 1.0, 1.0, 3.0, 3.0],
+                          "error": [-0.30, -0.05, 0.0, -0.08, -0.12], "error_se": [0.02, 0.03, 0.0, 0.04, math.nan],
+                          "reference": "refX"})
+    s = pd.DataFrame({"variant": ["base", "phi", "base", "phi"], "knob": ["base", "solid fraction"] * 2,
+                      "velocity": [1.0, 1.0, 3.0, 3.0], "F_d": [100.0, 100.0 * math.exp(-0.5), 200.0, 100.0]})
+    df = pd.DataFrame({"variant": ["base", "base", "phi", "phi"], "velocity": [1.0, 3.0, 1.0, 3.0],
+                       "us_per_particle_step": [3.0, 2.0, 9.0, 9.0], "phi": [0.596, 0.596, 0.586, 0.586]})
+    text = "\n".join(c.targets(s, df, front, [("refX", str(ref_dir / "summary.csv"), None)], "ci"))
+    rows = {line.split("|")[2].strip(): line for line in text.splitlines() if line.startswith("| refX |")}
+    assert "| close | -5.0% ± 3.0% | yes |" in rows["1"]          # the LIGGGHTS scene is never the closest variant
+    assert "| base | -8.0% ± 4.0% | **no** |" in rows["3"]       # 8 % + 4 % > 10 %
+    # 1000 x 30000 particle-steps at 2 us (the fastest base run) = 60 s = 0.0167 h
+    assert "3e+07 particle-steps: YADE ≈ 0.0167 h a run" in text
+    assert "phi, 1 m/s: φ 0.5960 → 0.5860: +50" in text and "a factor 1.65 per 0.01" in text
+
+
+def test_shape_effect_cost_scales_the_realisations_by_the_measured_z():
+    from analysis.figures import shape_effect_cost
+    rows = []
+    for v, (f_sp, f_ex, se, n) in {0.1: (100.0, 90.0, 5.0, 2), 1.0: (100.0, 100.0 + 1.5 * math.sqrt(2) * 10, 10.0, 2),
+                                   3.0: (100.0, 200.0, 5.0, 3), 5.0: (100.0, 300.0, 5.0, 1)}.items():
+        for shape, D_f, R_r, F in (("sphere", math.nan, 0.0, f_sp), ("df2.6_rr0.2_s1", 2.6, 0.2, f_ex)):
+            rows.append({"shape": shape, "D_f": D_f, "R_r": R_r, "v": v, "n": n, "F_d": F, "F_d_se": se,
+                         "se_kind": "realisations" if n > 1 else "block", "wall_time_s": 1800.0})
+    text = shape_effect_cost(pd.DataFrame(rows))
+    assert "0.1 m/s none" in text and "3 m/s resolved with 3" in text
+    assert "1 m/s ≈ 8 (≈ 8.0 h" in text          # z = 1.5 on 2 realisations: 2 (3 / 1.5)^2; 8 x 2 runs x 0.5 h
+    assert "5 m/s" not in text                    # one realisation: its block SE does not scale with n
+    assert shape_effect_cost(pd.DataFrame([r for r in rows if r["v"] == 5.0])) is None
