@@ -467,12 +467,21 @@ def targets(s, df, front, refs, profile):
          f"**F̄_d within {TARGET:.0%} of the reference at 1 and 3 m/s, error bars included** (met when "
          f"|error| + its SE ≤ {TARGET:.0%}; the closest YADE variant of this study):", "",
          "| reference | v (m/s) | closest variant | error | met |", "|---|---|---|---|---|"]
-    yade = front[~front.variant.str.startswith("liggghts:") & front.error.notna()]
+    yade = front[~front.variant.str.startswith("liggghts:") & front.error.notna()].copy()
+    yade["met"] = [math.isfinite(se) and abs(e) + se <= TARGET for e, se in zip(yade.error, yade.error_se)]
     for (label, v), g in yade.groupby(["reference", "velocity"], sort=False):
         r = g.loc[g.error.abs().idxmin()]
-        met = math.isfinite(r.error_se) and abs(r.error) + r.error_se <= TARGET
         tail = f" ± {r.error_se:.1%}" if math.isfinite(r.error_se) else " (no SE)"
-        L.append(f"| {label} | {v:g} | {r.variant} | {r.error:+.1%}{tail} | {'yes' if met else '**no**'} |")
+        L.append(f"| {label} | {v:g} | {r.variant} | {r.error:+.1%}{tail} | {'yes' if r.met else '**no**'} |")
+    # the target is both velocities at once: a variant that meets one only is not a scene that measures the drag
+    L.append("")
+    for label, g in yade.groupby("reference", sort=False):
+        vs = sorted(g.velocity.unique())
+        both = [n for n, h in g.groupby("variant", sort=False) if len(h) == len(vs) and h.met.all()]
+        one = [f"{n} ({', '.join(f'{v:g}' for v in h[h.met].velocity)} m/s only)"
+               for n, h in g.groupby("variant", sort=False) if h.met.any() and n not in both]
+        L.append(f"- against {label}, variants that meet it at {' and '.join(f'{v:g}' for v in vs)} m/s together: "
+                 f"{', '.join(both) or '**none**'}" + (f"; at one velocity only: {', '.join(one)}" if one else "") + ".")
     # the one scene known to meet it is the reference's own: its cost in YADE at this study's rate
     # the fastest base run: walls of shared cores are slower, never faster, than the machine's own rate
     rate = df[df.variant == "base"].us_per_particle_step.min()
@@ -488,8 +497,10 @@ def targets(s, df, front, refs, profile):
         runs = pd.read_csv(runs_csv)
         if not {"velocity", "particles", "steps", "wall_time_s"} <= set(runs.columns) or runs.empty:
             continue
-        L += ["", f"What it would take, from {label}'s runs (the scene that meets it by definition) at this study's "
-              f"YADE rate ({rate:.3g} µs per particle-step, the base variant's fastest run, one core; sphere body):", ""]
+        L += ["", f"What it would take: the reference's own scene, the one scene known to meet it (in YADE with its "
+              "dashpots too, which CohFrictMat lacks: `drag.law: mindlin` has them), priced from "
+              f"{label}'s runs at this study's YADE rate ({rate:.3g} µs per particle-step, the base variant's fastest "
+              "run, one core; sphere body):", ""]
         for r in runs.sort_values("velocity").itertuples():
             ps = r.particles * r.steps
             L.append(f"- {r.velocity:g} m/s: {r.particles:,} spheres × {r.steps:,} steps = {ps:.3g} particle-steps: "
@@ -504,6 +515,15 @@ def targets(s, df, front, refs, profile):
                      f"YADE ≈ {ps * rate * 1e-6 / 3600:,.0f} core-hours; at LIGGGHTS' rate here "
                      f"{ps * r0.wall_time_s / (r0.particles * r0.steps) / 3600:,.0f} h on {int(r0.get('ranks', 2))} cores.")
         break   # one reference's runs give the scale; the other's scene is the same box
+    stiff = s[(s.knob == "stiffness") & s.rel_change.notna()]
+    if len(stiff):
+        L += ["", f"**The rigid-grain limit** (F̄_d independent of E within {TARGET:.0%}, error bar included):", ""]
+        for r in stiff.itertuples():
+            ratio, se = 1 + r.rel_change, r.rel_change_se
+            inside = math.isfinite(se) and abs(r.rel_change) + se <= TARGET
+            L.append(f"- {r.variant} ({r.value}), {r.velocity:g} m/s: F̄_d × {ratio:.3g}"
+                     + (f" ± {se:.2g}" if math.isfinite(se) else " (no SE)") + " against the base: "
+                     + ("inside it." if inside else "**not** in the limit: the drag follows the particle stiffness."))
     slopes = phi_slopes(s, df)
     if slopes:
         L += ["", f"**The reference itself is defined only up to the paper's φ = 0.59 ± {PHI_TOL:g}.** "

@@ -257,17 +257,22 @@ def test_targets_are_met_only_inside_the_error_bars_and_priced_from_the_referenc
                           "velocity": [1.0, 1.0, 1.0, 3.0, 3.0],
                           "error": [-0.30, -0.05, 0.0, -0.08, -0.12], "error_se": [0.02, 0.03, 0.0, 0.04, math.nan],
                           "reference": "refX"})
-    s = pd.DataFrame({"variant": ["base", "phi", "base", "phi"], "knob": ["base", "solid fraction"] * 2,
-                      "velocity": [1.0, 1.0, 3.0, 3.0], "F_d": [100.0, 100.0 * math.exp(-0.5), 200.0, 100.0]})
+    s = pd.DataFrame({"variant": ["base", "phi", "base", "phi", "E", "E"],
+                      "knob": ["base", "solid fraction"] * 2 + ["stiffness"] * 2, "value": "v",
+                      "velocity": [1.0, 1.0, 3.0, 3.0, 1.0, 3.0], "F_d": [100.0, 100.0 * math.exp(-0.5), 200.0, 100.0, 500.0, 210.0],
+                      "rel_change": [math.nan] * 4 + [4.0, 0.05], "rel_change_se": [math.nan] * 4 + [0.5, 0.03]})
     df = pd.DataFrame({"variant": ["base", "base", "phi", "phi"], "velocity": [1.0, 3.0, 1.0, 3.0],
                        "us_per_particle_step": [3.0, 2.0, 9.0, 9.0], "phi": [0.596, 0.596, 0.586, 0.586]})
     text = "\n".join(c.targets(s, df, front, [("refX", str(ref_dir / "summary.csv"), None)], "ci"))
     rows = {line.split("|")[2].strip(): line for line in text.splitlines() if line.startswith("| refX |")}
     assert "| close | -5.0% ± 3.0% | yes |" in rows["1"]          # the LIGGGHTS scene is never the closest variant
     assert "| base | -8.0% ± 4.0% | **no** |" in rows["3"]       # 8 % + 4 % > 10 %
+    assert "variants that meet it at 1 and 3 m/s together: **none**; at one velocity only: close (1 m/s only)" in text
     # 1000 x 30000 particle-steps at 2 us (the fastest base run) = 60 s = 0.0167 h
     assert "3e+07 particle-steps: YADE ≈ 0.0167 h a run" in text
     assert "phi, 1 m/s: φ 0.5960 → 0.5860: +50" in text and "a factor 1.65 per 0.01" in text
+    assert "E (v), 1 m/s: F̄_d × 5 ± 0.5 against the base: **not** in the limit" in text
+    assert "E (v), 3 m/s: F̄_d × 1.05 ± 0.03 against the base: inside it." in text   # 5 % + 3 % <= 10 %
 
 
 def test_shape_effect_cost_scales_the_realisations_by_the_measured_z():
