@@ -22,6 +22,9 @@ variants:
   # solid fraction: the compaction friction sets phi (0.1: 0.596; 0.2: 0.5815, bed kept in
   # reference/beds/f22da5c270; 0.3: 0.566, outside 0.59 +- 0.01 and refused; session 10)
   - {name: phi0.58,  knob: solid fraction, value: "phi 0.5815 (prep friction 0.2)", overrides: {bed.prep_friction: 0.2}}
+  # near Table 1's phi itself: prep friction 0.14 (interpolated between 0.1 -> 0.596 and 0.2 -> 0.5815)
+  # gave phi_interior 0.5886 (bed e2ef6d8918, kept; session 13)
+  - {name: phi0.59,  knob: solid fraction, value: "phi 0.5886 (prep friction 0.14)", overrides: {bed.prep_friction: 0.14}}
   # the start: the paper's impulsive constant velocity against the speed ramped from rest over 0.2 D
   # (inside the transient: quick's window opens at 0.4 D); paired on the same bed and starts
   - {name: ramp0.2,  knob: start,     value: "ramped over 0.2 D", overrides: {drag.ramp_D: 0.2}}
