@@ -446,6 +446,11 @@ TARGET = 0.10   # issue 15: the default's F_d within 10 % of the reference, erro
 PHI_TOL = 0.01  # the paper's phi = 0.59 +- 0.01
 
 
+def within_target(err, se):
+    """Issue 15's test: |err| + se <= TARGET; an unknown SE never meets it."""
+    return math.isfinite(se) and abs(err) + se <= TARGET
+
+
 def phi_slopes(s, df):
     """d ln F_d / d phi of each solid-fraction variant against the base at the same velocity, from
     the mean interior phi of the beds their runs ran on: [(variant, v, phi, phi_base, slope)]."""
@@ -468,7 +473,7 @@ def targets(s, df, front, refs, profile):
          f"|error| + its SE ≤ {TARGET:.0%}; the closest YADE variant of this study):", "",
          "| reference | v (m/s) | closest variant | error | met |", "|---|---|---|---|---|"]
     yade = front[~front.variant.str.startswith("liggghts:") & front.error.notna()].copy()
-    yade["met"] = [math.isfinite(se) and abs(e) + se <= TARGET for e, se in zip(yade.error, yade.error_se)]
+    yade["met"] = [within_target(e, se) for e, se in zip(yade.error, yade.error_se)]
     for (label, v), g in yade.groupby(["reference", "velocity"], sort=False):
         r = g.loc[g.error.abs().idxmin()]
         tail = f" ± {r.error_se:.1%}" if math.isfinite(r.error_se) else " (no SE)"
@@ -477,9 +482,12 @@ def targets(s, df, front, refs, profile):
     L.append("")
     for label, g in yade.groupby("reference", sort=False):
         vs = sorted(g.velocity.unique())
-        both = [n for n, h in g.groupby("variant", sort=False) if len(h) == len(vs) and h.met.all()]
-        one = [f"{n} ({', '.join(f'{v:g}' for v in h[h.met].velocity)} m/s only)"
-               for n, h in g.groupby("variant", sort=False) if h.met.any() and n not in both]
+        both, one = [], []
+        for n, h in g.groupby("variant", sort=False):
+            if len(h) == len(vs) and h.met.all():
+                both.append(n)
+            elif h.met.any():
+                one.append(f"{n} ({', '.join(f'{v:g}' for v in h[h.met].velocity)} m/s only)")
         L.append(f"- against {label}, variants that meet it at {' and '.join(f'{v:g}' for v in vs)} m/s together: "
                  f"{', '.join(both) or '**none**'}" + (f"; at one velocity only: {', '.join(one)}" if one else "") + ".")
     # the one scene known to meet it is the reference's own: its cost in YADE at this study's rate
@@ -520,7 +528,7 @@ def targets(s, df, front, refs, profile):
         L += ["", f"**The rigid-grain limit** (F̄_d independent of E within {TARGET:.0%}, error bar included):", ""]
         for r in stiff.itertuples():
             ratio, se = 1 + r.rel_change, r.rel_change_se
-            inside = math.isfinite(se) and abs(r.rel_change) + se <= TARGET
+            inside = within_target(r.rel_change, se)
             L.append(f"- {r.variant} ({r.value}), {r.velocity:g} m/s: F̄_d × {ratio:.3g}"
                      + (f" ± {se:.2g}" if math.isfinite(se) else " (no SE)") + " against the base: "
                      + ("inside it." if inside else "**not** in the limit: the drag follows the particle stiffness."))
