@@ -85,7 +85,8 @@ SCHEMA = {
     "drag.ramp_D": ("float", 0.0, 100.0, "travel (in D) over which the intruder accelerates from rest; 0 = impulsive"),
     "drag.settle_damping": ("float", 0.0, 0.99, "Cundall damping of the settle phase only"),
     "drag.skin_dp": ("float", POS, 2.0, "neighbour-list skin of the intruder contact, in d_p"),
-    "drag.boundary": ("str:fixed|lid", None, None, "top boundary during the runs: fixed layer (Section 2.1) or a lid at bed.pressure"),
+    "drag.boundary": ("str:fixed|lid|free", None, None, "top boundary during the runs: fixed layer (Section 2.1), a lid at bed.pressure, or none (a free surface under gravity)"),
+    "drag.lid_mass": ("float", POS, 100.0, "with boundary lid: the lid's inertia in units of the free bed's mass"),
     "drag.verlet_dist_dp": ("float", POS, 1.0, "collider Verlet distance (InsertionSortCollider.verletDist), in d_p"),
     "drag.start_x_dp": ("float", 0.0, None, "start position of the intruder centroid along x, in d_p"),
     "drag.vtk_at_D": ("floats", 0.0, 100.0, "VTK snapshots, displacement in D"),
@@ -334,7 +335,7 @@ def run_list(cfg):
 
 # Keys added after runs were kept in reference/, each with the value that reproduces what the code
 # did before it existed: a kept run whose config lacks the key is the same run as one at that value.
-ADDED_KEYS = {"drag.ramp_D": 0.0}
+ADDED_KEYS = {"drag.ramp_D": 0.0, "drag.lid_mass": 1.0}
 
 
 def same_run_config(kept, cfg, stage=None):
@@ -382,7 +383,7 @@ STAGE_KEYS = {
     "runs": ["material", "gravity", "bed", "intruder.diameter_dp", "intruder.mesh_dp", "intruder.harmonic_degree",
              "drag.dt", "drag.dt_fraction", "drag.law", "drag.intruder_contact", "drag.travel_D", "drag.window_D",
              "drag.record_interval_D", "drag.settle_steps", "drag.ramp_D", "drag.settle_damping", "drag.skin_dp", "drag.verlet_dist_dp", "drag.boundary",
-             "drag.start_x_dp", "drag.vtk_at_D"],
+             "drag.lid_mass", "drag.start_x_dp", "drag.vtk_at_D"],
 }
 
 

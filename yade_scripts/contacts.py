@@ -27,6 +27,7 @@ class IntruderContact:
     facets_collide = False   # facet bodies are drawn in the console; they collide only in "facets"
     proxy_collides = True    # the proxy meets the bed's spheres (its collision mask)
     runs_per_step = True     # drag.py's per-step PyRunner is needed
+    proxy_listing_only = False  # the proxy only lists neighbours (a box: no contact computed with it)
     work_every = 1           # steps that one force sample stands for (the intruder's work)
     surface = None           # the single contact's SurfaceContact, for meta.json, benchmarks and probes
 
@@ -68,6 +69,7 @@ class IntruderContact:
 class SingleSurface(IntruderContact):
     """One contact per sphere and surface patch (dragcore.intruder_contact.SurfaceContact); YADE's
     collider lists the candidates through the proxy, SurfaceContact keeps the neighbour list."""
+    proxy_listing_only = True
 
     def attach(self, tris):
         run, cfg = self.run, self.run.cfg
@@ -89,7 +91,8 @@ class SingleSurface(IntruderContact):
 
     def _near_ids(self):
         proxy = self.run.proxy
-        others = (i.id2 if i.id1 == proxy else i.id1 for i in O.bodies[proxy].intrs())
+        # the box proxy's pairs are potential (bounds overlap): withBodyAll lists them, intrs() would not
+        others = (i.id2 if i.id1 == proxy else i.id1 for i in O.interactions.withBodyAll(proxy))
         return [j for j in others if j in self.surface.radius_of]
 
     def forces(self, xi, vi, sample, driven):

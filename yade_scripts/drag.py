@@ -55,15 +55,18 @@ from dragcore import bedfile
 from dragcore.files import write_json_atomic
 from dragcore.intruder_contact import overlapping, read_ascii_stl
 from dragcore.progress import Progress
-from dragcore.steady import FORCE_COLUMNS, steady_mean
+from dragcore.steady import BOX_COLUMNS, FORCE_COLUMNS, steady_mean
 from yade_scripts.common import O, bed_material, headless, law_functors, law_material, load_config, provenance
 from yade_scripts.contacts import MODES
 
 V_MAX = 100.0  # m/s: allowed velocity range is (0, V_MAX]
 # Collision masks. YADE pairs two bodies when their masks share a bit, except bodies of equal
-# masks sharing a bit with avoidSelfInteractionMask: spheres meet spheres, facets and the proxy;
-# facets never meet facets (the candidate pairs would triple the cost, solver notes) nor the proxy.
-MASK_SPHERE, MASK_FACET, MASK_PROXY, MASK_FACET_SELF = 0b101, 0b011, 0b100, 0b010
+# masks sharing a bit with avoidSelfInteractionMask (AVOID_SELF): free spheres meet every sphere,
+# facets and the proxy; fixed spheres meet all but fixed spheres (two fixed spheres exert forces
+# that move nothing: 13 % of quick's pairs, computed every step for nothing); facets never meet
+# facets (the candidate pairs would triple the cost, solver notes) nor the proxy.
+MASK_SPHERE, MASK_FIXED, MASK_FACET, MASK_PROXY = 0b0101, 0b1101, 0b0011, 0b0100
+AVOID_SELF = 0b1010
 # bookkeeping that needs no per-step value (bed kinetic energy, the sphere body's contact count)
 # is sampled every SAMPLE_EVERY steps; the force is summed every step
 SAMPLE_EVERY = 10
@@ -75,7 +78,7 @@ ENERGY_WATCHDOG = 10.0
 
 
 # the Python side of a driven run that a checkpoint carries (YADE's scene carries the rest)
-PY_STATE = ("phase", "t_drive", "acc", "acc_n", "acc_s", "acc_c", "acc_ke", "rows", "next_record", "vtk_at",
+PY_STATE = ("phase", "t_drive", "acc", "acc_n", "acc_s", "acc_c", "acc_ke", "acc_box", "rows", "next_record", "vtk_at",
             "work", "ke0", "iter0", "end_iter", "wall_before", "drive_wall_before", "resumed")
 
 
@@ -171,17 +174,25 @@ class DragRun:
         keep = np.nonzero(~gone)[0]
         self.sphere_ids = []
         # drag.boundary "lid": the top fixed layer is one rigid body free along z only, loaded by
-        # p Lx Ly (a measured alternative to the paper's fixed layers: the bed may dilate)
+        # p Lx Ly (a measured alternative to the paper's fixed layers: the bed may dilate); "free":
+        # no top layer, the bed held by gravity alone (the limit without the confining pressure)
         lid = cfg["drag"]["boundary"] == "lid"
         top = fixed & (pos[:, 2] > 0.5 * (z0 + z1))
+        if cfg["drag"]["boundary"] == "free":
+            keep = keep[~top[keep]]
         lid_ids = []
+        self.top_ids, self.bottom_ids = [], []
         for k in keep:
             b = utils.sphere(tuple(pos[k]), float(rad[k]), material=self._sphere_material(mat, rad[k]),
-                             fixed=bool(fixed[k]) and not (lid and top[k]), mask=MASK_SPHERE)
+                             fixed=bool(fixed[k]) and not (lid and top[k]),
+                             mask=MASK_FIXED if fixed[k] else MASK_SPHERE)
             self.sphere_ids.append(O.bodies.append(b))
+            if fixed[k]:
+                (self.top_ids if top[k] else self.bottom_ids).append(self.sphere_ids[-1])
             if lid and top[k]:
                 lid_ids.append(self.sphere_ids[-1])
         self.free_ids = [i for i, k in zip(self.sphere_ids, keep) if not fixed[k]]
+        self._box_geometry(pos, rad, fixed, top, keep, tris, Lx * Ly)
         self.lid = None
         if lid:
             self.lid = O.bodies.clump(lid_ids)
@@ -192,7 +203,7 @@ class DragRun:
             # (measured on ci: it rose 1.4 d_p). Its weight stays its own spheres': the permanent force
             # takes back the extra weight the larger mass would add under gravity.
             m_own = st.mass
-            st.mass = sum(O.bodies[i].state.mass for i in self.free_ids)
+            st.mass = cfg["drag"]["lid_mass"] * sum(O.bodies[i].state.mass for i in self.free_ids)
             self.lid_force = Vector3(0, 0, -cfg["bed"]["pressure"] * Lx * Ly + (st.mass - m_own) * cfg["gravity"])
             O.forces.setPermF(self.lid, self.lid_force)
             self.lid_z0 = st.pos[2]
@@ -201,8 +212,15 @@ class DragRun:
         self.skin = cfg["drag"]["skin_dp"] * d_p
         pm, self.proxy_r = self.mode.proxy(cfg, self.law_name, r_bound)
         pmat = O.materials.append(pm)
-        self.proxy = O.bodies.append(utils.sphere(tuple(self.x0), self.proxy_r, material=pmat, fixed=True, wire=True,
-                                                  mask=MASK_PROXY if self.mode.proxy_collides else 0))
+        mask = MASK_PROXY if self.mode.proxy_collides else 0
+        if self.mode.proxy_listing_only:
+            # a box has no Ig2 functor with a sphere here: its pairs stay potential (listed by the
+            # collider, no geometry, physics or law each step); its bound is the sphere's, a cube
+            self.proxy = O.bodies.append(utils.box(tuple(self.x0), (self.proxy_r,) * 3, material=pmat, fixed=True,
+                                                   wire=True, mask=mask))
+        else:
+            self.proxy = O.bodies.append(utils.sphere(tuple(self.x0), self.proxy_r, material=pmat, fixed=True,
+                                                      wire=True, mask=mask))
         self.facets = []
         if self.mode.facets_collide or not headless():
             # facet bodies: the contact surface in "facets" mode, the picture otherwise
@@ -215,8 +233,8 @@ class DragRun:
         self.mode.attach(tris)
         O.engines = [
             wrapper.ForceResetter(),
-            wrapper.InsertionSortCollider([wrapper.Bo1_Sphere_Aabb(), wrapper.Bo1_Facet_Aabb()],
-                                          avoidSelfInteractionMask=MASK_FACET_SELF, allowBiggerThanPeriod=True,  # the proxy can span half the cell
+            wrapper.InsertionSortCollider([wrapper.Bo1_Sphere_Aabb(), wrapper.Bo1_Facet_Aabb(), wrapper.Bo1_Box_Aabb()],
+                                          avoidSelfInteractionMask=AVOID_SELF, allowBiggerThanPeriod=True,  # the proxy can span half the cell
                                           verletDist=cfg["drag"]["verlet_dist_dp"] * d_p, label="collider"),
             wrapper.InteractionLoop(
                 [wrapper.Ig2_Sphere_Sphere_ScGeom6D(), wrapper.Ig2_Facet_Sphere_ScGeom6D()],
@@ -233,6 +251,7 @@ class DragRun:
         self.phase = "settle"
         self.t_drive = None
         self.acc = np.zeros(9); self.acc_n = 0; self.acc_s = 0; self.acc_c = 0; self.acc_ke = 0.0
+        self.acc_box = np.zeros(len(BOX_COLUMNS))
         self.rows = []
         self.next_record = self.interval
         self.vtk_at = sorted(x * self.D for x in cfg["drag"]["vtk_at_D"])  # snapshots for ParaView
@@ -247,6 +266,33 @@ class DragRun:
         # energy scale of a bed at rest: lifting every sphere by one diameter
         self.ke_scale = sum(O.bodies[i].state.mass for i in self.free_ids) * 9.81 * d_p  # Earth g even if gravity is off
         return self
+
+    def _box_geometry(self, pos, rad, fixed, top, keep, tris, area):
+        """What the box records need: the layers' centre planes (H0 apart) and the solid volume
+        between them (the free spheres, half of each layer sphere, the intruder), so that the bed's
+        mean solid fraction is phi_bed = V / (A (H0 + lid rise)); the free bed's weight."""
+        vol = 4.0 / 3.0 * math.pi * rad[keep] ** 3
+        fk, tk = fixed[keep], top[keep]
+        z = pos[keep, 2]
+        bottom = fk & ~tk
+        z_top = z[fk & tk].mean() if np.any(fk & tk) else float("nan")
+        self.box_h0 = z_top - z[bottom].mean()
+        v_int = abs(float(np.einsum("ij,ij->i", tris[:, 0], np.cross(tris[:, 1], tris[:, 2])).sum())) / 6.0
+        self.box_volume = float(vol[~fk].sum() + 0.5 * vol[fk].sum()) + (v_int if self.mode.removes_spheres else 0.0)
+        self.box_area = area
+
+    def box_sample(self):
+        """(lid rise m, F_top N, F_bottom N, phi_bed): the top layer's rise, the z force the bed exerts
+        on the top layer (upwards) and on the bottom layer (downwards), the mean solid fraction
+        between the layers' centre planes. Forces are summed over the layer spheres, which meet no
+        fixed sphere (masks), so they are the bed's (and the intruder's, where it touches a layer)."""
+        f = O.forces.f
+        F_top = sum(f(i)[2] for i in self.top_ids)
+        F_bottom = -sum(f(i)[2] for i in self.bottom_ids)
+        rise = 0.0 if self.lid is None else O.bodies[self.lid].state.pos[2] - self.lid_z0
+        if not self.top_ids:     # free surface: no top layer, no height
+            return float("nan"), 0.0, F_bottom, float("nan")
+        return rise, F_top, F_bottom, self.box_volume / (self.box_area * (self.box_h0 + rise))
 
     @property
     def surface(self):
@@ -317,14 +363,16 @@ class DragRun:
                                   f"intruder's work ({self.work:.3g} J) plus the start's ({self.ke0:.3g} J) and "
                                   f"N m g d_p ({self.ke_scale:.3g} J): {self._dt_text()}")
             self.acc_s += 1; self.acc_c += nc; self.acc_ke += ke
+            self.acc_box += self.box_sample()
         x = self.travelled()
         if x >= self.next_record - 1e-12:
             n, ns = self.acc_n, self.acc_s
             Fm, Tm = self.acc[:3] / n, self.acc[3:6] / n
             # contacts and KE_bed: means over the row's samples (every SAMPLE_EVERY steps)
-            self.rows.append([O.time - self.t_drive, x, -Fm[0], *Fm, *Tm, self.acc_c / ns, self.acc_ke / ns, n])
+            self.rows.append([O.time - self.t_drive, x, -Fm[0], *Fm, *Tm, self.acc_c / ns, self.acc_ke / ns, n,
+                              *(self.acc_box / ns)])
             self.csv.write(",".join("%.9g" % v for v in self.rows[-1]) + "\n"); self.csv.flush()
-            self.acc[:] = 0; self.acc_n = 0; self.acc_s = 0; self.acc_c = 0; self.acc_ke = 0.0
+            self.acc[:] = 0; self.acc_n = 0; self.acc_s = 0; self.acc_c = 0; self.acc_ke = 0.0; self.acc_box[:] = 0
             self.next_record += self.interval
             self.progress(min(x / self.travel, 1.0), f"x {x / self.D:5.2f} D  F_d {-Fm[0]:9.4g} N  contacts {self.rows[-1][9]:5.1f}")
             if x >= self.travel - 1e-12:
@@ -368,7 +416,7 @@ class DragRun:
         self.set_velocity(self.drive_speed())
         os.makedirs(self.out, exist_ok=True)
         self.csv = open(os.path.join(self.out, "force.csv.part"), "w")
-        self.csv.write(",".join(FORCE_COLUMNS) + "\n")
+        self.csv.write(",".join(FORCE_COLUMNS + BOX_COLUMNS) + "\n")
         self.progress = Progress(f"drag v={self.v:g}")
         self.wall0 = self.last_checkpoint = time.time()
         self.iter0 = O.iter
@@ -445,7 +493,7 @@ class DragRun:
         if self.lid is not None:     # the permanent force may not be part of the saved scene: set it again
             O.forces.setPermF(self.lid, self.lid_force)
         self.csv = open(os.path.join(self.out, "force.csv.part"), "w")   # the rows up to the checkpoint, again
-        self.csv.write(",".join(FORCE_COLUMNS) + "\n")
+        self.csv.write(",".join(FORCE_COLUMNS + BOX_COLUMNS) + "\n")
         for r in self.rows:
             self.csv.write(",".join("%.9g" % v for v in r) + "\n")
         self.csv.flush()
@@ -539,6 +587,9 @@ class DragRun:
                "engines": engines, "timing_stats": buf.getvalue(), "interactions": len(O.interactions),
                "verlet_dist_dp": self.cfg["drag"]["verlet_dist_dp"], "dt": O.dt,
                "lid_rise_dp": self.lid_rise_dp(),
+               # the box's state after the last step, and the intruder's force then (tests/test_drag.py
+               # checks them against the bed's weight and the lid's load)
+               "box": dict(zip(BOX_COLUMNS, self.box_sample())), "F_intruder": [float(c) for c in getattr(self, "_last_F", np.zeros(3))],
                "collider_runs": O.engines[1].numAction if hasattr(O.engines[1], "numAction") else None,
                "mesh_faces": len(self.tris), **self.mode.bench_info(),
                "bed": self.a.bed, "stl": self.a.stl, "provenance": provenance()}
@@ -554,6 +605,9 @@ class DragRun:
             sys.exit(f"error: the run stopped at x = {rows[-1, 1] if len(rows) else 0:.4g} m of {self.travel:.4g} m")
         Fbar, se, nb = steady_mean(rows[:, 1], rows[:, 2], rows[:, 11], self.window)
         particle_steps = len(self.sphere_ids) * (O.iter - self.iter0)
+        win = (rows[:, 1] > self.window[0]) & (rows[:, 1] <= self.window[1] * (1 + 1e-9))
+        box = {c: float(np.average(rows[win, 12 + j], weights=rows[win, 11])) if win.any() else None
+               for j, c in enumerate(BOX_COLUMNS)}
         drive_wall = self.drive_wall_before + time.time() - self.wall0
         meta = {
             "config": self.cfg, "shape": self.shape_info, "stl": self.a.stl, "bed": self.a.bed,
@@ -564,7 +618,7 @@ class DragRun:
             "wall_time_s": wall, "drive_wall_time_s": drive_wall,
             "us_per_particle_step": 1e6 * drive_wall / max(particle_steps, 1),
             "F_d_mean": Fbar, "F_d_stderr": se, "F_d_blocks": nb, "window": self.window, "travel": self.travel,
-            "boundary": self.cfg["drag"]["boundary"],
+            "boundary": self.cfg["drag"]["boundary"], "box_window_means": box,
             "lid_rise_dp": self.lid_rise_dp(), "resumed_from_checkpoint": self.resumed,
             "intruder_contact": self.mode.meta(),
         }
