@@ -13,11 +13,11 @@ import numpy as np
 # force.csv, as every run writes it (YADE's drag.py and liggghts/run.py): steady_mean reads x
 # (column 1), F_d (2) and steps (11)
 FORCE_COLUMNS = ["t", "x", "F_d", "Fx", "Fy", "Fz", "Tx", "Ty", "Tz", "contacts", "KE_bed", "steps"]
-# the box's state, after those in YADE's force.csv (means over each row's samples): the top layer's
-# rise (m; 0 with fixed layers, nan without a top layer), the z force the bed exerts on the top
-# layer (up) and on the bottom layer (down), N, and the bed's mean solid fraction between the
-# layers' centre planes (docs/runs.md)
-BOX_COLUMNS = ["lid_rise", "F_top", "F_bottom", "phi_bed"]
+# the box's state, after those in YADE's force.csv (means over each row's steps, as F_d): the top
+# layer's rise (m; 0 with fixed layers, nan without a top layer), the z force the bed exerts on the
+# top layer (up) and on the bottom layer (down), N, the bed's mean solid fraction between the
+# layers' centre planes; and the free bed's z momentum at the row's end, kg m/s (docs/runs.md)
+BOX_COLUMNS = ["lid_rise", "F_top", "F_bottom", "phi_bed", "Pz_bed"]
 
 BLOCKS = 5
 

@@ -48,7 +48,7 @@ import time
 # YADE execs the script (__file__ is not ours): the root from argv, the one path entry the scenes need
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))))
 import numpy as np  # Debian's numpy (YADE's own)
-from yade import utils, wrapper
+from yade import _utils, utils, wrapper
 from yade.minieigenHP import Vector3
 
 from dragcore import bedfile
@@ -202,7 +202,7 @@ class DragRun:
             # its own spheres is launched by the start-up shock of a jammed bed and leaves it unconfined
             # (measured on ci: it rose 1.4 d_p). Its weight stays its own spheres': the permanent force
             # takes back the extra weight the larger mass would add under gravity.
-            m_own = st.mass
+            m_own = self.lid_own_mass = st.mass
             st.mass = cfg["drag"]["lid_mass"] * sum(O.bodies[i].state.mass for i in self.free_ids)
             self.lid_force = Vector3(0, 0, -cfg["bed"]["pressure"] * Lx * Ly + (st.mass - m_own) * cfg["gravity"])
             O.forces.setPermF(self.lid, self.lid_force)
@@ -251,7 +251,7 @@ class DragRun:
         self.phase = "settle"
         self.t_drive = None
         self.acc = np.zeros(9); self.acc_n = 0; self.acc_s = 0; self.acc_c = 0; self.acc_ke = 0.0
-        self.acc_box = np.zeros(len(BOX_COLUMNS))
+        self.acc_box = np.zeros(4)   # BOX_COLUMNS but the momentum, which is the row end's
         self.rows = []
         self.next_record = self.interval
         self.vtk_at = sorted(x * self.D for x in cfg["drag"]["vtk_at_D"])  # snapshots for ParaView
@@ -282,17 +282,26 @@ class DragRun:
         self.box_area = area
 
     def box_sample(self):
-        """(lid rise m, F_top N, F_bottom N, phi_bed): the top layer's rise, the z force the bed exerts
-        on the top layer (upwards) and on the bottom layer (downwards), the mean solid fraction
-        between the layers' centre planes. Forces are summed over the layer spheres, which meet no
-        fixed sphere (masks), so they are the bed's (and the intruder's, where it touches a layer)."""
-        f = O.forces.f
-        F_top = sum(f(i)[2] for i in self.top_ids)
-        F_bottom = -sum(f(i)[2] for i in self.bottom_ids)
-        rise = 0.0 if self.lid is None else O.bodies[self.lid].state.pos[2] - self.lid_z0
+        """(lid rise m, F_top N, F_bottom N, phi_bed) now: the top layer's rise, the z force the bed
+        exerts on the top layer (upwards) and on the bottom layer (downwards), the mean solid
+        fraction between the layers' centre planes. The forces are summed (in C++) over the layer
+        spheres, which meet no fixed sphere (masks): they are the bed's, and the intruder's where it
+        touches a layer."""
+        F_bottom = -_utils.sumForces(self.bottom_ids, Vector3(0, 0, 1))
         if not self.top_ids:     # free surface: no top layer, no height
             return float("nan"), 0.0, F_bottom, float("nan")
+        F_top = _utils.sumForces(self.top_ids, Vector3(0, 0, 1))
+        rise = 0.0 if self.lid is None else O.bodies[self.lid].state.pos[2] - self.lid_z0
         return rise, F_top, F_bottom, self.box_volume / (self.box_area * (self.box_h0 + rise))
+
+    def bed_momentum_z(self):
+        """The free bed's z momentum. YADE's momentum() counts a clump and its members, both moving
+        with the lid: their share is taken out."""
+        pz = _utils.momentum()[2]
+        if self.lid is not None:
+            st = O.bodies[self.lid].state
+            pz -= (st.mass + self.lid_own_mass) * st.vel[2]
+        return pz
 
     @property
     def surface(self):
@@ -353,6 +362,7 @@ class DragRun:
                                f"{ENERGY_WATCHDOG:g} N m g d_p = {ENERGY_WATCHDOG * self.ke_scale:.3g} J: {self._dt_text()}")
             return
         self.acc[:3] += F; self.acc[3:6] += T; self.acc_n += 1
+        self.acc_box += self.box_sample()   # every step, as the force: its row mean is an impulse
         # the intruder's work on the bed (drag times its travel; a sample may stand for several steps)
         self.work += -F[0] * u * O.dt * self.mode.work_every
         if sample:
@@ -363,14 +373,13 @@ class DragRun:
                                   f"intruder's work ({self.work:.3g} J) plus the start's ({self.ke0:.3g} J) and "
                                   f"N m g d_p ({self.ke_scale:.3g} J): {self._dt_text()}")
             self.acc_s += 1; self.acc_c += nc; self.acc_ke += ke
-            self.acc_box += self.box_sample()
         x = self.travelled()
         if x >= self.next_record - 1e-12:
             n, ns = self.acc_n, self.acc_s
             Fm, Tm = self.acc[:3] / n, self.acc[3:6] / n
             # contacts and KE_bed: means over the row's samples (every SAMPLE_EVERY steps)
             self.rows.append([O.time - self.t_drive, x, -Fm[0], *Fm, *Tm, self.acc_c / ns, self.acc_ke / ns, n,
-                              *(self.acc_box / ns)])
+                              *(self.acc_box / n), self.bed_momentum_z()])
             self.csv.write(",".join("%.9g" % v for v in self.rows[-1]) + "\n"); self.csv.flush()
             self.acc[:] = 0; self.acc_n = 0; self.acc_s = 0; self.acc_c = 0; self.acc_ke = 0.0; self.acc_box[:] = 0
             self.next_record += self.interval
@@ -589,7 +598,7 @@ class DragRun:
                "lid_rise_dp": self.lid_rise_dp(),
                # the box's state after the last step, and the intruder's force then (tests/test_drag.py
                # checks them against the bed's weight and the lid's load)
-               "box": dict(zip(BOX_COLUMNS, self.box_sample())), "F_intruder": [float(c) for c in getattr(self, "_last_F", np.zeros(3))],
+               "box": dict(zip(BOX_COLUMNS, (*self.box_sample(), self.bed_momentum_z()))), "F_intruder": [float(c) for c in getattr(self, "_last_F", np.zeros(3))],
                "collider_runs": O.engines[1].numAction if hasattr(O.engines[1], "numAction") else None,
                "mesh_faces": len(self.tris), **self.mode.bench_info(),
                "bed": self.a.bed, "stl": self.a.stl, "provenance": provenance()}
@@ -607,7 +616,7 @@ class DragRun:
         particle_steps = len(self.sphere_ids) * (O.iter - self.iter0)
         win = (rows[:, 1] > self.window[0]) & (rows[:, 1] <= self.window[1] * (1 + 1e-9))
         box = {c: float(np.average(rows[win, 12 + j], weights=rows[win, 11])) if win.any() else None
-               for j, c in enumerate(BOX_COLUMNS)}
+               for j, c in enumerate(BOX_COLUMNS[:4])}
         drive_wall = self.drive_wall_before + time.time() - self.wall0
         meta = {
             "config": self.cfg, "shape": self.shape_info, "stl": self.a.stl, "bed": self.a.bed,
