@@ -252,8 +252,31 @@ def collect(prepared, study, base):
                      "steady": is_steady(rel, t),
                      "particles": m["particles"], "steps": m["steps_driven"], "dt": m["dt"],
                      "wall_time_s": m["wall_time_s"], "us_per_particle_step": m["us_per_particle_step"],
-                     "particle_steps_per_s": m["particles"] * m["steps_driven"] / max(m["drive_wall_time_s"], 1e-9)})
+                     "particle_steps_per_s": m["particles"] * m["steps_driven"] / max(m["drive_wall_time_s"], 1e-9),
+                     **box_means(m)})
     return pd.DataFrame(rows)
+
+
+def box_means(m):
+    """The box's window means of a run (drag.py's meta.json; NaN for runs written before it recorded
+    them): the top layer's rise in d_p, the bed's z force on the top and bottom layers over the
+    confining load p Lx Ly, the bed's mean solid fraction."""
+    b = m.get("box_window_means") or {}
+    cfg = m.get("config") or {}
+    try:
+        load = cfg["bed"]["pressure"] * cfg["derived"]["cell"][0] * cfg["derived"]["cell"][1]
+        d_p = cfg["bed"]["d_p"]
+    except (KeyError, IndexError, TypeError):
+        load = d_p = math.nan
+
+    def get(k, scale=1.0):
+        x = b.get(k)
+        return math.nan if x is None else float(x) / scale
+    return {"lid_rise_dp": get("lid_rise", d_p), "F_top_over_pA": get("F_top", load),
+            "F_bottom_over_pA": get("F_bottom", load), "phi_bed": get("phi_bed")}
+
+
+BOX = ("lid_rise_dp", "F_top_over_pA", "F_bottom_over_pA", "phi_bed")
 
 
 def summarise(df):
@@ -263,7 +286,8 @@ def summarise(df):
         out.append({"variant": name, "knob": g.knob.iloc[0], "value": g.value.iloc[0], "velocity": v, "n": len(g),
                     "F_d": mean, "F_d_se": se if many else math.nan, "F_d_sd": sd,
                     "not_steady": int((~g.steady).sum()), "particles": int(g.particles.iloc[0]),
-                    "wall_time_s": float(g.wall_time_s.mean()), "us_per_particle_step": float(g.us_per_particle_step.mean())})
+                    "wall_time_s": float(g.wall_time_s.mean()), "us_per_particle_step": float(g.us_per_particle_step.mean()),
+                    **{k: float(g[k].mean()) if k in g else math.nan for k in BOX}})
     s = pd.DataFrame(out)
     # change against the base variant, same velocity, with the combined standard error
     for col in ("rel_change", "rel_change_se", "paired_change", "paired_change_se", "pairs"):
@@ -437,9 +461,54 @@ def report(path, s, df, profile, study_path, mach, refs, front):
         for r in g.sort_values(["velocity", "wall_time_s"]).itertuples():
             lines.append(f"| {r.velocity:g} | {r.ref_F_d:.4g} ± {r.ref_se:.2g} | {r.variant} | {r.F_d:.4g} | "
                          f"{pm(r.error, r.error_se)} | {r.wall_time_s:.0f} | {'yes' if r.pareto else ''} |")
-    lines += targets(s, df, front, refs or [], profile)
+    lines += verdicts(s)
+    lines += box_section(s)
+    if refs:
+        lines += targets(s, df, front, refs, profile)
     lines += ["", "Runs (one row per realisation): convergence.csv. Figures: convergence.png, front.png (front.csv)."]
     write_text(path, "\n".join(lines).replace("| nan |", "| – |") + "\n")
+
+
+def verdicts(s):
+    """Each knob's verdict in one line: its change against the base at each velocity (paired, run by
+    run on the base's own bed, where it can be; else the change of the means) and whether F̄_d is
+    converged in it: |change| + SE <= TARGET at every velocity measured."""
+    L = ["", f"## Each knob's verdict (converged: |change| + its SE ≤ {TARGET:.0%} at every velocity)", ""]
+    for name, g in s[s.variant != "base"].groupby("variant", sort=False):
+        parts, ok = [], []
+        for r in g.sort_values("velocity").itertuples():
+            paired = math.isfinite(r.paired_change)
+            c, se = (r.paired_change, r.paired_change_se) if paired else (r.rel_change, r.rel_change_se)
+            if not math.isfinite(c):
+                continue
+            ok.append(within_target(c, se) if math.isfinite(se) else None)
+            parts.append(f"{r.velocity:g} m/s {c:+.0%}" + (f" ± {se:.0%}" if math.isfinite(se) else " (no SE)")
+                         + (" paired" if paired else ""))
+        if not parts:
+            continue
+        if None in ok:
+            word = "undecided (no SE at some velocity: one realisation on a side)"
+        else:
+            word = "converged" if all(ok) else ("**not converged**" if not any(ok) else "**converged at some velocities only**")
+        L.append(f"- {name} ({g.knob.iloc[0]}: {g.value.iloc[0]}): {word}; " + ", ".join(parts) + ".")
+    return L
+
+
+def box_section(s):
+    """The box's state in the steady window (means over realisations), where the runs recorded it."""
+    b = s[s[list(BOX)].notna().any(axis=1)] if set(BOX) <= set(s.columns) else s.iloc[:0]
+    if b.empty:
+        return []
+    L = ["", "## The box in the steady window", "",
+         "Means over realisations: the top layer's rise (d_p; 0 with fixed layers, blank without a top layer), the "
+         "z force the bed exerts on the top and the bottom layer over the confining load p Lx Ly (the top layer "
+         "carries p Lx Ly plus its own weight when the bed is at rest and held), the bed's mean solid fraction "
+         "between the layers' centre planes.", "",
+         "| variant | v (m/s) | lid rise (d_p) | F_top / pA | F_bottom / pA | φ_bed |", "|---|---|---|---|---|---|"]
+    for r in b.itertuples():
+        L.append(f"| {r.variant} | {r.velocity:g} | {r.lid_rise_dp:.3g} | {r.F_top_over_pA:.3g} | "
+                 f"{r.F_bottom_over_pA:.3g} | {r.phi_bed:.4f} |")
+    return L
 
 
 TARGET = 0.10   # issue 15: the default's F_d within 10 % of the reference, error bars included
@@ -618,7 +687,10 @@ def main(argv=None):
     df = collect(prepared, study, base)
     if df.empty:
         sys.exit("error: no finished convergence runs yet: nothing to report (run without --report-only)")
-    refs = read_references(a.reference or DEFAULT_REFS)
+    # the references: --reference, else the study's own list (`references: []` for a scene no kept
+    # reference is of), else the fixed-layer paper scene's
+    refs = read_references(a.reference or [os.path.join(ROOT, r) for r in study.get("references", [])]
+                           if a.reference or "references" in study else DEFAULT_REFS)
     s = with_rates(summarise(df), df)
     fronts = []
     for label, path, ref in refs:

@@ -191,7 +191,9 @@ def test_sweep_of_two_velocities(ci_inputs):
             d = os.path.join(CI, "runs", shape, f"v{v:g}", "x0_y0")
             meta = json.load(open(os.path.join(d, "meta.json")))
             f = pd.read_csv(os.path.join(d, "force.csv"))
-            assert list(f.columns) == ["t", "x", "F_d", "Fx", "Fy", "Fz", "Tx", "Ty", "Tz", "contacts", "KE_bed", "steps"]
+            assert list(f.columns) == ["t", "x", "F_d", "Fx", "Fy", "Fz", "Tx", "Ty", "Tz", "contacts", "KE_bed", "steps",
+                                  "lid_rise", "F_top", "F_bottom", "phi_bed", "Pz_bed"]
+            assert (f.lid_rise == 0).all()     # fixed layers
             assert f["x"].iloc[-1] >= cfg["derived"]["travel"] * (1 - 1e-9)
             assert np.all(np.diff(f["x"]) > 0) and f["steps"].min() > 0
             for k in ("config", "shape", "provenance", "particles", "dt", "steps_driven", "wall_time_s",
@@ -283,11 +285,38 @@ def test_lid_boundary_holds_the_pressure_at_rest_and_lets_the_bed_dilate(ci_inpu
     m = json.load(open(out / "meta.json"))
     assert m["boundary"] == "lid"
     assert m["lid_rise_dp"] > 0.1
+    h = pd.read_csv(out / "force.csv")
+    D = cfg["derived"]["D"]
+    assert h.lid_rise.iloc[-1] / cfg["bed"]["d_p"] == pytest.approx(m["lid_rise_dp"], abs=0.05)
+    _box_records_balance_the_bed(h, m, cfg, bed, D)
     settle = tmp_path / "settle"   # the same scene, the intruder at rest for the whole settle only
     run_yade(["yade_scripts/drag.py", p, bed, os.path.join(shapes, "sphere.stl"), "0.001", settle, "--contact", "sphere",
               "--bench-steps", "1", "--settle-steps", "2000"])
     b = json.load(open(settle / "bench.json"))
     assert abs(b["lid_rise_dp"]) < 0.01
+
+
+def _box_records_balance_the_bed(h, m, cfg, bed, D):
+    """The box records against what is known without them. Newton's second law on the free bed
+    (no damping while driven): its z momentum changes by the impulse of the layers' and the
+    intruder's forces less its weight, so the weight that the records imply, (impulse - dPz) / T,
+    is the free bed's weight from bed.txt (less the spheres the intruder took out). And the solid
+    fraction at the start is the bed's interior phi, which bed.py measures another way (slabs of
+    the bed's middle), within the layering near the walls."""
+    (_, _, _, _), spheres = bedfile.read_bed(bed)
+    s = np.array(spheres)
+    free = s[:, 4] == 0
+    m_free = 4.0 / 3.0 * math.pi * s[free, 3] ** 3 * cfg["material"]["density"]
+    weight = m_free.mean() * m["free"] * cfg["gravity"]     # the removed spheres at the mean mass
+    rows = h.iloc[1:]                 # from the end of the first row, where Pz_bed is first read
+    T = float((rows.steps * m["dt"]).sum())
+    impulse = float(((rows.F_bottom - rows.F_top - rows.Fz) * rows.steps * m["dt"]).sum())
+    implied = (impulse - (h.Pz_bed.iloc[-1] - h.Pz_bed.iloc[0])) / T
+    assert implied == pytest.approx(weight, rel=0.01)
+    summary = json.load(open(os.path.join(os.path.dirname(bed), "bed_summary.json")))
+    assert h.phi_bed.iloc[0] == pytest.approx(summary["phi_interior"], abs=0.01)
+    if m["boundary"] == "lid":        # the bed dilates: phi falls as the lid rises
+        assert h.phi_bed.iloc[-1] < h.phi_bed.iloc[0]
 
 
 def test_a_shorter_travel_is_the_first_rows_of_a_longer_run(ci_inputs, tmp_path):
