@@ -11,3 +11,4 @@ inherits: quick
 drag:
   boundary: lid
   lid_mass: 0.1
+  shifts_x_dp: [0.0, 10.0]   # two realisations (the bed shifted 10 d_p in x): Figure 3's error bars are the spread between them
