@@ -28,7 +28,7 @@ JOBS       ?= $(shell n=$$(( $$(nproc) / $(THREADS) )); [ $$n -ge 1 ] && echo $$
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:
 .SECONDARY:
-.PHONY: help setup config shapes figure2 bed runs seed keep figure3 figures test test-fast benchmark convergence mesh travel reference validate inbed clean
+.PHONY: help setup config shapes figure2 bed runs seed keep figure3 figures scenes test test-fast benchmark convergence mesh travel reference validate inbed clean
 
 ## help: list the targets (default)
 help:
@@ -143,6 +143,11 @@ figures: config
 	@$(SUB) -j$(JOBS) $(R)/summary.md
 $(R)/summary.md: $(RUN_METAS) $(R)/figures/figure2.png $(wildcard analysis/*.py)
 	$(PY) -m analysis.figures --config $(CONFIG) --results $(R)
+
+## scenes: the paper's claims in the pressure-held and the fixed-layer scenes side by side (SCENES: LABEL=folder pairs, each folder with a summary.md; labels without spaces) -> $(RESULTS)/scenes.md
+SCENES ?= held=$(RESULTS)/quick-held fixed-layers=reference/quick-r2_figure3
+scenes: setup
+	$(PY) -m analysis.scenes $(foreach s,$(SCENES),--scene $(s)) --out $(RESULTS)/scenes.md
 
 ## benchmark: the performance table (bed alone, sphere body, single contact at 0.2/0.1/0.05 d_p, raw facets, LIGGGHTS; default and tiled bed; 1-2 threads) -> results/<p>/benchmark/table.md
 benchmark: config

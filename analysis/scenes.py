@@ -1,0 +1,97 @@
+"""The paper's claims in two (or more) scenes side by side, from each sweep's summary.md.
+
+    python -m analysis.scenes --scene "held at 1 kPa=results/quick-held" \
+                              --scene "fixed layers=reference/quick-r2_figure3" --out scenes.md
+
+Each folder holds a summary.md written by analysis.figures (its claims table: claim, the
+numbers, agrees?). The claims are matched by their text; a claim one scene lacks is shown blank.
+Written: a markdown table with a column of numbers and a verdict per scene, and the claims
+that hold in every scene, in none, or in some only.
+"""
+import argparse
+import os
+import sys
+
+from dragcore.files import write_text_atomic
+
+HEADER = "| claim (paper) |"
+
+
+def read_claims(folder):
+    """[(claim, numbers, verdict)] of folder/summary.md's claims table, in its order."""
+    path = os.path.join(folder, "summary.md")
+    if not os.path.isfile(path):
+        sys.exit(f"error: {path} does not exist (make figures PROFILE=... writes it)")
+    rows, inside = [], False
+    for line in open(path, encoding="utf-8"):
+        line = line.rstrip("\n")
+        if line.startswith(HEADER):
+            inside = True
+            continue
+        if inside:
+            if not line.startswith("|"):
+                break
+            if set(line) <= set("|-: "):    # the header's rule
+                continue
+            cells = [c.strip() for c in line.strip().strip("|").split(" | ")]
+            if len(cells) != 3:
+                sys.exit(f"error: {path}: a claims row of {len(cells)} cells, not 3: {line!r}")
+            rows.append(tuple(cells))
+    if not rows:
+        sys.exit(f"error: {path} has no claims table (a line starting {HEADER!r})")
+    return rows
+
+
+def holds(verdict):
+    v = verdict.replace("*", "").strip().lower()
+    return True if v.startswith("yes") else False if v.startswith("no") else None
+
+
+def table(scenes):
+    """scenes: [(label, [(claim, numbers, verdict)])] -> markdown lines."""
+    order = []
+    for _, rows in scenes:
+        for c, _, _ in rows:
+            if c not in order:
+                order.append(c)
+    L = ["| claim (paper) | " + " | ".join(f"{label}: numbers | {label}: agrees?" for label, _ in scenes) + " |",
+         "|---|" + "---|---|" * len(scenes)]
+    every, none, some = [], [], []
+    for c in order:
+        cells, verdicts = [], []
+        for _, rows in scenes:
+            hit = [r for r in rows if r[0] == c]
+            cells += [hit[0][1], hit[0][2]] if hit else ["", ""]
+            verdicts.append(holds(hit[0][2]) if hit else None)
+        L.append(f"| {c} | " + " | ".join(cells) + " |")
+        known = [v for v in verdicts if v is not None]
+        if len(known) == len(scenes):
+            (every if all(known) else none if not any(known) else some).append(c)
+    labels = [label for label, _ in scenes]
+    L += ["", f"Holds in every scene ({', '.join(labels)}): " + ("; ".join(every) or "none") + ".",
+          "Holds in none: " + ("; ".join(none) or "none") + ".",
+          "Holds in some only: " + ("; ".join(some) or "none") + "."]
+    return L
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description="the paper's claims in several scenes, side by side")
+    ap.add_argument("--scene", action="append", required=True, help="LABEL=FOLDER (a folder with summary.md)")
+    ap.add_argument("--out", required=True)
+    a = ap.parse_args(argv)
+    scenes = []
+    for s in a.scene:
+        if "=" not in s:
+            sys.exit(f"error: --scene {s!r}: expected LABEL=FOLDER")
+        label, folder = s.split("=", 1)
+        scenes.append((label, read_claims(folder)))
+    lines = ["# The paper's claims, scene by scene", "",
+             "From: " + ", ".join(f"{label} = `{folder}`" for (label, _), folder in
+                                  zip(scenes, (s.split("=", 1)[1] for s in a.scene))) + ".", ""] + table(scenes)
+    write_text_atomic(a.out, "\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,46 @@
+"""analysis.scenes: the claims of two sweeps' summary.md side by side, matched by claim text."""
+import pytest
+
+from analysis import scenes
+
+A = """# Summary
+
+| claim (paper) | this profile | agrees? |
+|---|---|---|
+| alpha1 rises with R_r | slopes 365 | yes |
+| R^2 > 0.98 in all fits | min R^2 = 0.5 | **no** |
+| C_d levels above Fr ~ 10 | 98 to 408 | see Figure 5 |
+
+Fits follow.
+"""
+B = """| claim (paper) | this profile | agrees? |
+|---|---|---|
+| R^2 > 0.98 in all fits | min R^2 = 0.99 | yes |
+| alpha1 rises with R_r | slopes 12 | yes |
+| only here | x | **no** |
+"""
+
+
+def _folder(tmp_path, name, text):
+    d = tmp_path / name
+    d.mkdir()
+    (d / "summary.md").write_text(text)
+    return str(d)
+
+
+def test_claims_are_matched_by_text_and_sorted_by_where_they_hold(tmp_path):
+    a, b = _folder(tmp_path, "a", A), _folder(tmp_path, "b", B)
+    out = tmp_path / "s.md"
+    scenes.main(["--scene", f"held={a}", "--scene", f"fixed={b}", "--out", str(out)])
+    text = out.read_text()
+    assert "| R^2 > 0.98 in all fits | min R^2 = 0.5 | **no** | min R^2 = 0.99 | yes |" in text
+    assert "| only here |  |  | x | **no** |" in text           # a claim one scene lacks: blank there
+    assert "Holds in every scene (held, fixed): alpha1 rises with R_r." in text
+    assert "Holds in some only: R^2 > 0.98 in all fits." in text
+    assert "Holds in none: none." in text                    # 'see Figure 5' and a missing claim judge nothing
+
+
+def test_a_summary_without_claims_is_refused(tmp_path):
+    d = _folder(tmp_path, "c", "# Summary\n\nno table\n")
+    with pytest.raises(SystemExit, match="no claims table"):
+        scenes.main(["--scene", f"x={d}", "--out", str(tmp_path / "o.md")])
