@@ -24,6 +24,11 @@ MARKERS = {None: "o", 2.2: "s", 2.4: "^", 2.6: "D"}
 EXAMPLE = (2.6, 0.2)  # the paper's worked example shape
 
 
+def label(df, rr):
+    """A shape as the paper names it: (D_f, R_r), or the sphere."""
+    return "sphere" if rr == 0 else f"D_f {df:g}, R_r {rr:g}"
+
+
 def colour(rr, rrs):
     if rr == 0:
         return "black"
@@ -73,24 +78,25 @@ def figure3(cfg, table, hist, missing, out_dir, ftab):
     vs_a = [v for v in (0.1, 1.0, 3.0) if v in cfg["drag"]["velocities"]]
     example = next((s for s, g in table.groupby("shape") if (g["D_f"].iloc[0], g["R_r"].iloc[0]) == EXAMPLE), None)
     styles = ["-", "--", ":"]
+    rrs = sorted(table["R_r"].unique())
+    ex_c = colour(EXAMPLE[1], rrs) if example is not None else None   # its colour in every panel
     for k, v in enumerate(vs_a):
-        for shape, c in (("sphere", "black"), (example, "purple")):
+        for shape, c in (("sphere", "black"), (example, ex_c)):
             h = hist.get((shape, v))
             if h is None:
                 continue
             a.plot(h["x"] / D, h["F_d"], styles[k % 3], color=c, lw=1,
-                   label=f"{'sphere' if shape == 'sphere' else 'D_f=2.6, R_r=0.2'}, {v:g} m/s")
+                   label=f"{'sphere' if shape == 'sphere' else label(*EXAMPLE)}, {v:g} m/s")
     a.axvspan(window[0], window[1], color="green", alpha=0.15, label="averaging window")
     a.set_xlabel("intruder displacement / D"); a.set_ylabel("F_d (N)"); a.set_title("(a) drag history")
     a.legend(fontsize=7)
-    rrs = sorted(table["R_r"].unique())
     for shape, g in table.groupby("shape", sort=False):
         df, rr = g["D_f"].iloc[0], g["R_r"].iloc[0]
         b.errorbar(g["v"], g["F_d"], yerr=g["F_d_se"], fmt=MARKERS.get(df, "o"), color=colour(rr, rrs), ms=5,
-                   capsize=2, label=shape)
+                   capsize=2, label=label(df, rr))
         ns = g[~g["steady"].astype(bool)]   # still climbing over the window: an open white centre marks it
         b.plot(ns["v"], ns["F_d"], MARKERS.get(df, "o"), color="white", ms=2.5, zorder=5)
-    fit_lines(b, ftab, (("sphere", "black"), (example, "purple")), lambda f: (f["v0"], table["v"].max()), 1.0)
+    fit_lines(b, ftab, (("sphere", "black"), (example, ex_c)), lambda f: (f["v0"], table["v"].max()), 1.0)
     b.set_xlabel("v (m/s)")
     nmin, nmax = int(table["n"].min()), int(table["n"].max())
     n_txt = f"{nmin}" if nmin == nmax else f"{nmin}-{nmax}"
@@ -107,7 +113,7 @@ def figure3(cfg, table, hist, missing, out_dir, ftab):
     for shape, g in sub.groupby("shape", sort=False):
         ins.errorbar(g["v"], g["F_d"], yerr=g["F_d_se"], fmt=MARKERS.get(g["D_f"].iloc[0], "o"),
                      color=colour(g["R_r"].iloc[0], rrs), ms=3)
-    fit_lines(ins, ftab, (("sphere", "black"), (example, "purple")), lambda f: (0.1, 2.0), 0.8)
+    fit_lines(ins, ftab, (("sphere", "black"), (example, ex_c)), lambda f: (0.1, 2.0), 0.8)
     ins.set_xlim(0.05, 2.05); ins.tick_params(labelsize=6)
     missing_note(b, missing)
     fig.suptitle(f"Figure 3 - profile {cfg['profile']}", fontsize=9)
@@ -151,7 +157,8 @@ def figure5(cfg, table, missing, out_dir):
     rrs = sorted(t["R_r"].unique())
     fig, ax = plt.subplots(figsize=(6, 4.5))
     for shape, g in t.groupby("shape", sort=False):
-        ax.loglog(g["Fr"], g["C_d"], MARKERS.get(g["D_f"].iloc[0], "o"), color=colour(g["R_r"].iloc[0], rrs), label=shape)
+        ax.loglog(g["Fr"], g["C_d"], MARKERS.get(g["D_f"].iloc[0], "o"), color=colour(g["R_r"].iloc[0], rrs),
+                  label=label(g["D_f"].iloc[0], g["R_r"].iloc[0]))
     ax.set_xlabel("Fr = 2 v / sqrt(g R)"); ax.set_ylabel("C_d = F_d / (0.5 rho phi v^2 A_p)")
     ins = ax.inset_axes([0.55, 0.55, 0.4, 0.4])
     sub = t[(t["Fr"] >= 10) & (t["Fr"] <= 100)]
