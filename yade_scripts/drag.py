@@ -627,7 +627,7 @@ class DragRun:
             "wall_time_s": wall, "drive_wall_time_s": drive_wall,
             "us_per_particle_step": 1e6 * drive_wall / max(particle_steps, 1),
             "F_d_mean": Fbar, "F_d_stderr": se, "F_d_blocks": nb, "window": self.window, "travel": self.travel,
-            "boundary": self.cfg["drag"]["boundary"], "box_window_means": box,
+            "boundary": self.cfg["drag"]["boundary"], "box_window_means": box, "cell": list(self.cell),
             "lid_rise_dp": self.lid_rise_dp(), "resumed_from_checkpoint": self.resumed,
             "intruder_contact": self.mode.meta(),
         }
