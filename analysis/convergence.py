@@ -482,25 +482,37 @@ def report(path, s, df, profile, study_path, mach, refs, front):
 
 def verdicts(s):
     """Each knob's verdict in one line: its change against the base at each velocity (paired, run by
-    run on the base's own bed, where it can be; else the change of the means) and whether F̄_d is
-    converged in it: |change| + SE <= TARGET at every velocity measured."""
-    L = ["", f"## Each knob's verdict (converged: |change| + its SE ≤ {TARGET:.0%} at every velocity)", ""]
+    run on the base's own bed, where it can be; else the change of the means), and at each velocity
+    whether F̄_d is within TARGET of the base with its error bar (|change| + SE <= TARGET), moved
+    beyond it (|change| - SE > TARGET), or unresolved (the error bar straddles the target)."""
+    L = ["", f"## Each knob's verdict (within: |change| + its SE ≤ {TARGET:.0%}; moves: |change| − SE > "
+         f"{TARGET:.0%}; else unresolved at this number of realisations)", ""]
     for name, g in s[s.variant != "base"].groupby("variant", sort=False):
-        parts, ok = [], []
+        parts, calls = [], []
         for r in g.sort_values("velocity").itertuples():
             paired = math.isfinite(r.paired_change)
             c, se = (r.paired_change, r.paired_change_se) if paired else (r.rel_change, r.rel_change_se)
             if not math.isfinite(c):
                 continue
-            ok.append(within_target(c, se) if math.isfinite(se) else None)
-            parts.append(f"{r.velocity:g} m/s {c:+.0%}" + (f" ± {se:.0%}" if math.isfinite(se) else " (no SE)")
-                         + (" paired" if paired else ""))
+            if not math.isfinite(se):
+                call = "no SE"
+            elif within_target(c, se):
+                call = "within"
+            elif abs(c) - se > TARGET:
+                call = "moves"
+            else:
+                call = "unresolved"
+            calls.append(call)
+            parts.append(f"{r.velocity:g} m/s {c:+.0%}" + (f" ± {se:.0%}" if math.isfinite(se) else "")
+                         + (" paired" if paired else "") + f" ({call})")
         if not parts:
             continue
-        if None in ok:
-            word = "undecided (no SE at some velocity: one realisation on a side)"
+        if "moves" in calls:
+            word = "**moves F̄_d** at " + ", ".join(p.split(" m/s")[0] + " m/s" for p, c in zip(parts, calls) if c == "moves")
+        elif all(c == "within" for c in calls):
+            word = "converged (within the target at every velocity)"
         else:
-            word = "converged" if all(ok) else ("**not converged**" if not any(ok) else "**converged at some velocities only**")
+            word = "not decided: error bars wider than the target" + (" or one realisation" if "no SE" in calls else "")
         L.append(f"- {name} ({g.knob.iloc[0]}: {g.value.iloc[0]}): {word}; " + ", ".join(parts) + ".")
     return L
 

@@ -288,3 +288,21 @@ def test_shape_effect_cost_scales_the_realisations_by_the_measured_z():
     assert "1 m/s ≈ 8 (≈ 8.0 h" in text          # z = 1.5 on 2 realisations: 2 (3 / 1.5)^2; 8 x 2 runs x 0.5 h
     assert "5 m/s" not in text                    # one realisation: its block SE does not scale with n
     assert shape_effect_cost(pd.DataFrame([r for r in rows if r["v"] == 5.0])) is None
+
+
+def test_each_knobs_verdict_says_within_moves_or_unresolved():
+    """A knob is within the 10 % target when |change| + SE <= 10 %, moves F_d when |change| - SE > 10 %,
+    and is left undecided when its error bar straddles the target; the paired change is read first."""
+    from analysis.convergence import verdicts
+    nan = math.nan
+    rows = [("base", 1.0, nan, nan, nan, nan), ("a", 1.0, 0.03, 0.02, nan, nan), ("a", 3.0, nan, nan, -0.05, 0.04),
+            ("b", 1.0, 0.30, 0.05, nan, nan), ("b", 3.0, 0.02, 0.01, nan, nan),
+            ("c", 1.0, 0.08, 0.08, nan, nan), ("d", 1.0, 0.5, nan, nan, nan)]
+    s = pd.DataFrame([{"variant": v, "knob": "k", "value": "x", "velocity": u, "rel_change": c, "rel_change_se": e,
+                       "paired_change": pc, "paired_change_se": pe} for v, u, c, e, pc, pe in rows])
+    text = "\n".join(verdicts(s))
+    assert "- a (k: x): converged" in text and "3 m/s -5% ± 4% paired (within)" in text
+    assert "- b (k: x): **moves F̄_d** at 1 m/s;" in text and "3 m/s +2% ± 1% (within)" in text
+    assert "- c (k: x): not decided: error bars wider than the target;" in text
+    assert "- d (k: x): not decided: error bars wider than the target or one realisation;" in text
+    assert "- base" not in text
