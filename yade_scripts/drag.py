@@ -198,10 +198,11 @@ class DragRun:
             self.lid = O.bodies.clump(lid_ids)
             st = O.bodies[self.lid].state
             st.blockedDOFs = "xyXYZ"
-            # the lid's inertia is that of the bed it confines (as bed.py's plate): a lid as light as
-            # its own spheres is launched by the start-up shock of a jammed bed and leaves it unconfined
-            # (measured on ci: it rose 1.4 d_p). Its weight stays its own spheres': the permanent force
-            # takes back the extra weight the larger mass would add under gravity.
+            # the lid's inertia is drag.lid_mass times the free bed's mass (paper.yaml: 1, as bed.py's
+            # plate; a lid as light as its own spheres was launched by the start-up shock of the jammed
+            # ci bed; quick-held: 0.1, since a heavy lid resists the dilation by its inertia,
+            # docs/pressure-held.md). Its weight stays its own spheres': the permanent force takes back
+            # the weight the changed mass would add or remove under gravity.
             m_own = self.lid_own_mass = st.mass
             st.mass = cfg["drag"]["lid_mass"] * sum(O.bodies[i].state.mass for i in self.free_ids)
             self.lid_force = Vector3(0, 0, -cfg["bed"]["pressure"] * Lx * Ly + (st.mass - m_own) * cfg["gravity"])
@@ -270,7 +271,7 @@ class DragRun:
     def _box_geometry(self, pos, rad, fixed, top, keep, tris, area):
         """What the box records need: the layers' centre planes (H0 apart) and the solid volume
         between them (the free spheres, half of each layer sphere, the intruder), so that the bed's
-        mean solid fraction is phi_bed = V / (A (H0 + lid rise)); the free bed's weight."""
+        mean solid fraction is phi_bed = V / (A (H0 + lid rise))."""
         vol = 4.0 / 3.0 * math.pi * rad[keep] ** 3
         fk, tk = fixed[keep], top[keep]
         z = pos[keep, 2]
@@ -596,8 +597,7 @@ class DragRun:
                "engines": engines, "timing_stats": buf.getvalue(), "interactions": len(O.interactions),
                "verlet_dist_dp": self.cfg["drag"]["verlet_dist_dp"], "dt": O.dt,
                "lid_rise_dp": self.lid_rise_dp(),
-               # the box's state after the last step, and the intruder's force then (tests/test_drag.py
-               # checks them against the bed's weight and the lid's load)
+               # the box's state after the last step, and the intruder's force then
                "box": dict(zip(BOX_COLUMNS, (*self.box_sample(), self.bed_momentum_z()))), "F_intruder": [float(c) for c in getattr(self, "_last_F", np.zeros(3))],
                "collider_runs": O.engines[1].numAction if hasattr(O.engines[1], "numAction") else None,
                "mesh_faces": len(self.tris), **self.mode.bench_info(),
