@@ -145,7 +145,7 @@ $(R)/summary.md: $(RUN_METAS) $(R)/figures/figure2.png $(wildcard analysis/*.py)
 	$(PY) -m analysis.figures --config $(CONFIG) --results $(R)
 
 ## scenes: the paper's claims in the pressure-held and the fixed-layer scenes side by side (SCENES: LABEL=folder pairs, each folder with a summary.md; labels without spaces) -> $(RESULTS)/scenes.md
-SCENES ?= held=$(RESULTS)/quick-held fixed-layers=reference/quick-r2_figure3
+SCENES ?= held=reference/quick-held_figure3 fixed-layers=reference/quick-r2_figure3
 scenes: setup
 	$(PY) -m analysis.scenes $(foreach s,$(SCENES),--scene $(s)) --out $(RESULTS)/scenes.md
 
