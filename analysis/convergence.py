@@ -265,7 +265,7 @@ def box_means(m):
     cfg = m.get("config") or {}
     try:
         # the run's own cell (a tiled bed's is nx x ny the config's): meta.json's, else its bed file's header
-        Lx, Ly = m.get("cell") or bed_cell(m["bed"])
+        Lx, Ly = m.get("cell") or bedfile.read_cell(m["bed"])[:2]
         load = cfg["bed"]["pressure"] * Lx * Ly
         d_p = cfg["bed"]["d_p"]
     except (KeyError, IndexError, TypeError, OSError, ValueError):
@@ -276,15 +276,6 @@ def box_means(m):
         return math.nan if x is None else float(x) / scale
     return {"lid_rise_dp": get("lid_rise", d_p), "F_top_over_pA": get("F_top", load),
             "F_bottom_over_pA": get("F_bottom", load), "phi_bed": get("phi_bed")}
-
-
-def bed_cell(path):
-    """(Lx, Ly) from a bed file's `cell` line (dragcore.bedfile's format), without reading its spheres."""
-    with open(path) as fh:
-        for line in fh:
-            if line.startswith("cell "):
-                return tuple(float(x) for x in line.split()[1:3])
-    raise ValueError(f"{path}: no cell line")
 
 
 BOX = ("lid_rise_dp", "F_top_over_pA", "F_bottom_over_pA", "phi_bed")

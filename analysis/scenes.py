@@ -79,15 +79,14 @@ def main(argv=None):
     ap.add_argument("--scene", action="append", required=True, help="LABEL=FOLDER (a folder with summary.md)")
     ap.add_argument("--out", required=True)
     a = ap.parse_args(argv)
-    scenes = []
+    named = []
     for s in a.scene:
         if "=" not in s:
             sys.exit(f"error: --scene {s!r}: expected LABEL=FOLDER")
-        label, folder = s.split("=", 1)
-        scenes.append((label, read_claims(folder)))
+        named.append(tuple(s.split("=", 1)))
+    scenes = [(label, read_claims(folder)) for label, folder in named]
     lines = ["# The paper's claims, scene by scene", "",
-             "From: " + ", ".join(f"{label} = `{folder}`" for (label, _), folder in
-                                  zip(scenes, (s.split("=", 1)[1] for s in a.scene))) + ".", ""] + table(scenes)
+             "From: " + ", ".join(f"{label} = `{folder}`" for label, folder in named) + ".", ""] + table(scenes)
     write_text_atomic(a.out, "\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0

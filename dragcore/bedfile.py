@@ -50,6 +50,15 @@ def write_bed(path, cell, spheres, profile="?"):
     os.replace(tmp, path)
 
 
+def read_cell(path):
+    """(Lx, Ly, z_bottom, z_top) from a bed file's header alone (the spheres not read nor checked)."""
+    with open(path) as fh:
+        head = [fh.readline() for _ in range(3)]
+    if not (head[0].startswith("# intruder-drag bed file") and head[2].startswith("cell ")):
+        raise BedFileError(f"bed file {path!r} has no header with a cell line")
+    return tuple(float(v) for v in head[2].split()[1:5])
+
+
 def read_bed(path):
     """Return (cell, spheres) with spheres a list of (x, y, z, r, fixed)."""
     if not os.path.isfile(path):

@@ -286,9 +286,8 @@ def test_lid_boundary_holds_the_pressure_at_rest_and_lets_the_bed_dilate(ci_inpu
     assert m["boundary"] == "lid"
     assert m["lid_rise_dp"] > 0.1
     h = pd.read_csv(out / "force.csv")
-    D = cfg["derived"]["D"]
     assert h.lid_rise.iloc[-1] / cfg["bed"]["d_p"] == pytest.approx(m["lid_rise_dp"], abs=0.05)
-    _box_records_balance_the_bed(h, m, cfg, bed, D)
+    _box_records_balance_the_bed(h, m, cfg, bed)
     settle = tmp_path / "settle"   # the same scene, the intruder at rest for the whole settle only
     run_yade(["yade_scripts/drag.py", p, bed, os.path.join(shapes, "sphere.stl"), "0.001", settle, "--contact", "sphere",
               "--bench-steps", "1", "--settle-steps", "2000"])
@@ -296,7 +295,7 @@ def test_lid_boundary_holds_the_pressure_at_rest_and_lets_the_bed_dilate(ci_inpu
     assert abs(b["lid_rise_dp"]) < 0.01
 
 
-def _box_records_balance_the_bed(h, m, cfg, bed, D):
+def _box_records_balance_the_bed(h, m, cfg, bed):
     """The box records against what is known without them. Newton's second law on the free bed
     (no damping while driven): its z momentum changes by the impulse of the layers' and the
     intruder's forces less its weight, so the weight that the records imply, (impulse - dPz) / T,

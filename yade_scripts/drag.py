@@ -614,8 +614,8 @@ class DragRun:
             sys.exit(f"error: the run stopped at x = {rows[-1, 1] if len(rows) else 0:.4g} m of {self.travel:.4g} m")
         Fbar, se, nb = steady_mean(rows[:, 1], rows[:, 2], rows[:, 11], self.window)
         particle_steps = len(self.sphere_ids) * (O.iter - self.iter0)
-        win = (rows[:, 1] > self.window[0]) & (rows[:, 1] <= self.window[1] * (1 + 1e-9))
-        box = {c: float(np.average(rows[win, 12 + j], weights=rows[win, 11])) if win.any() else None
+        # the box's window means by F_d's own window rule (the row-end momentum has none)
+        box = {c: steady_mean(rows[:, 1], rows[:, 12 + j], rows[:, 11], self.window)[0]
                for j, c in enumerate(BOX_COLUMNS[:4])}
         drive_wall = self.drive_wall_before + time.time() - self.wall0
         meta = {
