@@ -40,7 +40,7 @@ from analysis.plotting import save_figure
 from analysis.pool import ROOT, read_run, run_all
 from analysis.reference import KEPT
 from analysis.seed import BED_FIELDS
-from dragcore.steady import CLIMB, CLIMB_T, is_steady, over_realisations, window_trend
+from dragcore.steady import CLIMB, CLIMB_T, box_means, is_steady, over_realisations, window_trend
 
 from dragcore import bedfile
 
@@ -221,11 +221,14 @@ def realisations(study):
     return [(sx, sy) for sx in r["shifts_x_dp"] for sy in r["shifts_y_dp"]]
 
 
-def run_tasks(prepared, study, base, stl):
+def run_tasks(prepared, study, base, stl, velocities=None):
+    """The runs, realisation-major: a study stopped early has every variant at its first
+    realisations. `velocities`: only these (a subset of the study's); the report still covers all."""
     tasks = []
-    # realisation-major: a study stopped early has every variant at its first realisations
     for sx, sy in realisations(study):
         for v in study["velocities"]:
+            if velocities and v not in velocities:
+                continue
             for var, cfg, cfgp, bdir, bed in prepared:
                 out = run_dir(base, var["name"], v, sx, sy)
                 cmd = solver.yade("yade_scripts/drag.py", [cfgp, bed, stl, repr(v), out, "--contact", "sphere",
@@ -255,27 +258,6 @@ def collect(prepared, study, base):
                      "particle_steps_per_s": m["particles"] * m["steps_driven"] / max(m["drive_wall_time_s"], 1e-9),
                      **box_means(m)})
     return pd.DataFrame(rows)
-
-
-def box_means(m):
-    """The box's window means of a run (drag.py's meta.json; NaN for runs written before it recorded
-    them): the top layer's rise in d_p, the bed's z force on the top and bottom layers over the
-    confining load p Lx Ly, the bed's mean solid fraction."""
-    b = m.get("box_window_means") or {}
-    cfg = m.get("config") or {}
-    try:
-        # the run's own cell (a tiled bed's is nx x ny the config's): meta.json's, else its bed file's header
-        Lx, Ly = m.get("cell") or bedfile.read_cell(m["bed"])[:2]
-        load = cfg["bed"]["pressure"] * Lx * Ly
-        d_p = cfg["bed"]["d_p"]
-    except (KeyError, IndexError, TypeError, OSError, ValueError):
-        load = d_p = math.nan
-
-    def get(k, scale=1.0):
-        x = b.get(k)
-        return math.nan if x is None else float(x) / scale
-    return {"lid_rise_dp": get("lid_rise", d_p), "F_top_over_pA": get("F_top", load),
-            "F_bottom_over_pA": get("F_bottom", load), "phi_bed": get("phi_bed")}
 
 
 BOX = ("lid_rise_dp", "F_top_over_pA", "F_bottom_over_pA", "phi_bed")
@@ -668,6 +650,7 @@ def main(argv=None):
     ap.add_argument("--study", default=STUDY)
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--variants", nargs="*", help="only these variants (default: all)")
+    ap.add_argument("--velocities", nargs="*", type=float, help="only these of the study's velocities (default: all)")
     ap.add_argument("--report-only", action="store_true")
     ap.add_argument("--reference", action="append",
                     help="a reference's summary.csv the errors are taken against; may be given again "
@@ -681,12 +664,16 @@ def main(argv=None):
         unknown = set(a.variants) - {v["name"] for v in study["variants"]}
         if unknown:
             sys.exit(f"error: unknown variants {sorted(unknown)} (the study has {[v['name'] for v in study['variants']]})")
+    if a.velocities:
+        unknown = set(a.velocities) - set(study["velocities"])
+        if unknown:
+            sys.exit(f"error: velocities {sorted(unknown)} are not the study's (allowed: {study['velocities']})")
     base = a.out or os.path.join(results_root(), a.profile, "convergence")
     # the bed cache every study shares (results/beds/<bed key>/: the key hashes every bed input,
     # whatever the profile); a study written elsewhere (--out) keeps its own
     beds_root = os.path.join(a.out, "beds") if a.out else os.path.join(results_root(), "beds")
     prepared = prepare(a.profile, study, base, beds_root)
-    # --variants: run only those; the report covers every variant with finished runs
+    # --variants / --velocities: run only those; the report covers every variant with finished runs
     selected = [p for p in prepared if not a.variants or p[0]["name"] in a.variants]
     stl = os.path.join(results_root(), a.profile, "shapes", "sphere.stl")
     if not a.report_only and not os.path.isfile(stl):
@@ -697,7 +684,7 @@ def main(argv=None):
     if not a.report_only:
         failed += build_beds(pending(selected, study, base), a.jobs)
         ready = [p for p in selected if os.path.isfile(p[4])]
-        failed += run_all(run_tasks(ready, study, base, stl), a.jobs, "convergence")
+        failed += run_all(run_tasks(ready, study, base, stl, a.velocities), a.jobs, "convergence")
     df = collect(prepared, study, base)
     if df.empty:
         sys.exit("error: no finished convergence runs yet: nothing to report (run without --report-only)")

@@ -33,7 +33,7 @@ from dragcore.files import copy_atomic, write_if_changed, write_text_atomic
 from analysis.plotting import save_figure
 from analysis.inbed import mesh_stl
 from analysis.pool import ROOT, read_run, run_all
-from dragcore.steady import CLIMB, CLIMB_T, is_steady, over_realisations, window_trend
+from dragcore.steady import CLIMB, CLIMB_T, box_means, is_steady, over_realisations, window_trend
 
 from dragcore import bedfile
 
@@ -159,7 +159,7 @@ def collect(study, p):
                          "ranks": m.get("ranks", 1), "wall_time_s": m["wall_time_s"],
                          "us_per_particle_step": m["us_per_particle_step"],
                          "liggghts": m["provenance"]["liggghts"], "git_commit": m["provenance"]["git_commit"],
-                         "run": os.path.relpath(run_dir(p, v, sx), p["runs"])})
+                         "run": os.path.relpath(run_dir(p, v, sx), p["runs"]), **box_means(m)})
     return pd.DataFrame(rows)
 
 
@@ -181,15 +181,24 @@ def plot(path, study, p, df):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     vs = sorted(df.velocity.unique())
-    fig, axes = plt.subplots(1, len(vs), figsize=(5 * len(vs), 3.6), squeeze=False)
-    for ax, v in zip(axes[0], vs):
+    fig, axes = plt.subplots(2, len(vs), figsize=(5 * len(vs), 6.6), squeeze=False, sharex="col")
+    for ax, box, v in zip(axes[0], axes[1], vs):
         for _, r in df[df.velocity == v].iterrows():
             m, h = read_run(os.path.join(p["runs"], r.run))
             D = m["config"]["intruder"]["diameter_dp"] * m["config"]["bed"]["d_p"]
             ax.plot(h.x / D, h.F_d, lw=0.8, label=f"shift {r.shift_x_dp:g} d_p: {r.F_d:.3g} N")
             w0, w1 = m["window"]
-        ax.axvspan(w0 / D, w1 / D, color="g", alpha=0.12, label="window")
-        ax.set_xlabel("x / D")
+            # the box: the bed's push on each fixed layer over the 1 kPa load it was built at
+            if "F_top" in h and h.F_top.notna().any():
+                load = m["config"]["bed"]["pressure"] * m["cell"][0] * m["cell"][1]
+                box.plot(h.x / D, h.F_top / load, lw=0.8, label=f"top, shift {r.shift_x_dp:g}")
+                box.plot(h.x / D, h.F_bottom / load, lw=0.8, ls="--", label=f"bottom, shift {r.shift_x_dp:g}")
+        for a in (ax, box):
+            a.axvspan(w0 / D, w1 / D, color="g", alpha=0.12, label="window" if a is ax else None)
+        box.axhline(1.0, color="k", lw=0.5)
+        box.set_xlabel("x / D")
+        box.set_ylabel("layer force / (p Lx Ly)")
+        box.legend(fontsize=7)
         ax.set_ylabel("F_d (N)")
         ax.set_title(f"reference, sphere, v = {v:g} m/s")
         ax.legend(fontsize=7)
@@ -218,12 +227,15 @@ def report(path, study, study_path, cfg, summ_bed, df, s, mach):
     for _, r in s.iterrows():
         lines.append(f"| {r.velocity:g} | {r.n} | {r.F_d:.4g} | {r.F_d_se:.2g} | {r.se_kind} | {r.not_steady} | "
                      f"{r.particles} | {r.wall_time_s:.0f} | {r.us_per_particle_step:.3g} |")
-    lines += ["", "Runs:", "", "| v (m/s) | shift (d_p) | F_d (N) | block SE (N) | trend over window | steady | ranks | wall (s) |",
-              "|---|---|---|---|---|---|---|---|"]
+    lines += ["", "Runs (the box: the window means of the z force the bed exerts on the top and the bottom fixed layer, "
+              "over the load p Lx Ly the bed was built at; blank for runs recorded before the box was):", "",
+              "| v (m/s) | shift (d_p) | F_d (N) | block SE (N) | trend over window | steady | ranks | wall (s) | F_top / pA | F_bottom / pA |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
     for _, r in df.iterrows():
+        box = " | ".join("" if math.isnan(x) else f"{x:.3g}" for x in (r.F_top_over_pA, r.F_bottom_over_pA))
         lines.append(f"| {r.velocity:g} | {r.shift_x_dp:g} | {r.F_d:.4g} | {r.F_d_block_se:.2g} | {r.trend_rel:+.1%} "
-                     f"(t = {r.trend_t:.1f}) | {'yes' if r.steady else 'no'} | {r.ranks} | {r.wall_time_s:.0f} |")
-    lines += ["", "Figure: reference.png (F_d against displacement, window shaded)."]
+                     f"(t = {r.trend_t:.1f}) | {'yes' if r.steady else 'no'} | {r.ranks} | {r.wall_time_s:.0f} | {box} |")
+    lines += ["", "Figure: reference.png (F_d against displacement, window shaded; below, the layers' forces over p Lx Ly)."]
     write_if_changed(path, "\n".join(lines) + "\n")
 
 

@@ -10,6 +10,8 @@ import math
 
 import numpy as np
 
+from dragcore import bedfile
+
 # force.csv, as every run writes it (YADE's drag.py and liggghts/run.py): steady_mean reads x
 # (column 1), F_d (2) and steps (11)
 FORCE_COLUMNS = ["t", "x", "F_d", "Fx", "Fy", "Fz", "Tx", "Ty", "Tz", "contacts", "KE_bed", "steps"]
@@ -98,3 +100,24 @@ def loading_mean(x, F, D, extent_D=LOADING_D):
     F = np.asarray(F, float)
     m = rows_through(x, extent_D * D)
     return float(F[m].mean()) if m.any() else float("nan")
+
+
+def box_means(m):
+    """The box's window means of a run (a run's meta.json, YADE's or LIGGGHTS'; NaN for runs written before it recorded
+    them): the top layer's rise in d_p, the bed's z force on the top and bottom layers over the
+    confining load p Lx Ly, the bed's mean solid fraction."""
+    b = m.get("box_window_means") or {}
+    cfg = m.get("config") or {}
+    try:
+        # the run's own cell (a tiled bed's is nx x ny the config's): meta.json's, else its bed file's header
+        Lx, Ly = (m.get("cell") or bedfile.read_cell(m["bed"]))[:2]
+        load = cfg["bed"]["pressure"] * Lx * Ly
+        d_p = cfg["bed"]["d_p"]
+    except (KeyError, IndexError, TypeError, OSError, ValueError):
+        load = d_p = math.nan
+
+    def get(k, scale=1.0):
+        x = b.get(k)
+        return math.nan if x is None else float(x) / scale
+    return {"lid_rise_dp": get("lid_rise", d_p), "F_top_over_pA": get("F_top", load),
+            "F_bottom_over_pA": get("F_bottom", load), "phi_bed": get("phi_bed")}

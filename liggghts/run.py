@@ -25,7 +25,7 @@ import numpy as np
 from dragcore.files import write_json_atomic
 from dragcore.gitinfo import git_commit
 from dragcore.progress import Progress
-from dragcore.steady import FORCE_COLUMNS, steady_mean
+from dragcore.steady import BOX_COLUMNS, FORCE_COLUMNS, steady_mean
 from liggghts import deck
 
 ROOT = deck.ROOT
@@ -48,7 +48,9 @@ def liggghts_version():
 
 
 def rows_from(data, info, velocity):
-    """fix ave/time rows (step, Fx..Tz, KE) -> force.csv rows (t, x, F_d = -Fx, ...)."""
+    """fix ave/time rows (step, Fx..Tz, KE[, F_top, F_bottom]) -> force.csv rows (t, x, F_d = -Fx, ...,
+    then the box: lid_rise 0 (fixed layers), F_top, F_bottom; phi_bed and Pz_bed are not measured
+    here (NaN); a row of a deck older than the box columns has NaN for them too)."""
     n = info["steps_per_row"]
     rows = []
     for r in data:
@@ -59,7 +61,8 @@ def rows_from(data, info, velocity):
         # both solvers' windows take the same rows; the true one differs by < half a step (dt v)
         x = k * info["interval"]
         t = x / velocity
-        rows.append([t, x, -r[1], r[1], r[2], r[3], r[4], r[5], r[6], math.nan, r[7], n])
+        box = [0.0, r[8], r[9]] if len(r) >= 10 else [math.nan] * 3
+        rows.append([t, x, -r[1], r[1], r[2], r[3], r[4], r[5], r[6], math.nan, r[7], n, *box, math.nan, math.nan])
     return np.array(rows)
 
 
@@ -177,10 +180,12 @@ def run(cfg_path, bed, stl, velocity, out, law, shift_dp=0.0, progress=True, ran
     if len(rows) < info["rows"]:  # x of a row is k * steps_per_row * dt * v: within half a step of k * interval
         sys.exit(f"error: the LIGGGHTS run stopped at x = {rows[-1, 1] if len(rows) else 0:.4g} m of {travel:.4g} m")
     Fbar, se, nb = steady_mean(rows[:, 1], rows[:, 2], rows[:, 11], window)
+    # the box's window means by F_d's window rule, as drag.py's meta.json
+    box = {c: steady_mean(rows[:, 1], rows[:, 12 + j], rows[:, 11], window)[0] for j, c in enumerate(BOX_COLUMNS[:4])}
     os.makedirs(out, exist_ok=True)
     tmp = os.path.join(out, "force.csv.part")
     with open(tmp, "w") as fh:
-        fh.write(",".join(FORCE_COLUMNS) + "\n")
+        fh.write(",".join(FORCE_COLUMNS + BOX_COLUMNS) + "\n")
         for r in rows:
             fh.write(",".join("%.9g" % v for v in r) + "\n")
     os.replace(tmp, os.path.join(out, "force.csv"))
@@ -198,7 +203,8 @@ def run(cfg_path, bed, stl, velocity, out, law, shift_dp=0.0, progress=True, ran
             "steps_driven": info["drive_steps"], "wall_time_s": wall,
             "us_per_particle_step": 1e6 * wall / max(info["particles"] * total, 1),  # wall time, all ranks together
             "restart_every": restart_every, "resumed_from_steps": [leg["from_step"] for leg in state["legs"][1:]],
-            "F_d_mean": Fbar, "F_d_stderr": se, "F_d_blocks": nb, "window": window, "travel": travel}
+            "F_d_mean": Fbar, "F_d_stderr": se, "F_d_blocks": nb, "window": window, "travel": travel,
+            "boundary": "fixed", "box_window_means": box, "cell": list(info.get("cell", []))}
     write_json_atomic(os.path.join(out, "meta.json"), meta)   # last: its presence means the run is complete
     shutil.rmtree(work, ignore_errors=True)
     print(f"[liggghts {law}] v = {velocity:g} m/s: F_d = {Fbar:.5g} +- {se:.2g} N; {wall:.0f} s", flush=True)

@@ -95,6 +95,33 @@ def test_cross_solver_validation(ci_inputs, tmp_path):
         assert all(math.isfinite(x) and x > 0 for x in g.F_d_mean), (solver, law, list(g.F_d_mean))
         assert all(math.isfinite(x) and x >= 0 for x in g.F_d_se), (solver, law, list(g.F_d_se))
         assert g.F_d_mean.iloc[1] > g.F_d_mean.iloc[0], (solver, law, list(g.F_d_mean))
+    check_box_balance(out, ci_inputs[1])
+
+
+def check_box_balance(out, bed):
+    """The fixed layers' forces in LIGGGHTS' force.csv, against the bed's momentum balance over the
+    drive: the floor's push minus the top layer's and the intruder's z force carries the free
+    spheres' weight (from bed.txt, not from the code that wrote the columns), within 4 SE of the
+    rows' mean (the bed's momentum swings from row to row)."""
+    import numpy as np
+    from dragcore import bedfile
+    cfg = json.load(open(out / "config.json"))
+    _, s = bedfile.read_bed(bed)
+    a = np.array(s, float).reshape(-1, 5)
+    m_free = 4 / 3 * np.pi * a[a[:, 4] == 0, 3] ** 3 * cfg["material"]["density"]
+    runs = sorted(out.glob("*/liggghts_matched_damped/v*_s*"))
+    assert runs
+    for d in runs:
+        meta = json.load(open(d / "meta.json"))
+        h = pd.read_csv(d / "force.csv")
+        # the removed spheres are free ones (the deck refuses to remove a fixed one): their mean mass off
+        W = (m_free.sum() - meta["removed"] * m_free.mean()) * cfg["gravity"]
+        bal = h.F_bottom - h.F_top - h.Fz
+        se = bal.std(ddof=1) / math.sqrt(len(bal))
+        print(f"{d.name}: floor - top - intruder {bal.mean():.3g} +- {se:.2g} N, free weight {W:.3g} N, "
+              f"top layer {h.F_top.mean():.3g} N")
+        assert abs(bal.mean() - W) <= 4 * se, (d.name, bal.mean(), se, W)
+        assert (h.lid_rise == 0).all()
 
 
 def test_table1_deck_uses_table1_e_and_dt(ci_inputs, tmp_path):
