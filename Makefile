@@ -19,6 +19,9 @@ SUB        := $(MAKE) --no-print-directory PROFILE=$(PROFILE)
 # the Python-driven studies (validate, inbed, benchmark, convergence) build their solver commands in
 # analysis/solver.py from these, so RUN_PREFIX wraps their runs as it wraps `make runs`
 export YADE RUN_PREFIX
+# a YADE batch run: YADE imported as a module under its own python3 (yade_scripts/batch.py), so it
+# opens no network port; built by analysis/solver.py, read when a recipe runs (after setup)
+YADE_BATCH  = $(shell $(PY) -m analysis.solver)
 # ... and write where make does (analysis.config.results_root)
 export INTRUDER_RESULTS := $(abspath $(RESULTS))
 # runs are independent: the verbs below run JOBS of them at once, nproc / drag.threads by
@@ -93,7 +96,7 @@ bed: config
 	@$(SUB) $(R)/bed/bed.png
 $(BED): $(R)/config.bed.json yade_scripts/bed.py dragcore/bedfile.py yade_scripts/common.py
 	@rc=3; [ -z "$(BED_FROM)" ] || { $(PY) -m analysis.bedseed --config $(CONFIG) --out $(R)/bed --from $(BED_FROM); rc=$$?; }; \
-	if [ $$rc -eq 3 ]; then $(RUN_PREFIX) $(YADE) -j$(BED_THREADS) -n -x yade_scripts/bed.py $(CONFIG) $(R)/bed; \
+	if [ $$rc -eq 3 ]; then $(RUN_PREFIX) $(YADE_BATCH) -j$(BED_THREADS) yade_scripts/bed.py $(CONFIG) $(R)/bed; \
 	else exit $$rc; fi
 $(R)/bed/bed.png: $(BED) analysis/bedplot.py
 	$(PY) -m analysis.bedplot $(R)/bed/bed_summary.json $@
@@ -112,7 +115,7 @@ _inputs: $(BED) $(STLS)
 .SECONDEXPANSION:
 $(R)/runs/%/meta.json: $(BED) $(R)/config.runs.json dragcore/steady.py yade_scripts/drag.py yade_scripts/common.py \
                        dragcore/intruder_contact.py $$(R)/shapes/$$(firstword $$(subst /, ,$$*)).stl
-	$(RUN_PREFIX) $(YADE) -j$(THREADS) -n -x yade_scripts/drag.py $(CONFIG) $(BED) $(R)/shapes/$(word 1,$(subst /, ,$*)).stl \
+	$(RUN_PREFIX) $(YADE_BATCH) -j$(THREADS) yade_scripts/drag.py $(CONFIG) $(BED) $(R)/shapes/$(word 1,$(subst /, ,$*)).stl \
 	  $(patsubst v%,%,$(word 2,$(subst /, ,$*))) $(R)/runs/$* \
 	  --shift-dp $(patsubst x%,%,$(word 1,$(subst _, ,$(word 3,$(subst /, ,$*))))) \
 	  --shift-y-dp $(patsubst y%,%,$(word 2,$(subst _, ,$(word 3,$(subst /, ,$*)))))

@@ -54,8 +54,10 @@ def ci_config(tmp_path_factory):
 
 
 def run_yade(args, timeout=1800, threads=1, check=True):
-    """Run a headless YADE script; returns CompletedProcess (stdout+stderr text)."""
-    cmd = ["yade", f"-j{threads}", "-n", "-x"] + [str(a) for a in args]
+    """Run a headless YADE script as the pipeline does (analysis.solver: the batch launcher);
+    returns CompletedProcess (stdout+stderr text)."""
+    from analysis import solver
+    cmd = solver.yade(str(args[0]), args[1:], threads)
     p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=timeout)
     if check and p.returncode != 0:
         raise AssertionError(f"{' '.join(cmd)} failed ({p.returncode}):\n{p.stdout[-3000:]}\n{p.stderr[-3000:]}")

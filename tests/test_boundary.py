@@ -8,9 +8,10 @@ import pytest
 
 @pytest.mark.yade
 def test_yade_uses_debian_numpy(tmp_path, root):
+    from analysis import solver
     script = tmp_path / "probe.py"
     script.write_text("import numpy, sys, json\nprint('NUMPY ' + json.dumps([numpy.__version__, numpy.__file__, sys.executable]))\n")
-    p = subprocess.run(["yade", "-n", "-x", str(script)], capture_output=True, text=True, cwd=root, timeout=300)
+    p = subprocess.run(solver.yade(str(script), [], 1), capture_output=True, text=True, cwd=root, timeout=300)
     line = next(l for l in p.stdout.splitlines() if l.startswith("NUMPY "))
     version, path, exe = json.loads(line[6:])
     assert path.startswith("/usr/lib/python3/dist-packages/"), path
@@ -18,6 +19,47 @@ def test_yade_uses_debian_numpy(tmp_path, root):
     assert ".venv" not in path and ".venv" not in exe
     import numpy
     assert numpy.__version__ != version and ".venv" in numpy.__file__  # and the analysis side is the venv's
+
+
+# run inside YADE: the TCP and UDP sockets this process listens on, from /proc (its socket inodes
+# against the kernel's tables), and the threads YADE was given
+LISTENING = """
+import json, os
+from yade import O
+mine = set()
+for fd in os.listdir("/proc/self/fd"):
+    try:
+        t = os.readlink("/proc/self/fd/" + fd)
+    except OSError:
+        continue
+    if t.startswith("socket:["):
+        mine.add(t[8:-1])
+ports = []
+for table in ("tcp", "tcp6", "udp", "udp6"):
+    for line in open("/proc/net/" + table).read().splitlines()[1:]:
+        c = line.split()
+        if c[9] in mine and (c[3] == "0A" or table.startswith("udp")):   # 0A: TCP LISTEN
+            ports.append(table + " " + c[1])
+print("SOCKETS " + json.dumps({"listening": ports, "threads": O.numThreads}))
+"""
+
+
+@pytest.mark.yade
+def test_a_batch_run_listens_on_nothing(tmp_path, root):
+    """The pipeline's YADE command (analysis.solver) opens no port; YADE's own `yade -n -x`, which
+    the probe must see to be trusted, opens its Python prompt and XML-RPC server."""
+    from analysis import solver
+    script = tmp_path / "sockets.py"
+    script.write_text(LISTENING)
+
+    def probe(cmd):
+        p = subprocess.run(cmd, capture_output=True, text=True, cwd=root, timeout=300)
+        assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:]
+        return json.loads(next(l for l in p.stdout.splitlines() if l.startswith("SOCKETS "))[8:])
+    batch = probe(solver.yade(str(script), [], 2))
+    assert batch == {"listening": [], "threads": 2}
+    plain = probe(["yade", "-j1", "-n", "-x", str(script)])
+    assert len(plain["listening"]) >= 2, plain
 
 
 STDLIB = set(sys.stdlib_module_names)

@@ -10,6 +10,7 @@ import time
 import pandas as pd
 import pytest
 
+from analysis import solver
 from conftest import ROOT, run_yade
 
 pytestmark = pytest.mark.yade
@@ -23,7 +24,7 @@ def _cfg(tmp_path, checkpoint_s):
 
 
 def _kill_after_checkpoint(args, out):
-    p = subprocess.Popen(["yade", "-j1", "-n", "-x", *args], cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    p = subprocess.Popen(solver.yade(args[0], args[1:], 1), cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                          start_new_session=True)
     marker = os.path.join(out, "checkpoint", "checkpoint.json")
     t0 = time.time()

@@ -12,6 +12,7 @@ import pytest
 
 from conftest import CI, ROOT, make, run_yade
 
+from analysis import solver
 from dragcore import bedfile
 
 pytestmark = pytest.mark.yade
@@ -257,7 +258,7 @@ def test_bed_file_round_trips_exactly(ci_inputs, tmp_path):
 def test_killed_run_leaves_nothing_finished_and_reruns(ci_inputs, tmp_path):
     cfg_path, bed, shapes = ci_inputs
     out = tmp_path / "killed"
-    cmd = ["yade", "-n", "-x", "yade_scripts/drag.py", cfg_path, bed, os.path.join(shapes, "sphere.stl"), "1.0", str(out)]
+    cmd = solver.yade("yade_scripts/drag.py", [cfg_path, bed, os.path.join(shapes, "sphere.stl"), "1.0", str(out)], 1)
     p = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True)
     deadline = time.time() + 300
     while not (out / "force.csv.part").exists() and time.time() < deadline:

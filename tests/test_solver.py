@@ -1,27 +1,43 @@
 """Every Python-driven study builds its solver commands in analysis/solver.py, honouring YADE and
-RUN_PREFIX as the Makefile's runs do (issue 13)."""
+RUN_PREFIX as the Makefile's runs do; a YADE run goes through the batch launcher under the
+interpreter YADE's executable names."""
 import pytest
 
 from analysis import convergence, inbed, reference, solver, validate
 from analysis.config import resolve
 
+PY = "/opt/yade-test/bin/python3"
+
 
 @pytest.fixture()
-def env(monkeypatch):
-    monkeypatch.setenv("YADE", "/opt/yade-test/bin/yade")
+def env(monkeypatch, tmp_path):
+    yade = tmp_path / "yade-test"
+    yade.write_text(f"#!{PY}\nprint('a YADE start-up script')\n")
+    yade.chmod(0o755)
+    monkeypatch.setenv("YADE", str(yade))
     monkeypatch.setenv("RUN_PREFIX", "srun --exclusive -c 4")
 
 
 def test_prefix_and_executable(env):
     assert solver.yade("yade_scripts/drag.py", ["a", 1.5], 4) == \
-        ["srun", "--exclusive", "-c", "4", "/opt/yade-test/bin/yade", "-j4", "-n", "-x", "yade_scripts/drag.py", "a", "1.5"]
+        ["srun", "--exclusive", "-c", "4", PY, "yade_scripts/batch.py", "-j4", "yade_scripts/drag.py", "a", "1.5"]
     assert solver.liggghts_run(["c"])[:4] == ["srun", "--exclusive", "-c", "4"]
 
 
 def test_no_prefix_by_default(monkeypatch):
     monkeypatch.delenv("RUN_PREFIX", raising=False)
     monkeypatch.delenv("YADE", raising=False)
-    assert solver.yade("s.py", [], 1)[:2] == ["yade", "-j1"]
+    assert solver.yade("s.py", [], 1)[-3:] == ["yade_scripts/batch.py", "-j1", "s.py"]
+
+
+def test_an_env_interpreter_line_and_a_missing_yade(monkeypatch, tmp_path):
+    yade = tmp_path / "yade-env"
+    yade.write_text("#!/usr/bin/env python3\n")
+    yade.chmod(0o755)
+    monkeypatch.setenv("YADE", str(yade))
+    assert solver.yade_python() == ["/usr/bin/env", "python3"]
+    monkeypatch.setenv("YADE", str(tmp_path / "no-such-yade"))
+    assert solver.yade_python() == ["python3"]   # the launcher then names the missing executable
 
 
 def test_every_study_uses_it(env, tmp_path):
@@ -39,4 +55,4 @@ def test_every_study_uses_it(env, tmp_path):
     cmds += [t[1] for t in reference.tasks(ref_study, rcfg, rp, "s.stl")]
     for c in cmds:
         assert c[:4] == ["srun", "--exclusive", "-c", "4"], c
-    assert "/opt/yade-test/bin/yade" in cmds[0] and "/opt/yade-test/bin/yade" in cmds[2]
+    assert cmds[0][4:6] == [PY, "yade_scripts/batch.py"] and cmds[2][4:6] == [PY, "yade_scripts/batch.py"]

@@ -1,4 +1,5 @@
-"""YADE-side checks for the test suite: yade -n -x tests/yade_probe.py CHECK CONFIG BED STL V OUT [opts].
+"""YADE-side checks for the test suite, run as the pipeline runs YADE (conftest.run_yade):
+tests/yade_probe.py CHECK CONFIG BED STL V OUT [opts].
 
 Prints one line 'PROBE <json>' with what the check measured; the pytest side asserts.
 """

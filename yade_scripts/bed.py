@@ -1,6 +1,8 @@
 """The shared granular bed: pour, compress at p along z, fix top and bottom layers, save.
 
-Headless:  yade -jN -n -x yade_scripts/bed.py CONFIG.json OUT_DIR
+Headless:  python3 yade_scripts/batch.py -jN yade_scripts/bed.py CONFIG.json OUT_DIR
+           (make and the studies run it so: no network port; `yade -jN -n -x` runs the same scene
+           with YADE's Python prompt and XML-RPC servers open)
 Console:   yade yade_scripts/bed.py CONFIG.json OUT_DIR   (scene built; call prepare() to run)
 
 Stages (docs/bed.md):

@@ -25,7 +25,7 @@ def load_config(path):
 
 
 def headless():
-    """True when run as `yade -n -x script.py` (run and exit); False in the console."""
+    """True in a batch run (yade_scripts/batch.py, or `yade -n -x script.py`: run and exit); False in the console."""
     from yade import runtime
     return bool(runtime.opts.exitAfter)
 

@@ -1,6 +1,8 @@
 """One drag run: a rigid intruder pushed along +x at constant velocity through the shared bed.
 
-Headless:  yade -jN -n -x yade_scripts/drag.py CONFIG.json BED.txt SHAPE.stl VELOCITY OUT_DIR [options]
+Headless:  python3 yade_scripts/batch.py -jN yade_scripts/drag.py CONFIG.json BED.txt SHAPE.stl VELOCITY OUT_DIR [options]
+           (make and the studies run it so: no network port; `yade -jN -n -x` runs the same scene
+           with YADE's Python prompt and XML-RPC servers open)
 Console:   yade yade_scripts/drag.py CONFIG.json BED.txt SHAPE.stl VELOCITY OUT_DIR
            (scene built and ready to step: O.step(), O.run(); RUN.finish() writes the results)
 Options:   --contact single|facets|sphere|none   override drag.intruder_contact (facets = raw YADE
