@@ -108,7 +108,7 @@ runs: config
 _runs: $(RUN_METAS)
 # The verbs make the bed and the shapes (_inputs) before the runs, in a make of their own (whose
 # STLS is expanded with the venv present): with them still pending, make -j started the runs in
-# the order their inputs finished, not in run_list's (session 11: a fresh clone started the 0.3 m/s
+# the order their inputs finished, not in run_list's (measured on a fresh clone: it started the 0.3 m/s
 # runs first), and the slowest-first order is what keeps the last minutes from running on one core.
 _inputs: $(BED) $(STLS)
 # each run depends on its own shape's STL (the stem's first component), through secondary expansion
@@ -157,7 +157,7 @@ benchmark: config
 	@$(SUB) $(BED)
 	$(PY) -m analysis.benchmark --profile $(PROFILE) $(BENCH_ARGS)
 
-## convergence: one knob at a time (configs/studies/convergence.yaml), sphere body, over realisations (issue 15) -> results/<p>/convergence/report.md; CONV_ARGS=--keep keeps it in reference/convergence_<p>/
+## convergence: one knob at a time (configs/studies/convergence.yaml), sphere body, over realisations -> results/<p>/convergence/report.md; CONV_ARGS=--keep keeps it in reference/convergence_<p>/
 convergence: config
 	@$(SUB) $(BED) $(R)/shapes/sphere.stl
 	$(PY) -m analysis.convergence --profile $(PROFILE) --jobs $$(nproc) $(CONV_ARGS)
@@ -176,12 +176,12 @@ travel: config
 reference: setup
 	$(PY) -m analysis.reference $(REF_ARGS)
 
-## validate: the sphere case in YADE and LIGGGHTS (issue 7) -> results/<p>/validation/report.md
+## validate: the sphere case in YADE and LIGGGHTS -> results/<p>/validation/report.md
 validate: config
 	@$(SUB) $(BED) $(R)/shapes/sphere.stl
 	$(PY) -m analysis.validate --profile $(PROFILE) --jobs $$(nproc)
 
-## inbed: the facet intruder's contact against one YADE sphere body in the bed, over realisations (issue 8) -> results/<p>/inbed/report.md
+## inbed: the facet intruder's contact against one YADE sphere body in the bed, over realisations -> results/<p>/inbed/report.md
 inbed: config
 	@$(SUB) $(BED) $(R)/shapes/sphere.stl
 	$(PY) -m analysis.inbed --profile $(PROFILE) --jobs $$(nproc)

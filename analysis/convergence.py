@@ -1,4 +1,4 @@
-"""The convergence study of issue 15: how F_d of the sphere moves when one knob of the scene changes.
+"""The convergence study: how F_d of the sphere moves when one knob of the scene changes.
 
     python -m analysis.convergence --profile P [--study configs/studies/convergence.yaml]
                                    [--jobs N] [--variants A B ...] [--report-only] [--keep]
@@ -373,7 +373,7 @@ def pareto(wall, err):
 
 
 def front_table(s):
-    """The front CSV of issue 15: one row per variant, velocity and reference (s has its `reference`
+    """The front CSV: one row per variant, velocity and reference (s has its `reference`
     column), the Pareto front marked per velocity and reference."""
     cols = ["variant", "knob", "value", "velocity", "F_d", "F_d_se", "n", "wall_time_s", "particle_steps_per_s",
             "ref_F_d", "ref_se", "error", "error_se", "reference"]
@@ -507,12 +507,12 @@ def box_section(s):
     return L
 
 
-TARGET = 0.10   # issue 15: the default's F_d within 10 % of the reference, error bars included
+TARGET = 0.10   # the target: the default's F_d within 10 % of the reference, error bars included
 PHI_TOL = 0.01  # the paper's phi = 0.59 +- 0.01
 
 
 def within_target(err, se):
-    """Issue 15's test: |err| + se <= TARGET; an unknown SE never meets it."""
+    """The target's test: |err| + se <= TARGET; an unknown SE never meets it."""
     return math.isfinite(se) and abs(err) + se <= TARGET
 
 
@@ -531,9 +531,9 @@ def phi_slopes(s, df):
 
 
 def targets(s, df, front, refs, profile):
-    """The targets of issue 15 as measured, and what the first would take: lines of report.md.
+    """The targets as measured, and what the first would take: lines of report.md.
     refs: [(label, path, frame)]; front: the front table (YADE variants and kept LIGGGHTS scenes)."""
-    L = ["", "## The targets of issue 15: met or not, and what each would take", "",
+    L = ["", "## The targets: met or not, and what each would take", "",
          f"**F̄_d within {TARGET:.0%} of the reference at 1 and 3 m/s, error bars included** (met when "
          f"|error| + its SE ≤ {TARGET:.0%}; the closest YADE variant of this study):", "",
          "| reference | v (m/s) | closest variant | error | met |", "|---|---|---|---|---|"]
@@ -645,7 +645,7 @@ def plot(path, s, df):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description="convergence study (issue 15)")
+    ap = argparse.ArgumentParser(description="convergence study")
     ap.add_argument("--profile", required=True)
     ap.add_argument("--study", default=STUDY)
     ap.add_argument("--jobs", type=int, default=1)

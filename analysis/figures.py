@@ -292,7 +292,7 @@ def shape_effect_cost(table):
 
 
 def shape_effect_row(table, yn):
-    """Issue 15's resolution test: the sphere and D_f 2.6 / R_r 0.2 apart by more than 3 combined SE
+    """The resolution test: the sphere and D_f 2.6 / R_r 0.2 apart by more than 3 combined SE
     at every velocity both have."""
     ex = table[(table["D_f"] == EXAMPLE[0]) & (table["R_r"] == EXAMPLE[1])].set_index("v")
     sp = table[table["shape"] == "sphere"].set_index("v")

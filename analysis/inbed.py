@@ -1,4 +1,4 @@
-"""In-bed check of the intruder contact (issue 8): the meshed sphere with the single-surface
+"""In-bed check of the intruder contact: the meshed sphere with the single-surface
 contact against the same intruder as one YADE sphere body, compared over realisations.
 
     python -m analysis.inbed --profile ci [--jobs 2] [--velocities V ...] [--mesh-dp H ...] [--report-only]
@@ -34,7 +34,7 @@ from analysis.plotting import save_figure
 from dragcore.steady import LOADING_D, loading_mean, over_realisations
 from analysis.validate import bed_tag
 
-REL_TOL = 0.03    # issue 8: F_d within 3 % ...
+REL_TOL = 0.03    # the check's target: F_d within 3 % ...
 SIGMA = 2.0       # ... or the combined standard error over realisations (2 SE: a 95 % two-sided test)
 REFERENCE = "sphere"
 
@@ -216,7 +216,7 @@ def figure(cfg, df, summ, hist, path):
 
 def report(cfg, df, summ, comp, path, failed):
     ib = cfg["inbed"]
-    L = ["# In-bed check of the intruder contact (issue 8)", "",
+    L = ["# In-bed check of the intruder contact", "",
          f"Profile `{cfg['profile']}`, mesh {cfg['intruder']['mesh_dp']:g} d_p, law {cfg['drag']['law']}, "
          f"{len(realisations(cfg))} realisations (bed shifts x {ib['shifts_x_dp']} d_p, y {ib['shifts_y_dp']} d_p), "
          f"twin start offset {ib['twin_dx_dp']:g} d_p. Test: |mean - mean(sphere body)| <= max({REL_TOL:.0%} of it, "

@@ -1,4 +1,4 @@
-"""The mesh knob (issue 15): the intruder meshed at several edge lengths, on the profile's bed.
+"""The mesh knob: the intruder meshed at several edge lengths, on the profile's bed.
 
     python -m analysis.meshstudy --profile <p> [--study configs/studies/mesh.yaml] [--out DIR] [--jobs N]
 
@@ -9,7 +9,7 @@ is read three ways: the loading ramp (rows up to 0.1 D), the early window 0.1-0.
 before two starts 4 um apart part: reproducible, so a mesh effect there is not chaos) and the
 profile's own window; each is compared with the finest mesh of the same shape, velocity and
 realisation (paired), and the shape effect (each rough shape minus the sphere) is given per mesh.
-The stability side (issue 15's hard case "the roughest shape at the finest mesh"): the largest
+The stability side (the hard case "the roughest shape at the finest mesh"): the largest
 intruder-sphere overlap, spheres missed by the search, and the largest row-to-row jump of F_d.
 
 Outputs under results/<p>/mesh/ (resumable: a run is done when its meta.json exists): mesh.csv

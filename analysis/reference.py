@@ -1,4 +1,4 @@
-"""The reference of issue 15: the sphere in the paper's scene, computed by LIGGGHTS.
+"""The reference: the sphere in the paper's scene, computed by LIGGGHTS.
 
     python -m analysis.reference [--study configs/studies/reference.yaml] [--report-only] [--keep]
 
@@ -275,7 +275,7 @@ def load_kept(name="paper_sphere", kept=KEPT):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description="the reference of issue 15 (LIGGGHTS, the paper's scene)")
+    ap = argparse.ArgumentParser(description="the reference (LIGGGHTS, the paper's scene)")
     ap.add_argument("--study", default=STUDY)
     ap.add_argument("--report-only", action="store_true")
     ap.add_argument("--keep", action="store_true", help="copy the results into reference/<name>/ (tracked)")

@@ -1,4 +1,4 @@
-"""The travel and window knob of issue 15, read from finished runs (no new run).
+"""The travel and window knob, read from finished runs (no new run).
 
     python -m analysis.travel --config results/<p>/config.json [--runs DIR ...] [--study configs/studies/travel.yaml]
                               [--out results/<p>/travel] [--jobs N]
@@ -119,7 +119,7 @@ def summarise(df):
 
 def makespan(walls, jobs):
     """Longest-first list scheduling on `jobs` slots: an estimate of a sweep's wall time. make -j
-    takes the runs in run_list's order, slowest velocity first since session 10, which is this up
+    takes the runs in run_list's order, slowest velocity first, which is this up
     to the shapes' differences (before: shape by shape, quick 86 min estimated, 91 measured)."""
     slots = [0.0] * max(jobs, 1)
     for w in sorted(walls, reverse=True):
@@ -173,7 +173,7 @@ def plot(path, df):
 
 
 def report(df, s, missing, cfg, jobs):
-    L = ["# Travel and window, read from finished runs (issue 15)", "",
+    L = ["# Travel and window, read from finished runs", "",
          "Each candidate's window mean against the run's own window on the same run (paired: same bed, start and "
          "history; a run's first rows do not depend on its travel). The shaded band in travel.png is +-10 %. "
          "Wall time: the run's measured wall with its drive cut at the candidate's travel.", ""]

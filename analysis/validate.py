@@ -1,4 +1,4 @@
-"""Cross-solver validation (issue 7): the sphere case in YADE and LIGGGHTS, run and compared.
+"""Cross-solver validation: the sphere case in YADE and LIGGGHTS, run and compared.
 
     python -m analysis.validate --profile ci [--jobs 2] [--report-only]
 
@@ -31,7 +31,7 @@ from analysis.plotting import save_figure
 from dragcore.steady import LOADING_D, loading_mean, over_realisations
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-A_REL_TOL = 0.05     # issue 7: F_d within 5 % ...
+A_REL_TOL = 0.05     # the check's target: F_d within 5 % ...
 A_SIGMA = 2.0        # ... or 2 combined standard errors over realisations, whichever is larger
 RAMP_REL_TOL = 0.05  # loading-ramp means of A within 5 % in every realisation
 

@@ -8,7 +8,7 @@ bed:
   max_prep_steps: 400000
 
 intruder:
-  mesh_dp: 0.2             # the tests' calibration (quick's mesh until session 10; quick now meshes at
+  mesh_dp: 0.2             # the tests' calibration (quick's former mesh; quick now meshes at
                            # Table 1's 0.1 d_p): the machinery the tests check does not depend on it
   grid:
     sphere: true
@@ -17,7 +17,7 @@ intruder:
     seeds: [1]
 
 drag:
-  dt_fraction: 0.1         # the tests' calibration (quick's until session 11, when quick took 0.2)
+  dt_fraction: 0.1         # the tests' calibration (quick's former dt; quick now runs at 0.2)
   velocities: [1.0, 3.0]
   travel_D: 0.6
   window_D: [0.3, 0.6]

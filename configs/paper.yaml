@@ -68,8 +68,8 @@ drag:
   shifts_x_dp: [0.0]       # Section 2.1: one bed for every intruder (realisations: the bed shifted periodically in x ...
   shifts_y_dp: [0.0]       #   ... and y, in d_p; each shift a run; the paper has one)
 
-validation:                # issue 7: the sphere case in LIGGGHTS and YADE (docs/validation.md)
-  velocities: [0.1, 1.0, 3.0]   # issue 7, at least these (m/s)
+validation:                # the sphere case in LIGGGHTS and YADE (docs/validation.md)
+  velocities: [0.1, 1.0, 3.0]   # at least these (m/s)
   shifts_dp: [0.0, 4.0, 9.0]    # project choice: realisations (bed shifted along x), the window mean is chaotic
   law_young: 1.0e+10       # Table 1, E of the paper's-law LIGGGHTS runs (Pa)
   law_dt: 1.0e-7           # Section 2.2, dt of the paper's-law LIGGGHTS runs (s)
@@ -77,12 +77,12 @@ validation:                # issue 7: the sphere case in LIGGGHTS and YADE (docs
   rolling_damping: 0.3     # project choice: epsd rolling dashpot ratio (Eq. 1 has beta_r, no value)
   threads: 1               # YADE threads per validation run
 
-inbed:                     # issue 8, in the bed: facet sphere (single contact) vs one YADE sphere body (docs/intruder-contact.md)
-  velocities: [0.1, 1.0]   # issue 8 (m/s)
+inbed:                     # in the bed: facet sphere (single contact) vs one YADE sphere body (docs/intruder-contact.md)
+  velocities: [0.1, 1.0]   # (m/s)
   shifts_x_dp: [0.0, 7.0]  # project choice: realisations are the bed shifted in x and y (periodic);
   shifts_y_dp: [0.0, 5.5]  #   the window mean is chaotic, so it is compared over realisations
   twin_dx_dp: 1.0e-3       # project choice: the twin (sphere body started 4 um further) measures the chaos itself
   study_velocities: [1.0]  # project choice: raw facets (the control: can the check see a 2-9x over-count?) and the mesh study
-  mesh_dp: [0.1, 0.05]     # issue 8: the mesh study (Table 1's 0.1 d_p and half of it)
+  mesh_dp: [0.1, 0.05]     # the mesh study (Table 1's 0.1 d_p and half of it)
   study_realisations: 4    # project choice: the control and the mesh study on the first 4 (cost)
   threads: 1               # YADE threads per contact-check run

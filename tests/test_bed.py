@@ -1,4 +1,4 @@
-"""The ci bed, as `make bed PROFILE=ci` builds it (issue 4)."""
+"""The ci bed, as `make bed PROFILE=ci` builds it."""
 import json
 import math
 import os

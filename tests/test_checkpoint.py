@@ -1,4 +1,4 @@
-"""Issue 13: a driven run killed (SIGKILL) after a checkpoint resumes from it when started again: no
+"""A driven run killed (SIGKILL) after a checkpoint resumes from it when started again: no
 result files while killed, the rows up to the checkpoint kept, the continuation the same dynamics
 (round-off apart), the checkpoint removed once complete; a checkpoint of another run is discarded."""
 import json

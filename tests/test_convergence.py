@@ -1,4 +1,4 @@
-"""Issue 15's study machinery on ci: variants as validated overrides, beds shared or tiled, runs over
+"""The study machinery on ci: variants as validated overrides, beds shared or tiled, runs over
 realisations kept as files (a rerun runs nothing), the summary against the base. Physics is the
 study's (make convergence), not this test's."""
 import glob

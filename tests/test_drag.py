@@ -1,4 +1,4 @@
-"""Drag runs in YADE on the ci profile (issue 5); the in-bed check of the contact (issue 8) is test_inbed.py."""
+"""Drag runs in YADE on the ci profile; the in-bed check of the contact is test_inbed.py."""
 import json
 import math
 import os

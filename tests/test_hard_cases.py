@@ -1,4 +1,4 @@
-"""Stability on hard cases (issue 15, item 6), sized for CI on the ci bed: the fastest velocity of
+"""Stability on hard cases, sized for CI on the ci bed: the fastest velocity of
 Table 1, a time step above the stability limit, the impulsive against the ramped start and the
 roughest shape at the finest mesh. The stated bounds: no non-finite force, no
 sphere missed by the contact search, no sphere through the intruder (the largest intruder-sphere

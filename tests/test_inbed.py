@@ -1,4 +1,4 @@
-"""Issue 8 in the bed: the meshed sphere with the single-surface contact against the same intruder
+"""In the bed: the meshed sphere with the single-surface contact against the same intruder
 as one YADE sphere body, over realisations (analysis/inbed.py, `make inbed PROFILE=ci`)."""
 import json
 import os
@@ -26,7 +26,7 @@ def comparison(ci_inputs):
 def test_single_contact_matches_the_sphere_body_over_realisations(comparison):
     """The issue's test: mean F_d over realisations within 3 % or 2 combined SE (over realisations)
     of the sphere body's; the same rule on the paired loading ramps (dragcore.steady's one
-    definition, x <= 0.1 D, before the first slip: the sharp one; on a clean clone's bed, session 7:
+    definition, x <= 0.1 D, before the first slip: the sharp one; on a clean clone's bed:
     single +0.3 +- 0.3 %, twin +0.5 +- 0.1 %. Measured with the earlier x <= 0.2 D ramp:
     single +0.4 +- 0.5 %, twin +1.0 +- 0.6 %, raw facets +5.3 +- 0.8 %, flagged;
     the window cannot see the facets, +1.8 % with 2 SE = 23 %);

@@ -1,4 +1,4 @@
-"""One surface, one contact: the single-contact law against analytic answers (issue 8).
+"""One surface, one contact: the single-contact law against analytic answers.
 
 These drive dragcore/intruder_contact.py directly (pure numpy: the same code the
 YADE runs call each step).

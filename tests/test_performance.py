@@ -1,4 +1,4 @@
-"""Issue 12: the pieces that make a step cheaper or a wait readable, checked for what they must keep.
+"""The pieces that make a step cheaper or a wait readable, checked for what they must keep.
 
 - the grid search of the single contact finds exactly the brute-force candidate pairs;
 - ETAs come from the measured rate (drag/bed progress, the sweep), "unknown" without one;

@@ -1,4 +1,4 @@
-"""The reference study's machinery (issue 15) on ci: the study validated before any work, the base bed
+"""The reference study's machinery on ci: the study validated before any work, the base bed
 tiled, LIGGGHTS runs kept as files (a rerun runs nothing), the summary, and --keep's copy with its
 provenance. The physics is `make reference`'s, not this test's."""
 import json

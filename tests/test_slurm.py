@@ -1,4 +1,4 @@
-"""Issue 13: a two-run sweep of ci through a real single-node SLURM (Debian's slurm-wlm and munge,
+"""A two-run sweep of ci through a real single-node SLURM (Debian's slurm-wlm and munge,
 started here on localhost by cluster/slurm-localhost.sh and stopped after), driven by the same
 Makefile with RUN_PREFIX="srun ...", against the same two runs made locally.
 

@@ -1,4 +1,4 @@
-"""Issue 7: the sphere case in LIGGGHTS and YADE, compared (ci profile: small bed, two velocities)."""
+"""The sphere case in LIGGGHTS and YADE, compared (ci profile: small bed, two velocities)."""
 import json
 import math
 import os

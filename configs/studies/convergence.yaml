@@ -1,4 +1,4 @@
-# The convergence study of issue 15: from a base profile, one knob at a time.
+# The convergence study: from a base profile, one knob at a time.
 # `make convergence PROFILE=<base>` (analysis/convergence.py). Each variant is the base profile with
 # `overrides` (dotted config keys, validated like a profile) and optionally its bed tiled
 # `tiles: [nx, ny]` times in x and y (a periodic bed repeated: the footprint knob at equal height;
@@ -13,17 +13,17 @@ realisations:
   shifts_y_dp: [0.0]
 variants:
   - {name: base,     knob: base,      value: "profile"}
-  # quick runs at dt 0.2 sqrt(m/k) since session 11; 0.1 is paper.yaml's fraction (the dt knob's other side)
+  # quick runs at dt 0.2 sqrt(m/k); 0.1 is paper.yaml's fraction (the dt knob's other side)
   - {name: dt0.1,    knob: dt,        value: "0.1 sqrt(m/k)",   overrides: {drag.dt_fraction: 0.1}}
   - {name: E1e9,     knob: stiffness, value: "E = 1e9 Pa",       overrides: {material.young: 1.0e+9}}
   - {name: tile2x2,  knob: footprint, value: "2x2 tiles",        tiles: [2, 2]}
   - {name: tall30,   knob: height,    value: "Lz = 30 d_p",      overrides: {bed.size_dp: [20, 14, 30]}}
   - {name: lid,      knob: boundary,  value: "lid at 1 kPa",     overrides: {drag.boundary: lid}}
   # solid fraction: the compaction friction sets phi (0.1: 0.596; 0.2: 0.5815, bed kept in
-  # reference/beds/f22da5c270; 0.3: 0.566, outside 0.59 +- 0.01 and refused; session 10)
+  # reference/beds/f22da5c270; 0.3: 0.566, outside 0.59 +- 0.01 and refused)
   - {name: phi0.58,  knob: solid fraction, value: "phi 0.5815 (prep friction 0.2)", overrides: {bed.prep_friction: 0.2}}
   # near Table 1's phi itself: prep friction 0.14 (interpolated between 0.1 -> 0.596 and 0.2 -> 0.5815)
-  # gave phi_interior 0.5886 (bed e2ef6d8918, kept; session 13)
+  # gave phi_interior 0.5886 (bed e2ef6d8918, kept)
   - {name: phi0.59,  knob: solid fraction, value: "phi 0.5886 (prep friction 0.14)", overrides: {bed.prep_friction: 0.14}}
   # the start: the paper's impulsive constant velocity against the speed ramped from rest over 0.2 D
   # (inside the transient: quick's window opens at 0.4 D); paired on the same bed and starts

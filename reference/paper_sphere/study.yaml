@@ -1,4 +1,4 @@
-# The reference of issue 15: the paper's scene for the sphere, the number every cheaper scene is
+# The reference: the paper's scene for the sphere, the number every cheaper scene is
 # measured against. `make reference` (analysis/reference.py); results under
 # results/<profile>/reference/<name>/, kept in the repository under reference/<name>/ with `--keep`.
 #
@@ -6,7 +6,7 @@
 # Table 1's E (bed.py: soft compaction, then the stiffening stage to 1e10), tiled 4 x 4 in x and y.
 # A periodic bed repeated is in the same equilibrium as its base (same contacts, same stress); what
 # it lacks is structure on scales above the base (15 d_p = 3 D). The base is sized so a build takes
-# well under an hour on 2 cores (issue 15: "a paper-size bed in under an hour").
+# well under an hour on 2 cores (the target: "a paper-size bed in under an hour").
 # Law: LIGGGHTS `matched_damped`: the linear springs the YADE runs use (derived.matched) plus Table 1's
 # normal and tangential dashpots for e = 0.9 and the EPSD rolling dashpot: the paper's Eq. 1 term by
 # term, and the law the YADE cross-check already ties to YADE (docs/validation.md, comparison B).
