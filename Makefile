@@ -31,20 +31,33 @@ JOBS       ?= $(shell n=$$(( $$(nproc) / $(THREADS) )); [ $$n -ge 1 ] && echo $$
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:
 .SECONDARY:
-.PHONY: help setup config shapes figure2 bed runs seed keep figure3 figures scenes test test-fast benchmark convergence mesh travel reference validate inbed clean
+.PHONY: help setup setup-liggghts setup-slurm config shapes figure2 bed runs seed keep figure3 figures scenes test test-fast benchmark convergence mesh travel reference validate inbed clean
 
 ## help: list the targets (default)
 help:
 	@echo "Targets (PROFILE=$(PROFILE); results in $(R)/):"
 	@awk '/^## /{sub(/^## /,"  "); print}' $(MAKEFILE_LIST)
 
-## setup: install yade + liggghts (apt, when missing) and the pinned .venv
+# need: install the Debian packages $(2) with apt-get unless the commands $(1) are all on PATH,
+# saying what it installs and why; an error names what is still missing after it
+define need
+@missing=""; for c in $(1); do command -v $$c >/dev/null || missing="$$missing $$c"; done; \
+if [ -n "$$missing" ]; then echo "installing Debian's $(2) with apt-get (not on PATH:$$missing)"; \
+  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(2) >/dev/null; \
+  for c in $(1); do command -v $$c >/dev/null || { echo "error: $$c is not on PATH after apt-get install $(2); install it by hand" >&2; exit 1; }; done; fi
+endef
+
+## setup: what the pipeline needs: yade (apt, when missing) and the pinned .venv
 setup: $(VENV)/.installed
-	@command -v $(YADE) >/dev/null && command -v liggghts >/dev/null && command -v mpirun >/dev/null \
-	  && command -v srun >/dev/null && command -v munged >/dev/null || { \
-	  echo "installing Debian's yade, liggghts, openmpi-bin, slurm-wlm and munge with apt-get"; \
-	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq yade liggghts openmpi-bin slurm-wlm munge >/dev/null; }
-	@command -v $(YADE) >/dev/null || { echo "error: yade is not installed and apt-get failed" >&2; exit 1; }
+	$(call need,$(YADE),yade)
+
+## setup-liggghts: LIGGGHTS and Open MPI (apt, when missing), for validate, benchmark and reference
+setup-liggghts: setup
+	$(call need,liggghts mpirun,liggghts openmpi-bin)
+
+## setup-slurm: SLURM and munge (apt, when missing), for the single-node SLURM test only
+setup-slurm: setup
+	$(call need,srun munged,slurm-wlm munge)
 
 $(VENV)/.installed: requirements.txt pyproject.toml
 	$(PYBOOT) -m venv $(VENV)
@@ -153,7 +166,7 @@ scenes: setup
 	$(PY) -m analysis.scenes $(foreach s,$(SCENES),--scene $(s)) --out $(RESULTS)/scenes.md
 
 ## benchmark: the performance table (bed alone, sphere body, single contact at 0.2/0.1/0.05 d_p, raw facets, LIGGGHTS; default and tiled bed; 1-2 threads) -> results/<p>/benchmark/table.md
-benchmark: config
+benchmark: config setup-liggghts
 	@$(SUB) $(BED)
 	$(PY) -m analysis.benchmark --profile $(PROFILE) $(BENCH_ARGS)
 
@@ -173,11 +186,11 @@ travel: config
 	$(PY) -m analysis.travel --config $(CONFIG) --runs reference --jobs $(JOBS) $(TRAVEL_ARGS)
 
 ## reference: the sphere in the paper's scene, LIGGGHTS on 2 MPI ranks, hours (configs/studies/reference.yaml; REF_ARGS=--keep stores it in reference/) -> results/paper/reference/report.md
-reference: setup
+reference: setup-liggghts
 	$(PY) -m analysis.reference $(REF_ARGS)
 
 ## validate: the sphere case in YADE and LIGGGHTS -> results/<p>/validation/report.md
-validate: config
+validate: config setup-liggghts
 	@$(SUB) $(BED) $(R)/shapes/sphere.stl
 	$(PY) -m analysis.validate --profile $(PROFILE) --jobs $$(nproc)
 
@@ -186,8 +199,8 @@ inbed: config
 	@$(SUB) $(BED) $(R)/shapes/sphere.stl
 	$(PY) -m analysis.inbed --profile $(PROFILE) --jobs $$(nproc)
 
-## test: the test suite (installs everything first; uses the ci profile; lists the 25 slowest tests)
-test: setup
+## test: the test suite (installs all it runs first: yade, liggghts, slurm; uses the ci profile; lists the 25 slowest tests)
+test: setup setup-liggghts setup-slurm
 	$(VENV)/bin/ruff check --no-cache .
 	TEST_RESULTS=$(TEST_RESULTS) $(PY) -m pytest -q --durations=25 tests
 

@@ -9,7 +9,13 @@ fixed build, so runs on it rerun bit for bit at one thread, and a new build (mak
 is another realisation of the bed. The kept bed.txt is verified (count and sha1 of its sphere
 lines, dragcore.bedfile.read_bed) before it is copied; bed.txt is copied last (make's target).
 
-Exit status: 0 copied, 3 no kept bed of this key (build it), 1 a kept bed that fails its check.
+The key names the config, not the code: a kept bed is used only when the code that builds a bed
+(dragcore.bedfile.BED_CODE, fingerprinted as code: docstrings and comments do not count) is the code
+that built it, read from its bed_summary.json (`bed_code`) or, for a bed built before that was
+recorded, from code.json beside it, which states the fingerprint and why it holds. A bed of other
+code is built anew, said so.
+
+Exit status: 0 copied, 3 no kept bed of this key and code (build it), 1 a kept bed that fails its check.
 """
 import argparse
 import json
@@ -21,6 +27,17 @@ from dragcore import bedfile
 from dragcore.files import copy_atomic
 
 NONE_KEPT = 3
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def kept_bed_code(src):
+    """The bed-code fingerprint a kept bed was built by: its summary's, else its code.json's."""
+    with open(os.path.join(src, "bed_summary.json")) as fh:
+        code = json.load(fh).get("bed_code")
+    if code is None and os.path.isfile(os.path.join(src, "code.json")):
+        with open(os.path.join(src, "code.json")) as fh:
+            code = json.load(fh).get("bed_code")
+    return code
 
 
 def copy_kept_bed(cfg, dest, kept_beds):
@@ -28,6 +45,11 @@ def copy_kept_bed(cfg, dest, kept_beds):
     A kept bed.txt that fails its checksum raises ValueError (never copied)."""
     src = os.path.join(kept_beds, bed_key(cfg))
     if not (os.path.isfile(os.path.join(src, "bed.txt")) and os.path.isfile(os.path.join(src, "bed_summary.json"))):
+        return None
+    built, now = kept_bed_code(src), bedfile.bed_code_fingerprint(ROOT)
+    if built != now:
+        print(f"[bed] the kept bed {src} was built by other bed code ({built or 'not recorded'}; this "
+              f"checkout's is {now}: {', '.join(bedfile.BED_CODE)}): not used")
         return None
     bedfile.read_bed(os.path.join(src, "bed.txt"))          # raises on a truncated or edited file
     os.makedirs(dest, exist_ok=True)
@@ -50,7 +72,7 @@ def main(argv=None):
         print(f"error: kept bed {os.path.join(a.src, bed_key(cfg))}: {e}", file=sys.stderr)
         return 1
     if src is None:
-        print(f"[bed] no kept bed of key {bed_key(cfg)} in {a.src}: building it")
+        print(f"[bed] no kept bed of key {bed_key(cfg)} and this bed code in {a.src}: building it")
         return NONE_KEPT
     s = json.load(open(os.path.join(a.out, "bed_summary.json")))
     print(f"[bed] copied the kept bed {src} (not built; built at commit "

@@ -25,6 +25,37 @@ class BedFileError(ValueError):
     """A bed file that is missing, truncated or malformed."""
 
 
+# the code that builds a bed (the Makefile's bed rule depends on these files): a kept bed is used
+# only by the code that built it, compared by code_fingerprint
+BED_CODE = ("yade_scripts/bed.py", "yade_scripts/common.py", "dragcore/bedfile.py")
+
+
+def code_fingerprint(texts):
+    """sha1 (10 hex) of Python sources as code: each parsed, its docstrings dropped, its AST dumped,
+    so that comments, docstrings and layout do not count and every statement does."""
+    import ast
+    h = hashlib.sha1()
+    for text in texts:
+        tree = ast.parse(text)
+        for node in ast.walk(tree):
+            body = getattr(node, "body", None)
+            if (isinstance(node, (ast.Module, ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)) and body
+                    and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant)
+                    and isinstance(body[0].value.value, str)):
+                node.body = body[1:] or [ast.Pass()]
+        h.update(ast.dump(tree).encode())
+    return h.hexdigest()[:10]
+
+
+def bed_code_fingerprint(root):
+    """The fingerprint of the bed code (BED_CODE) in the checkout at root."""
+    texts = []
+    for rel in BED_CODE:
+        with open(os.path.join(root, rel)) as fh:
+            texts.append(fh.read())
+    return code_fingerprint(texts)
+
+
 def sphere_count(phi, volume, d_p, halfwidth):
     """Spheres that fill `volume` at solid fraction phi, diameters uniform in d_p [1 - w, 1 + w]
     (<d^3> = d_p^3 (1 + w^2)): the pour's count and the config's estimate, one formula."""
