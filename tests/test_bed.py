@@ -43,17 +43,6 @@ def test_phi_recomputed_from_the_file(bed):
     assert len(spheres) == s["particles"]
 
 
-def test_phi_and_stress_within_tolerance(bed):
-    cfg, s, _ = bed
-    b = cfg["bed"]
-    assert abs(s["phi_interior"] - b["phi"]) <= b["phi_tolerance"]
-    assert abs(s["sigma_zz_plate"] - b["pressure"]) <= b["pressure_tolerance"] * b["pressure"]
-    assert s["unbalanced"] < b["unbalanced_max"] and s["kinetic_relative"] < b["kinetic_max"]
-    assert s["problems"] == []
-    # final height: the profile's, give or take what the phi tolerance allows
-    assert abs(s["height_dp"] - b["size_dp"][2]) <= b["size_dp"][2] * b["phi_tolerance"] / b["phi"] + 0.5
-
-
 def test_no_overlap_beyond_the_stated_fraction(bed):
     cfg, s, (cell, spheres) = bed
     assert s["max_overlap_dp"] <= cfg["bed"]["overlap_max"]

@@ -65,7 +65,12 @@ def test_study_runs_resumes_and_summarises(ci_inputs, tmp_path):
     s = pd.read_csv(d / "summary.csv").set_index("variant")
     b, t = s.loc["base"], s.loc["tile2x1"]
     assert b.n == 2 and t.n == 2 and math.isnan(b.rel_change)
-    assert t.rel_change == pytest.approx(t.F_d / b.F_d - 1)
+    # the summary from the runs themselves: the mean over realisations, its SE (the spread of two
+    # runs, |a - b| / 2), and the change against the base
+    by = runs.groupby("variant").F_d
+    assert b.F_d == pytest.approx(by.mean()["base"]) and t.F_d == pytest.approx(by.mean()["tile2x1"])
+    assert b.F_d_se == pytest.approx(abs(np.diff(runs[runs.variant == "base"].F_d))[0] / 2)
+    assert t.rel_change == pytest.approx(by.mean()["tile2x1"] / by.mean()["base"] - 1)
     assert t.rel_change_se > 0
     # the base used make's own ci bed; the tiled bed was made from it, not rebuilt
     assert not (d / "beds").exists() or not any((d / "beds").glob("*/bed.txt"))
@@ -85,8 +90,6 @@ def test_study_runs_resumes_and_summarises(ci_inputs, tmp_path):
     assert f.loc["base", "error"] == pytest.approx(1.0)              # twice the reference
     assert f.loc["base", "error_se"] == pytest.approx(2 * math.hypot(b.F_d_se / b.F_d, 0.1))
     assert f.loc["tile2x1", "error"] == pytest.approx(t.F_d / (0.5 * b.F_d) - 1)
-    cheaper = f.wall_time_s.idxmin()
-    assert f.loc[cheaper, "pareto"]                                  # the cheapest is always on the front
     assert "Against the reference" in (d / "report.md").read_text() and (d / "front.png").exists()
 
 

@@ -184,8 +184,21 @@ def test_straddling_the_periodic_boundary_matches_unwrapped(ci_inputs, tmp_path)
 
 
 def test_sweep_of_two_velocities(ci_inputs):
+    """The profile's sweep through make: each run's time step is the stability rule on the bed it
+    ran on (dt_fraction sqrt(m_min / kn_max) with the file's smallest and largest spheres, kn_max of
+    the largest against the intruder), the sphere's run lost exactly the bed's spheres that overlap
+    a sphere of diameter D at the start (counted here from bed.txt), and F_d grows with v."""
     make("runs")
     cfg = json.load(open(os.path.join(CI, "config.json")))
+    (Lx, Ly, z0, z1), spheres = bedfile.read_bed(ci_inputs[1])
+    a = np.array(spheres, float)
+    E, rho, R = cfg["material"]["young"], cfg["material"]["density"], cfg["derived"]["D"] / 2
+    r_lo, r_hi = a[:, 3].min(), a[:, 3].max()
+    dt_file = cfg["drag"]["dt_fraction"] * math.sqrt(rho * 4 / 3 * math.pi * r_lo ** 3 / (2 * E * r_hi * R / (r_hi + R)))
+    x0 = np.array([cfg["drag"]["start_x_dp"] * cfg["bed"]["d_p"], 0.5 * Ly, 0.5 * (z0 + z1)])
+    rel = a[:, :3] - x0
+    rel[:, :2] -= np.array([Lx, Ly]) * np.round(rel[:, :2] / np.array([Lx, Ly]))
+    overlapping = int((np.linalg.norm(rel, axis=1) < R + a[:, 3]).sum())
     for shape in cfg["derived"]["shapes"]:
         F = []
         for v in cfg["drag"]["velocities"]:
@@ -197,11 +210,12 @@ def test_sweep_of_two_velocities(ci_inputs):
             assert (f.lid_rise == 0).all()     # fixed layers
             assert f["x"].iloc[-1] >= cfg["derived"]["travel"] * (1 - 1e-9)
             assert np.all(np.diff(f["x"]) > 0) and f["steps"].min() > 0
-            for k in ("config", "shape", "provenance", "particles", "dt", "steps_driven", "wall_time_s",
-                      "F_d_mean", "F_d_stderr"):
-                assert k in meta
             assert meta["provenance"]["yade"] == "2023.02a" and len(meta["provenance"]["git_commit"]) == 40
-            assert meta["dt"] == pytest.approx(cfg["derived"]["dt"])
+            # stable on this bed, and the rule's value to the file's extremes (the config takes the
+            # size distribution's bounds, which 2,000 spheres approach to well under 1 %)
+            assert meta["dt"] <= dt_file * (1 + 1e-12) and meta["dt"] == pytest.approx(dt_file, rel=0.01)
+            if shape == "sphere":   # the mesh of 5,120 faces lies within microns of the sphere
+                assert abs(meta["particles"] - (len(a) - overlapping)) <= 1, (meta["particles"], len(a), overlapping)
             assert meta["intruder_contact"]["missed"] == 0
             assert meta["F_d_mean"] > 0 and math.isfinite(meta["F_d_stderr"])
             F.append(meta["F_d_mean"])

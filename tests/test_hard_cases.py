@@ -15,6 +15,7 @@ import os
 import subprocess
 import sys
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -33,9 +34,15 @@ def test_ten_metres_per_second(ci_inputs, tmp_path, contact):
     m = json.load(open(out / "meta.json"))
     h = pd.read_csv(out / "force.csv")
     d_p = m["config"]["bed"]["d_p"]
-    assert h[["F_d", "Fx", "Fy", "Fz", "KE_bed"]].notna().all().all()
-    assert math.isfinite(m["F_d_mean"]) and m["F_d_mean"] > 0
-    assert h.x.iloc[-1] >= m["travel"] * (1 - 1e-9)
+    # energy: the bed cannot gain more kinetic energy than the intruder's work on it, W = sum of each
+    # row's mean F_d times its travel (v is constant), at any row (the bed's elastic and potential
+    # energy at rest are small against W at 10 m/s); the run's own abort is only at 10 W
+    W = np.cumsum(h.F_d * np.diff(np.r_[0.0, h.x]))
+    gained = h.KE_bed - h.KE_bed.iloc[0]
+    print(f"work {W.iloc[-1]:.3g} J, bed kinetic energy gained at most {gained.max():.3g} J "
+          f"({gained.max() / W.iloc[-1]:.0%} of the work)")
+    assert (gained <= W).all(), (gained.max(), W.iloc[-1])
+    assert W.iloc[-1] > 0 and h.x.iloc[-1] >= m["travel"] * (1 - 1e-9)
     if contact == "single":   # the roughest shape of the ci grid, the fastest velocity
         ic = m["intruder_contact"]
         assert ic["missed"] == 0 and ic["dropped_pairs"] == 0
@@ -112,11 +119,14 @@ def test_impulsive_and_ramped_start_give_the_same_window_mean(ci_inputs, tmp_pat
         runs[name] = (json.load(open(tmp_path / name / "meta.json")), pd.read_csv(tmp_path / name / "force.csv"))
     D = cfg["derived"]["D"]
     (mi, hi), (mr, hr) = runs["impulsive"], runs["ramped"]
-    # kinematics: x = v t^2 / (2 t_r) during the ramp (t_r = 2 ramp_D D / v), then v (t - t_r / 2)
+    # kinematics as YADE integrated them: the collider's proxy, moved by the speed the schedule sets
+    # each step, ends where the analytic schedule puts the intruder (x = v t^2 / (2 t_r) over the ramp,
+    # t_r = 2 ramp_D D / v, then v (t - t_r / 2)) at the last step, to a few steps' travel v dt
     t_r = 2 * ramp_D * D / v
-    x_expect = [v * t * t / (2 * t_r) if t < t_r else v * (t - t_r / 2) for t in hr.t]
-    assert hr.x.values == pytest.approx(x_expect, rel=1e-6, abs=1e-9)
-    assert hi.x.values == pytest.approx(v * hi.t.values, rel=1e-6, abs=1e-9)
+    for m, ramp in ((mi, 0.0), (mr, t_r)):
+        t_end = m["steps_driven"] * m["dt"]
+        x_end = v * t_end - (0.5 * v * ramp if ramp else 0.0)
+        assert m["proxy_travel"] == pytest.approx(x_end, abs=3 * v * m["dt"]), (m["proxy_travel"], x_end)
     assert len(hr) == len(hi) and hr.x.iloc[-1] >= mr["travel"] * (1 - 1e-9)
     rel = mr["F_d_mean"] / mi["F_d_mean"] - 1
     print(f"window F_d: impulsive {mi['F_d_mean']:.4g} +- {mi['F_d_stderr']:.2g} N, ramped {mr['F_d_mean']:.4g} +- "

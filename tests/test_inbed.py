@@ -38,9 +38,20 @@ def test_single_contact_matches_the_sphere_body_over_realisations(comparison):
     assert c["within"], (c["rel_diff"], c["tolerance"], c["paired_rel"])
 
 
-def test_report_and_figure_are_written(comparison):
-    for f in ("report.md", "inbed.csv", "summary.csv", "inbed.png", "config.json"):
-        assert os.path.getsize(os.path.join(CI, "inbed", f)) > 0, f
+def test_every_realisation_is_the_same_bed_and_start_for_every_variant(comparison):
+    """The study's grid, known before it ran: 3 variants x the 8 bed shifts at 1 m/s, one run each;
+    in each realisation every variant lost the same number of spheres to the intruder (the same
+    bed, start and sphere of diameter D: the single contact's mesh and the sphere body remove what
+    overlaps it) and kept the same number, and the twin (started 4 um further) within one sphere."""
+    import pandas as pd
+    df = pd.read_csv(os.path.join(CI, "inbed", "inbed.csv"))
+    assert sorted(df.variant.unique()) == ["single", "sphere", "twin"] and set(df.velocity) == {1.0}
+    assert len(df) == 24 and len(df.drop_duplicates(["variant", "shift_x_dp", "shift_y_dp"])) == 24
+    for _, g in df.groupby(["shift_x_dp", "shift_y_dp"]):
+        by = g.set_index("variant")
+        assert by.removed["single"] == by.removed["sphere"], g
+        assert by.particles["single"] == by.particles["sphere"], g
+        assert abs(by.removed["twin"] - by.removed["sphere"]) <= 1, g
 
 
 @pytest.mark.parametrize("args, words", [

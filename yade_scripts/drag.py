@@ -631,6 +631,9 @@ class DragRun:
             "F_d_mean": Fbar, "F_d_stderr": se, "F_d_blocks": nb, "window": self.window, "travel": self.travel,
             "boundary": self.cfg["drag"]["boundary"], "box_window_means": box, "cell": list(self.cell),
             "lid_rise_dp": self.lid_rise_dp(), "resumed_from_checkpoint": self.resumed,
+            # the collider's proxy (the sphere body itself in `sphere` mode) as YADE moved it, against
+            # the record's x (the imposed schedule): the schedule's kinematics as integrated
+            "proxy_travel": float(O.bodies[self.proxy].state.pos[0] - self.x0[0]),
             "intruder_contact": self.mode.meta(),
         }
         os.replace(os.path.join(self.out, "force.csv.part"), os.path.join(self.out, "force.csv"))
