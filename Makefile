@@ -103,12 +103,12 @@ $(R)/figures/figure2.png: $(STLS) analysis/figure2.py
 
 ## bed: pour, compress and fix the profile's bed (YADE), with its picture bed.png; a kept bed of the same bed keys (BED_FROM, default reference/beds) is copied instead (BED_FROM= builds it)
 # A kept bed is one fixed build (builds at two threads are not bitwise reproducible), with its
-# provenance in its bed_summary.json; analysis/bedseed.py verifies it before copying.
+# provenance in its bed_summary.json; kept/bedseed.py verifies it before copying.
 BED_FROM ?= reference/beds
 bed: config
 	@$(SUB) $(R)/bed/bed.png
 $(BED): $(R)/config.bed.json yade_scripts/bed.py dragcore/bedfile.py yade_scripts/common.py
-	@rc=3; [ -z "$(BED_FROM)" ] || { $(PY) -m analysis.bedseed --config $(CONFIG) --out $(R)/bed --from $(BED_FROM); rc=$$?; }; \
+	@rc=3; [ -z "$(BED_FROM)" ] || { $(PY) -m kept.bedseed --config $(CONFIG) --out $(R)/bed --from $(BED_FROM); rc=$$?; }; \
 	if [ $$rc -eq 3 ]; then $(RUN_PREFIX) $(YADE_BATCH) -j$(BED_THREADS) yade_scripts/bed.py $(CONFIG) $(R)/bed; \
 	else exit $$rc; fi
 $(R)/bed/bed.png: $(BED) analysis/bedplot.py
@@ -138,12 +138,12 @@ $(R)/runs/%/meta.json: $(BED) $(R)/config.runs.json dragcore/steady.py yade_scri
 SEED_FROM ?= reference/quick_figure3
 seed: config
 	@$(SUB) _inputs
-	$(PY) -m analysis.seed --config $(CONFIG) --results $(R) --from $(SEED_FROM)
+	$(PY) -m kept.seed --config $(CONFIG) --results $(R) --from $(SEED_FROM)
 
 ## keep: keep the profile's sweep (config, bed summary, figures, summary, the runs computed here) in KEEP_TO (default reference/<p>_figure3); make seed copies them back
 KEEP_TO ?= reference/$(PROFILE)_figure3
 keep: config
-	$(PY) -m analysis.keep --results $(R) --to $(KEEP_TO)
+	$(PY) -m kept.keep --results $(R) --to $(KEEP_TO)
 
 ## figure3: F_d histories and mean drag against velocity (the headline result)
 figure3: config
@@ -163,41 +163,41 @@ $(R)/summary.md: $(RUN_METAS) $(R)/figures/figure2.png $(wildcard analysis/*.py)
 ## scenes: the paper's claims in the pressure-held and the fixed-layer scenes side by side (SCENES: LABEL=folder pairs, each folder with a summary.md; labels without spaces) -> $(RESULTS)/scenes.md
 SCENES ?= held=reference/quick-held_figure3 fixed-layers=reference/quick-r2_figure3
 scenes: setup
-	$(PY) -m analysis.scenes $(foreach s,$(SCENES),--scene $(s)) --out $(RESULTS)/scenes.md
+	$(PY) -m studies.scenes $(foreach s,$(SCENES),--scene $(s)) --out $(RESULTS)/scenes.md
 
 ## benchmark: the performance table (bed alone, sphere body, single contact at 0.2/0.1/0.05 d_p, raw facets, LIGGGHTS; default and tiled bed; 1-2 threads) -> results/<p>/benchmark/table.md
 benchmark: config setup-liggghts
 	@$(SUB) $(BED)
-	$(PY) -m analysis.benchmark --profile $(PROFILE) $(BENCH_ARGS)
+	$(PY) -m studies.benchmark --profile $(PROFILE) $(BENCH_ARGS)
 
 ## convergence: one knob at a time (configs/studies/convergence.yaml), sphere body, over realisations -> results/<p>/convergence/report.md; CONV_ARGS=--keep keeps it in reference/convergence_<p>/
 convergence: config
 	@$(SUB) $(BED) $(R)/shapes/sphere.stl
-	$(PY) -m analysis.convergence --profile $(PROFILE) --jobs $$(nproc) $(CONV_ARGS)
+	$(PY) -m studies.convergence --profile $(PROFILE) --jobs $$(nproc) $(CONV_ARGS)
 
 ## mesh: the intruder's mesh edge knob (configs/studies/mesh.yaml): the sphere and the roughest shape at 0.2, 0.1 and 0.05 d_p, single contact, on the profile's bed -> results/<p>/mesh/report.md
 mesh: config
 	@$(SUB) $(BED)
-	$(PY) -m analysis.meshstudy --profile $(PROFILE) --jobs $$(nproc) $(MESH_ARGS)
+	$(PY) -m studies.meshstudy --profile $(PROFILE) --jobs $$(nproc) $(MESH_ARGS)
 
 ## travel: the travel and window knob, read from the profile's finished runs and the kept reference runs (configs/studies/travel.yaml; no new run beyond `runs`) -> results/<p>/travel/report.md
 travel: config
 	@$(SUB) -j$(JOBS) $(RUN_METAS)
-	$(PY) -m analysis.travel --config $(CONFIG) --runs reference --jobs $(JOBS) $(TRAVEL_ARGS)
+	$(PY) -m studies.travel --config $(CONFIG) --runs reference --jobs $(JOBS) $(TRAVEL_ARGS)
 
 ## reference: the sphere in the paper's scene, LIGGGHTS on 2 MPI ranks, hours (configs/studies/reference.yaml; REF_ARGS=--keep stores it in reference/) -> results/paper/reference/report.md
 reference: setup-liggghts
-	$(PY) -m analysis.reference $(REF_ARGS)
+	$(PY) -m studies.reference $(REF_ARGS)
 
 ## validate: the sphere case in YADE and LIGGGHTS -> results/<p>/validation/report.md
 validate: config setup-liggghts
 	@$(SUB) $(BED) $(R)/shapes/sphere.stl
-	$(PY) -m analysis.validate --profile $(PROFILE) --jobs $$(nproc)
+	$(PY) -m studies.validate --profile $(PROFILE) --jobs $$(nproc)
 
 ## inbed: the facet intruder's contact against one YADE sphere body in the bed, over realisations -> results/<p>/inbed/report.md
 inbed: config
 	@$(SUB) $(BED) $(R)/shapes/sphere.stl
-	$(PY) -m analysis.inbed --profile $(PROFILE) --jobs $$(nproc)
+	$(PY) -m studies.inbed --profile $(PROFILE) --jobs $$(nproc)
 
 ## test: the test suite (installs all it runs first: yade, liggghts, slurm; uses the ci profile; lists the 25 slowest tests)
 test: setup setup-liggghts setup-slurm

@@ -165,10 +165,10 @@ def _inbed_frame(rng, n, means, sd):
 
 
 def test_inbed_comparison_passes_noise_and_flags_a_bias():
-    """analysis.inbed.compare: over 200 synthetic checks of 8 realisations with a 15 % spread,
+    """studies.inbed.compare: over 200 synthetic checks of 8 realisations with a 15 % spread,
     an unbiased variant passes about 95 % of the time (2 SE), one biased by 40 % (about 4
     detectable-bias units here) almost never does."""
-    from analysis import inbed
+    from studies import inbed
     rng = np.random.default_rng(7)
     passed_null = passed_bias = 0
     for _ in range(200):
@@ -182,7 +182,7 @@ def test_inbed_comparison_passes_noise_and_flags_a_bias():
 
 
 def test_inbed_comparison_uses_the_relative_floor_when_the_spread_is_small():
-    from analysis import inbed
+    from studies import inbed
     df = _inbed_frame(np.random.default_rng(1), 4, {"sphere": 200.0, "single": 205.0}, 0.5)
     c = inbed.compare(df, inbed.summarise(df))[0]
     assert c["tolerance"] == pytest.approx(0.03 * c["ref_mean"])  # 3 % of the sphere body's

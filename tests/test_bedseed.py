@@ -1,4 +1,4 @@
-"""analysis/bedseed.py and `make bed`: a kept bed of the same bed keys is verified and copied, not
+"""kept/bedseed.py and `make bed`: a kept bed of the same bed keys is verified and copied, not
 built; a damaged one is refused; with none kept (or BED_FROM=) the bed is built."""
 import filecmp
 import json
@@ -23,7 +23,7 @@ def kept_bed(root, cfg):
 
 
 def bedseed(cfg_path, out, src):
-    return subprocess.run([sys.executable, "-m", "analysis.bedseed", "--config", cfg_path, "--out", out, "--from", src],
+    return subprocess.run([sys.executable, "-m", "kept.bedseed", "--config", cfg_path, "--out", out, "--from", src],
                           cwd=ROOT, capture_output=True, text=True)
 
 
@@ -84,7 +84,7 @@ def test_the_code_fingerprint_counts_statements_not_comments_or_docstrings():
 def test_every_kept_bed_names_the_code_that_built_it():
     """The kept beds are reused by this checkout only while they name its bed code; a change of
     bed.py, common.py or bedfile.py makes them rebuild until they are rebuilt or re-attested."""
-    from analysis.bedseed import kept_bed_code
+    from kept.bedseed import kept_bed_code
     beds = os.path.join(ROOT, "reference", "beds")
     now = bedfile.bed_code_fingerprint(ROOT)
     for key in sorted(os.listdir(beds)):

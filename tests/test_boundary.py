@@ -86,6 +86,13 @@ def imports(path):
     ("liggghts", {"numpy", "dragcore", "liggghts"}),
     # shape generation: the core and the shape libraries, never the analysis
     ("shapegen", {"numpy", "scipy", "trimesh", "PIL", "dragcore", "shapegen"}),
+    # the pipeline (config, fits, figures, summary): never a study, never the kept-data tools
+    ("analysis", {"numpy", "scipy", "pandas", "matplotlib", "mpl_toolkits", "yaml", "tabulate", "trimesh",
+                  "dragcore", "analysis"}),
+    # the kept-data tools: the pipeline's config and the core
+    ("kept", {"dragcore", "analysis", "kept"}),
+    # the studies: the pipeline, the kept data, the core and the shapes (one-way: nothing imports them)
+    ("studies", {"numpy", "pandas", "matplotlib", "yaml", "dragcore", "analysis", "kept", "shapegen", "studies"}),
 ])
 def test_layers_import_one_way(root, layer, allowed):
     import pathlib

@@ -1,4 +1,4 @@
-"""analysis/compare.py: two sweeps matched point by point (no solver)."""
+"""studies/compare.py: two sweeps matched point by point (no solver)."""
 import math
 import subprocess
 import sys
@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from conftest import ROOT
-from analysis.compare import compare
+from studies.compare import compare
 
 
 def runs(rows):
@@ -32,10 +32,10 @@ def test_no_shared_point_is_an_error(tmp_path):
     (tmp_path / "a").mkdir(); (tmp_path / "b").mkdir()
     runs([("sphere", 1.0, 100, 10)]).to_csv(tmp_path / "a" / "runs.csv", index=False)
     runs([("sphere", 3.0, 100, 10)]).to_csv(tmp_path / "b" / "runs.csv", index=False)
-    p = subprocess.run([sys.executable, "-m", "analysis.compare", str(tmp_path / "a"), str(tmp_path / "b"), "--out",
+    p = subprocess.run([sys.executable, "-m", "studies.compare", str(tmp_path / "a"), str(tmp_path / "b"), "--out",
                         str(tmp_path / "out")], cwd=ROOT, capture_output=True, text=True)
     assert p.returncode != 0 and "share no (shape, v) point" in p.stderr and not (tmp_path / "out").exists()
-    p = subprocess.run([sys.executable, "-m", "analysis.compare", str(tmp_path / "a"), str(tmp_path / "nope"), "--out",
+    p = subprocess.run([sys.executable, "-m", "studies.compare", str(tmp_path / "a"), str(tmp_path / "nope"), "--out",
                         str(tmp_path / "out")], cwd=ROOT, capture_output=True, text=True)
     assert p.returncode != 0 and "nope/runs.csv does not exist" in p.stderr
 
@@ -61,7 +61,7 @@ def test_paired_change_cancels_the_common_history(tmp_path):
     """Twin runs whose histories share a large fluctuation and differ by 5 % plus a little noise: the
     paired SE is that of the difference (small), not the runs' block SEs (large)."""
     import numpy as np
-    from analysis.compare import paired
+    from studies.compare import paired
     common = lambda x: 200 + 80 * np.sin(900 * x)                     # the bed's fluctuation, in both
     noise = np.random.default_rng(1).normal(0, 1, 200)
     a = sweep(tmp_path / "a" / "runs", common, {"phi_interior": 0.596})
@@ -70,7 +70,7 @@ def test_paired_change_cancels_the_common_history(tmp_path):
     assert p.change == pytest.approx(0.05, abs=0.01) and p.change_se < 0.02 and p.wall_b == 50.0
     # a different bed build is refused: the pairing would then measure the build, not the knob
     c = sweep(tmp_path / "c" / "runs", common, {"phi_interior": 0.5955})
-    proc = subprocess.run([sys.executable, "-m", "analysis.compare", str(a), str(c), "--paired", "--out",
+    proc = subprocess.run([sys.executable, "-m", "studies.compare", str(a), str(c), "--paired", "--out",
                            str(tmp_path / "out")], cwd=ROOT, capture_output=True, text=True)
     assert proc.returncode != 0 and "not the same bed build" in proc.stderr and "phi_interior" in proc.stderr
     assert not (tmp_path / "out").exists()

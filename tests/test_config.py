@@ -94,10 +94,10 @@ def test_make_refuses_bad_profile(tmp_path, root):
 
 
 def test_validate_refuses_bad_command_line_values_through_the_validator(tmp_path, root):
-    """analysis.validate's --velocities and --shifts are profile overrides: the loader's message names
+    """studies.validate's --velocities and --shifts are profile overrides: the loader's message names
     the key, the value and the range, and nothing is written."""
     for flag, val, key in (("--velocities", "-1", "validation.velocities[0]"), ("--shifts", "2000", "validation.shifts_dp[0]")):
-        p = subprocess.run([sys.executable, "-m", "analysis.validate", "--profile", "ci", flag, val,
+        p = subprocess.run([sys.executable, "-m", "studies.validate", "--profile", "ci", flag, val,
                             "--out", str(tmp_path / "v")], cwd=root, capture_output=True, text=True)
         assert p.returncode != 0 and key in p.stderr + p.stdout and "out of range" in p.stderr + p.stdout
         assert not (tmp_path / "v").exists()

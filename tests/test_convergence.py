@@ -29,7 +29,7 @@ def conv(tmp_path, *extra, study=STUDY):
         extra = extra + ("--reference", str(tmp_path / "no-reference.csv"))
     if "--keep-dir" not in extra:    # nor its kept study's runs
         extra = extra + ("--keep-dir", str(tmp_path / "no-kept"))
-    return subprocess.run([sys.executable, "-m", "analysis.convergence", "--profile", "ci", "--study",
+    return subprocess.run([sys.executable, "-m", "studies.convergence", "--profile", "ci", "--study",
                            str(tmp_path / "study.yaml"), "--out", str(tmp_path / "conv"), *extra],
                           cwd=ROOT, capture_output=True, text=True, timeout=3600)
 
@@ -94,7 +94,7 @@ def test_study_runs_resumes_and_summarises(ci_inputs, tmp_path):
 
 
 def test_pareto_front_marks_only_the_undominated():
-    from analysis.convergence import pareto
+    from studies.convergence import pareto
     # (wall, |error|): 3 is dominated by 2 (cheaper and closer); signs of errors do not matter
     assert pareto([1, 2, 3, 4], [0.5, -0.1, 0.3, 0.05]).tolist() == [True, True, False, True]
     assert pareto([1, 2], [float("nan"), 0.1]).tolist() == [False, True]   # no error known: not on the front
@@ -133,7 +133,7 @@ def test_kept_runs_are_copied_in_and_paired_only_on_their_own_bed_build(tmp_path
     """No YADE: a study finished on machine A is kept; machine B copies exactly the matching runs
     in, pairs a kept run with one of its own only when both ran on the same bed build, and its own
     --keep adds to the kept folder without losing A's runs."""
-    from analysis import convergence as c
+    from studies import convergence as c
     (tmp_path / "study.yaml").write_text(KEEP_STUDY)
     study = c.load_study(str(tmp_path / "study.yaml"))
     kept = str(tmp_path / "kept")
@@ -191,7 +191,7 @@ def test_errors_against_each_reference_without_yade(tmp_path):
     """--report-only on finished runs: one front row per variant, velocity and reference, the errors
     against each reference its own, the Pareto front marked per reference; a missing reference is
     skipped and said, a malformed one refused."""
-    from analysis import convergence as c
+    from studies import convergence as c
     (tmp_path / "study.yaml").write_text(KEEP_STUDY)
     study = c.load_study(str(tmp_path / "study.yaml"))
     base = str(tmp_path / "conv")
@@ -234,7 +234,7 @@ def test_kept_scenes_are_the_liggghts_studies_only(tmp_path):
     """reference/ holds LIGGGHTS scenes (study.yaml with a law and tiles) beside kept convergence
     studies with a summary.csv and study.yaml of their own: only the scenes join the front, and
     never the reference the errors are taken against."""
-    from analysis.convergence import kept_scenes
+    from studies.convergence import kept_scenes
     summ = "velocity,n,F_d,F_d_se,wall_time_s,us_per_particle_step\n3.0,1,2000.0,260.0,2300.0,0.28\n"
     for name, study in (("scene", "law: matched\ntiles: [4, 4]\noverrides: {validation.rolling_damping: 0.0}\n"),
                         ("the_ref", "law: matched_damped\ntiles: [4, 4]\n"),
@@ -251,7 +251,7 @@ def test_targets_are_met_only_inside_the_error_bars_and_priced_from_the_referenc
     """The report's targets section: a point meets the 10 % target only when |error| + SE <= 10 %
     (an unknown SE never meets it); the reference scene's cost is its runs' particle-steps at the
     base variant's fastest rate; the solid-fraction slope is d ln F / d phi from the beds' phi."""
-    from analysis import convergence as c
+    from studies import convergence as c
     ref_dir = tmp_path / "refX"
     os.makedirs(ref_dir)
     pd.DataFrame({"velocity": [1.0, 3.0], "particles": [1000, 1000], "steps": [30000, 10000],
@@ -296,7 +296,7 @@ def test_shape_effect_cost_scales_the_realisations_by_the_measured_z():
 def test_each_knobs_verdict_says_within_moves_or_unresolved():
     """A knob is within the 10 % target when |change| + SE <= 10 %, moves F_d when |change| - SE > 10 %,
     and is left undecided when its error bar straddles the target; the paired change is read first."""
-    from analysis.convergence import verdicts
+    from studies.convergence import verdicts
     nan = math.nan
     rows = [("base", 1.0, nan, nan, nan, nan), ("a", 1.0, 0.03, 0.02, nan, nan), ("a", 3.0, nan, nan, -0.05, 0.04),
             ("b", 1.0, 0.30, 0.05, nan, nan), ("b", 3.0, 0.02, 0.01, nan, nan),

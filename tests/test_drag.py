@@ -334,7 +334,7 @@ def _box_records_balance_the_bed(h, m, cfg, bed):
 
 
 def test_a_shorter_travel_is_the_first_rows_of_a_longer_run(ci_inputs, tmp_path):
-    """analysis/travel.py reads a shorter travel off a finished run's first rows: that is exact only
+    """studies/travel.py reads a shorter travel off a finished run's first rows: that is exact only
     if nothing before x depends on how far the run goes. Checked bit for bit at one thread (YADE
     is reproducible there), the single contact on the rough shape, 3 m/s, 0.2 D against 0.4 D."""
     cfg_p, bed, shapes = ci_inputs

@@ -1,5 +1,5 @@
 """In the bed: the meshed sphere with the single-surface contact against the same intruder
-as one YADE sphere body, over realisations (analysis/inbed.py, `make inbed PROFILE=ci`)."""
+as one YADE sphere body, over realisations (studies/inbed.py, `make inbed PROFILE=ci`)."""
 import json
 import os
 import subprocess
@@ -17,7 +17,7 @@ def comparison(ci_inputs):
     """ci: 1 m/s, 8 realisations (bed shifts x 0, 3.5, 7, 10.5 d_p times y 0, 5.5 d_p), variants
     single, sphere body and twin (sphere body started 4 um further). The raw-facet control (what
     the check can see: on this bed, not the 2-5x over-count) and 0.1 m/s cost too much for CI:
-    they are the study of docs/intruder-contact.md (`python -m analysis.inbed --velocities 1 0.1 ...`)."""
+    they are the study of docs/intruder-contact.md (`python -m studies.inbed --velocities 1 0.1 ...`)."""
     make("inbed")
     comp = json.load(open(os.path.join(CI, "inbed", "comparison.json")))
     return {(c["variant"], c["velocity"]): c for c in comp}
@@ -61,7 +61,7 @@ def test_every_realisation_is_the_same_bed_and_start_for_every_variant(compariso
 ])
 def test_bad_inputs_fail_clearly(args, words, tmp_path):
     argv = ([] if "--profile" in args else ["--profile", "ci"]) + args
-    p = subprocess.run([sys.executable, "-m", "analysis.inbed", *argv, "--report-only"], cwd=ROOT,
+    p = subprocess.run([sys.executable, "-m", "studies.inbed", *argv, "--report-only"], cwd=ROOT,
                        capture_output=True, text=True)
     assert p.returncode != 0
     for w in words:

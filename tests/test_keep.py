@@ -1,4 +1,4 @@
-"""analysis/keep.py: a sweep's own runs kept with their provenance, seeded ones left where they came
+"""kept/keep.py: a sweep's own runs kept with their provenance, seeded ones left where they came
 from, and never mixed with another bed build or run config (no YADE)."""
 import json
 import os
@@ -11,7 +11,7 @@ from test_seed import BED, kept_run, seed
 
 
 def keep(res, to):
-    return subprocess.run([sys.executable, "-m", "analysis.keep", "--results", res, "--to", to],
+    return subprocess.run([sys.executable, "-m", "kept.keep", "--results", res, "--to", to],
                           cwd=ROOT, capture_output=True, text=True)
 
 

@@ -1,4 +1,4 @@
-"""analysis/meshstudy.py: bad study values are refused with the value and the allowed range; the
+"""studies/meshstudy.py: bad study values are refused with the value and the allowed range; the
 summary pairs each mesh with the finest on the same realisation (no YADE)."""
 import math
 import subprocess
@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 from conftest import ROOT
-from analysis import meshstudy
+from studies import meshstudy
 
 GOOD = {"shapes": "[sphere]", "meshes_dp": "[0.1, 0.05]", "velocities": "[3.0]", "shifts_x_dp": "[0.0]"}
 
@@ -24,7 +24,7 @@ def test_bad_study_values_are_refused(tmp_path, key, value, words):
     s = dict(GOOD, **{key: value})
     p = tmp_path / "mesh.yaml"
     p.write_text("".join(f"{k}: {v}\n" for k, v in s.items()))
-    r = subprocess.run([sys.executable, "-m", "analysis.meshstudy", "--profile", "ci", "--study", str(p), "--out", str(tmp_path / "o")],
+    r = subprocess.run([sys.executable, "-m", "studies.meshstudy", "--profile", "ci", "--study", str(p), "--out", str(tmp_path / "o")],
                        cwd=ROOT, capture_output=True, text=True)
     assert r.returncode != 0 and words in r.stderr, r.stderr
     assert not (tmp_path / "o").exists()

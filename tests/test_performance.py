@@ -135,7 +135,7 @@ def test_tiled_bed_repeats_the_cell(tmp_path):
 @pytest.mark.yade
 def test_benchmark_machinery_on_ci(ci_inputs, tmp_path):
     out = tmp_path / "bench"
-    p = subprocess.run([sys.executable, "-m", "analysis.benchmark", "--profile", "ci", "--tiny", "--steps", "100",
+    p = subprocess.run([sys.executable, "-m", "studies.benchmark", "--profile", "ci", "--tiny", "--steps", "100",
                         "--out", str(out)], cwd=ROOT, capture_output=True, text=True, timeout=1800)
     assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:]
     t = pd.read_csv(out / "table.csv")

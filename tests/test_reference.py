@@ -26,7 +26,7 @@ restart_every_D: 0.1
 
 def ref(tmp_path, *extra, study=STUDY):
     (tmp_path / "study.yaml").write_text(study)
-    return subprocess.run([sys.executable, "-m", "analysis.reference", "--study", str(tmp_path / "study.yaml"),
+    return subprocess.run([sys.executable, "-m", "studies.reference", "--study", str(tmp_path / "study.yaml"),
                            "--out", str(tmp_path / "ref"), "--keep-dir", str(tmp_path / "kept"), *extra],
                           cwd=ROOT, capture_output=True, text=True, timeout=3600)
 
@@ -75,7 +75,7 @@ def test_reference_runs_resumes_and_keeps(ci_inputs, tmp_path):
         assert meta["provenance"]["liggghts"] and meta["law"] == "matched_damped"
         rows = round(0.3 / meta["config"]["drag"]["record_interval_D"])   # 0.3 D of travel
         assert len(pd.read_csv(kept / "runs" / run / "force.csv")) == rows
-    from analysis.reference import load_kept
+    from studies.reference import load_kept
     assert load_kept("ci_sphere", str(tmp_path / "kept")).F_d.iloc[0] == pytest.approx(s.F_d.iloc[0])
     p = ref(tmp_path)
     assert p.returncode == 0 and "0 to run" in p.stdout

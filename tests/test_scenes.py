@@ -1,7 +1,7 @@
-"""analysis.scenes: the claims of two sweeps' summary.md side by side, matched by claim text."""
+"""studies.scenes: the claims of two sweeps' summary.md side by side, matched by claim text."""
 import pytest
 
-from analysis import scenes
+from studies import scenes
 
 A = """# Summary
 

@@ -1,4 +1,4 @@
-"""analysis/seed.py: kept runs are copied into a profile only when they are its runs (no YADE)."""
+"""kept/seed.py: kept runs are copied into a profile only when they are its runs (no YADE)."""
 import copy
 import csv
 import json
@@ -35,7 +35,7 @@ def setup(tmp_path, kept_cfg, bed=True, kept_bed=BED):
 
 
 def seed(kept, res):
-    return subprocess.run([sys.executable, "-m", "analysis.seed", "--config", os.path.join(res, "config.json"),
+    return subprocess.run([sys.executable, "-m", "kept.seed", "--config", os.path.join(res, "config.json"),
                            "--results", res, "--from", kept], cwd=ROOT, capture_output=True, text=True)
 
 
@@ -99,7 +99,7 @@ def test_two_kept_folders_fill_the_two_realisations(tmp_path):
         if sx == 10.0:
             kept_run(second, r2, shape, v, sx, rid)
     json.dump(dict(BED, phi_interior=0.5959), open(os.path.join(second, "bed_summary.json"), "w"))
-    p = subprocess.run([sys.executable, "-m", "analysis.seed", "--config", os.path.join(res, "config.json"),
+    p = subprocess.run([sys.executable, "-m", "kept.seed", "--config", os.path.join(res, "config.json"),
                         "--results", res, "--from", kept, second], cwd=ROOT, capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
     assert "36 run(s) copied" in p.stdout and "not copied (" not in p.stdout

@@ -3,7 +3,8 @@ RUN_PREFIX as the Makefile's runs do; a YADE run goes through the batch launcher
 interpreter YADE's executable names."""
 import pytest
 
-from analysis import convergence, inbed, reference, solver, validate
+from analysis import solver
+from studies import convergence, inbed, reference, validate
 from analysis.config import resolve
 
 PY = "/opt/yade-test/bin/python3"

@@ -1,4 +1,4 @@
-"""analysis/travel.py: the travel and window knob read from finished runs (no YADE)."""
+"""studies/travel.py: the travel and window knob read from finished runs (no YADE)."""
 import json
 import os
 import subprocess
@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 
 from conftest import ROOT
-from analysis import travel
+from studies import travel
 from dragcore.steady import FORCE_COLUMNS
 
 D = 0.02
@@ -56,7 +56,7 @@ def test_makespan_schedules_longest_first():
 def test_bad_candidates_are_refused(tmp_path, cand, words):
     p = tmp_path / "s.yaml"
     p.write_text(json.dumps({"candidates": [cand]}))
-    r = subprocess.run([sys.executable, "-m", "analysis.travel", "--config", str(tmp_path / "c.json"), "--study", str(p)],
+    r = subprocess.run([sys.executable, "-m", "studies.travel", "--config", str(tmp_path / "c.json"), "--study", str(p)],
                        cwd=ROOT, capture_output=True, text=True)
     assert r.returncode != 0 and words in r.stderr
     assert not (tmp_path / "travel").exists()
@@ -70,7 +70,7 @@ def test_report_lists_unfinished_runs_and_reads_extra_folders(tmp_path):
     json.dump(cfg, open(res / "config.json", "w"))
     fake_run(res / "runs" / "sphere" / "v1" / "x0_y0")                        # v = 3 not finished
     fake_run(tmp_path / "kept" / "study" / "runs" / "v3_x0", v=3.0, travel_D=1.2, window_D=(0.4, 1.2))
-    r = subprocess.run([sys.executable, "-m", "analysis.travel", "--config", str(res / "config.json"),
+    r = subprocess.run([sys.executable, "-m", "studies.travel", "--config", str(res / "config.json"),
                         "--runs", str(tmp_path / "kept")], cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     rep = (res / "travel" / "report.md").read_text()

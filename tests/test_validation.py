@@ -68,7 +68,7 @@ def test_cross_solver_validation(ci_inputs, tmp_path):
     out = tmp_path / "validation"
     # Table-1-E runs (dt 1e-7 s, the costliest) are left to `make validate`: on this bed they are not a
     # state of the paper (docs/validation.md); their deck is checked in test_table1_deck_uses_table1_e_and_dt
-    p = subprocess.run([sys.executable, "-m", "analysis.validate", "--profile", "ci", "--jobs", "2", "--skip-table1",
+    p = subprocess.run([sys.executable, "-m", "studies.validate", "--profile", "ci", "--jobs", "2", "--skip-table1",
                         "--out", str(out)],
                        cwd=ROOT, capture_output=True, text=True, timeout=3600)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]

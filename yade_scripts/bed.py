@@ -308,7 +308,7 @@ def prepare(cfg, h, out_dir):
         "z_edges": edges.tolist(), "phi_profile": phi, "sigma_zz_profile": sig,
         "steps": {"pour": steps_p, "compact": steps_c, "settle": steps_s, "total": O.iter}, "dt_final": O.dt,
         "young_final": h["young"], "wall_time_s": time.time() - t0, "provenance": provenance(),
-        # the code that built it: a kept bed is reused only by the same code (analysis/bedseed.py)
+        # the code that built it: a kept bed is reused only by the same code (kept/bedseed.py)
         "bed_code": bedfile.bed_code_fingerprint(os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0])))),
     }
     problems = []

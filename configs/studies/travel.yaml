@@ -1,5 +1,5 @@
 # The travel and window knob, read from finished runs: `make travel PROFILE=<p>`
-# (analysis/travel.py). Each candidate cuts every run long enough for it at travel_D and averages
+# (studies/travel.py). Each candidate cuts every run long enough for it at travel_D and averages
 # over window_D (in D); the cost is the run's drive cut there. quick's own is travel 1 D, window
 # 0.4-1 D; the LIGGGHTS reference's is 1.2 D, 0.4-1.2 D.
 candidates:

@@ -1,5 +1,5 @@
 # The convergence study: from a base profile, one knob at a time.
-# `make convergence PROFILE=<base>` (analysis/convergence.py). Each variant is the base profile with
+# `make convergence PROFILE=<base>` (studies/convergence.py). Each variant is the base profile with
 # `overrides` (dotted config keys, validated like a profile) and optionally its bed tiled
 # `tiles: [nx, ny]` times in x and y (a periodic bed repeated: the footprint knob at equal height;
 # measured against independent builds before it is trusted). Every variant's bed is compressed at

@@ -1,6 +1,6 @@
 """Copy a kept bed into a profile instead of building it (`make bed`, when reference/beds/ holds one).
 
-    python -m analysis.bedseed --config results/<p>/config.json --out results/<p>/bed --from reference/beds
+    python -m kept.bedseed --config results/<p>/config.json --out results/<p>/bed --from reference/beds
 
 A bed is kept under <from>/<bed key>/ (bed.txt, bed_summary.json), the key hashing every config
 key bed.py reads (analysis.config.bed_key), so a kept bed is used only by a config that would

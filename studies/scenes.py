@@ -1,6 +1,6 @@
 """The paper's claims in two (or more) scenes side by side, from each sweep's summary.md.
 
-    python -m analysis.scenes --scene "held at 1 kPa=results/quick-held" \
+    python -m studies.scenes --scene "held at 1 kPa=results/quick-held" \
                               --scene "fixed layers=reference/quick-r2_figure3" --out scenes.md
 
 Each folder holds a summary.md written by analysis.figures (its claims table: claim, the

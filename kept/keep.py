@@ -1,6 +1,6 @@
-"""Keep what a profile's sweep computed in the repository (the reverse of analysis.seed).
+"""Keep what a profile's sweep computed in the repository (the reverse of kept.seed).
 
-    python -m analysis.keep --results results/<p> --to reference/<p>_figure3
+    python -m kept.keep --results results/<p> --to reference/<p>_figure3
 
 Copies into the kept folder: the effective config, the bed's summary, the figures and tables that
 exist (figure3/4/5 .png and .csv, summary.md, the per-run table runs.csv) and every finished run of the profile that
@@ -9,7 +9,7 @@ that `make seed` copied in from another kept folder are not copied again (they a
 came from; keep.json lists them). keep.json records the commits the runs ran at (each meta.json
 has its own), the keeping checkout's, the machine and which of the profile's runs are missing. A kept folder is one bed build: keeping a sweep that ran on
 another build of the bed into it is refused (bed builds are not bitwise reproducible, and
-analysis.seed says which build a run came from by the folder's bed summary). Into a folder of the
+kept.seed says which build a run came from by the folder's bed summary). Into a folder of the
 same build the runs are added: kept runs not computed here stay. A README.md in the folder (the
 human account: how long it took, what shared the machine) is left as it is.
 """
@@ -23,7 +23,7 @@ import sys
 from datetime import datetime, timezone
 
 from analysis.config import run_list, same_run_config
-from analysis.seed import same_bed
+from kept.seed import same_bed
 from dragcore.gitinfo import git_commit
 
 OUTPUTS = ([os.path.join("figures", f"figure{n}.{ext}") for n in (3, 4, 5) for ext in ("png", "csv")]

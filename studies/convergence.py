@@ -1,6 +1,6 @@
 """The convergence study: how F_d of the sphere moves when one knob of the scene changes.
 
-    python -m analysis.convergence --profile P [--study configs/studies/convergence.yaml]
+    python -m studies.convergence --profile P [--study configs/studies/convergence.yaml]
                                    [--jobs N] [--variants A B ...] [--report-only] [--keep]
 
 The study file lists variants of the base profile (overrides of config keys, validated as a
@@ -32,14 +32,14 @@ import pandas as pd
 import yaml
 
 from analysis import solver
-from analysis.bedseed import copy_kept_bed
-from analysis.benchmark import machine
+from kept.bedseed import copy_kept_bed
+from studies.benchmark import machine
 from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root, same_run_config, shape_names
 from dragcore.files import copy_atomic, write_if_changed, write_json_atomic, write_text_atomic
 from analysis.plotting import save_figure
-from analysis.pool import ROOT, read_run, run_all
-from analysis.reference import KEPT
-from analysis.seed import BED_FIELDS
+from studies.pool import ROOT, read_run, run_all
+from studies.reference import KEPT
+from kept.seed import BED_FIELDS
 from dragcore.steady import CLIMB, CLIMB_T, box_means, is_steady, over_realisations, window_trend
 
 from dragcore import bedfile
@@ -145,7 +145,7 @@ def run_bed_summary(out, bdir):
 
 
 def build_tag(summary):
-    """One bed build, as the fields bed.py derives from its spheres (analysis.seed.BED_FIELDS)."""
+    """One bed build, as the fields bed.py derives from its spheres (kept.seed.BED_FIELDS)."""
     return "unknown" if summary is None else "|".join(repr(summary.get(k)) for k in BED_FIELDS)
 
 
@@ -307,7 +307,7 @@ def with_rates(s, df):
 
 def kept_scenes(kept, exclude):
     """The other kept LIGGGHTS scenes (reference/<name>/, not the reference itself) as front rows:
-    the same sphere at other boxes and laws, measured by analysis.reference."""
+    the same sphere at other boxes and laws, measured by studies.reference."""
     rows = []
     for name in sorted(os.listdir(kept)) if os.path.isdir(kept) else []:
         d = os.path.join(kept, name)

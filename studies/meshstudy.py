@@ -1,6 +1,6 @@
 """The mesh knob: the intruder meshed at several edge lengths, on the profile's bed.
 
-    python -m analysis.meshstudy --profile <p> [--study configs/studies/mesh.yaml] [--out DIR] [--jobs N]
+    python -m studies.meshstudy --profile <p> [--study configs/studies/mesh.yaml] [--out DIR] [--jobs N]
 
 For each shape, mesh edge, velocity and realisation of the study file one YADE run (single-surface
 contact, one thread) of the profile with intruder.mesh_dp and the study's row interval (and its
@@ -29,7 +29,7 @@ import yaml
 
 from analysis import solver
 from analysis.config import ConfigError, bed_key, resolve, results_root
-from analysis.pool import ROOT, read_run, run_all
+from studies.pool import ROOT, read_run, run_all
 from dragcore.files import write_if_changed, write_text_atomic
 from analysis.plotting import save_figure
 from dragcore.names import parse_shape_name
@@ -263,7 +263,7 @@ def main(argv=None):
     s = summarise(df, finest)
     write_text_atomic(os.path.join(base, "mesh.csv"), df.to_csv(index=False))
     write_text_atomic(os.path.join(base, "summary.csv"), s.to_csv(index=False))
-    from analysis.benchmark import machine
+    from studies.benchmark import machine
     mach = machine()
     report(os.path.join(base, "report.md"), s, df, a.profile, a.study, finest, f"{mach['cpu']}, {mach['cores']} cores")
     plot(os.path.join(base, "mesh.png"), s)

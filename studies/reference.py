@@ -1,6 +1,6 @@
 """The reference: the sphere in the paper's scene, computed by LIGGGHTS.
 
-    python -m analysis.reference [--study configs/studies/reference.yaml] [--report-only] [--keep]
+    python -m studies.reference [--study configs/studies/reference.yaml] [--report-only] [--keep]
 
 Steps, each a file that is skipped when it exists (a killed study resumes, a finished run is never
 redone): the study's config (the profile with the study's overrides, validated as a profile);
@@ -13,7 +13,7 @@ results/<profile>/reference/<name>/: runs.csv (one row per run, window trend inc
 `--keep` copies what the studies compare against into the repository, reference/<name>/: the
 summary, the runs, each run's force.csv and meta.json (config, solver version, git commit), the
 base bed's summary and the study file; the base bed itself (a few hundred kB) once in
-reference/beds/<bed key>/ (its key in reference/<name>/bed_key). analysis.convergence reads reference/<name>/summary.csv.
+reference/beds/<bed key>/ (its key in reference/<name>/bed_key). studies.convergence reads reference/<name>/summary.csv.
 """
 import argparse
 import json
@@ -26,13 +26,13 @@ import pandas as pd
 import yaml
 
 from analysis import solver
-from analysis.benchmark import machine
-from analysis.bedseed import copy_kept_bed
+from studies.benchmark import machine
+from kept.bedseed import copy_kept_bed
 from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root, same_run_config
 from dragcore.files import copy_atomic, write_if_changed, write_text_atomic
 from analysis.plotting import save_figure
-from analysis.inbed import mesh_stl
-from analysis.pool import ROOT, read_run, run_all
+from studies.inbed import mesh_stl
+from studies.pool import ROOT, read_run, run_all
 from dragcore.steady import CLIMB, CLIMB_T, box_means, is_steady, over_realisations, window_trend
 
 from dragcore import bedfile

@@ -1,7 +1,7 @@
 """In-bed check of the intruder contact: the meshed sphere with the single-surface
 contact against the same intruder as one YADE sphere body, compared over realisations.
 
-    python -m analysis.inbed --profile ci [--jobs 2] [--velocities V ...] [--mesh-dp H ...] [--report-only]
+    python -m studies.inbed --profile ci [--jobs 2] [--velocities V ...] [--mesh-dp H ...] [--report-only]
 
 A realisation is the bed shifted by (sx, sy) d_p (periodic; inbed.shifts_x_dp x inbed.shifts_y_dp):
 the steady-window mean of one run is chaotic (docs/intruder-contact.md), so one pair of runs
@@ -28,11 +28,11 @@ import pandas as pd
 
 from analysis.config import ConfigError, resolve, results_root
 from analysis import solver
-from analysis.pool import ROOT, read_run, run_all
+from studies.pool import ROOT, read_run, run_all
 from dragcore.files import write_if_changed, write_text_atomic
 from analysis.plotting import save_figure
 from dragcore.steady import LOADING_D, loading_mean, over_realisations
-from analysis.validate import bed_tag
+from studies.validate import bed_tag
 
 REL_TOL = 0.03    # the check's target: F_d within 3 % ...
 SIGMA = 2.0       # ... or the combined standard error over realisations (2 SE: a 95 % two-sided test)

@@ -1,7 +1,7 @@
 """The project's performance table: what one step costs, case by case, on the profile's bed and a
 tiled bed several times larger, at 1 and 2 threads, median of repeats.
 
-    python -m analysis.benchmark --profile P [--repeats 3] [--steps N] [--tiles NX NY] [--tiny]
+    python -m studies.benchmark --profile P [--repeats 3] [--steps N] [--tiles NX NY] [--tiny]
 
 Cases (sphere intruder, v = 1 m/s, `drag.py --bench-steps`: settle, then N driven steps with
 YADE's timing on; no result files):
@@ -31,7 +31,7 @@ from analysis.config import resolve, results_root
 from dragcore.files import write_if_changed, write_text_atomic
 from analysis.plotting import save_figure
 from analysis import solver
-from analysis.pool import ROOT
+from studies.pool import ROOT
 
 from dragcore import bedfile
 
@@ -58,7 +58,7 @@ def machine():
 
 def sphere_stl(d, mesh_dp, cfg):
     """A sphere intruder meshed at h d_p, cached under d/shapes/ (inbed's helper)."""
-    from analysis.inbed import mesh_stl
+    from studies.inbed import mesh_stl
     return mesh_stl(cfg, d, mesh_dp)
 
 

@@ -1,6 +1,6 @@
 """Copy kept drag runs into a profile's results instead of recomputing them.
 
-    python -m analysis.seed --config results/<p>/config.json --results results/<p> --from reference/quick_figure3 [DIR ...]
+    python -m kept.seed --config results/<p>/config.json --results results/<p> --from reference/quick_figure3 [DIR ...]
 
 A kept run (FROM/runs/<shape>/v<v>/x<sx>_y<sy>/{force.csv, meta.json}) is copied into the profile
 only when it is one of the profile's runs and every config key a run reads (analysis.config

@@ -1,6 +1,6 @@
 """Two sweeps compared point by point: F_d per (shape, v), their change, and the shape effect in each.
 
-    python -m analysis.compare A B --labels "0.2 d_p" "0.1 d_p" --out DIR [--paired]
+    python -m studies.compare A B --labels "0.2 d_p" "0.1 d_p" --out DIR [--paired]
 
 A and B are folders with a runs.csv as analysis.figures writes it (results/<p>/figures/ or a kept
 folder such as reference/quick_figure3/). Points are matched on (shape, v) and averaged over the
@@ -29,8 +29,8 @@ import pandas as pd
 
 from dragcore.files import write_text_atomic
 from analysis.plotting import save_figure
-from analysis.pool import read_run
-from analysis.seed import BED_FIELDS, same_bed
+from studies.pool import read_run
+from kept.seed import BED_FIELDS, same_bed
 from dragcore.names import run_id
 from dragcore.steady import BLOCKS
 

@@ -1,6 +1,6 @@
 """The travel and window knob, read from finished runs (no new run).
 
-    python -m analysis.travel --config results/<p>/config.json [--runs DIR ...] [--study configs/studies/travel.yaml]
+    python -m studies.travel --config results/<p>/config.json [--runs DIR ...] [--study configs/studies/travel.yaml]
                               [--out results/<p>/travel] [--jobs N]
 
 A run's rows up to x do not depend on how far it is driven afterwards (the drive is at constant
@@ -29,7 +29,7 @@ import pandas as pd
 import yaml
 
 from analysis.config import run_list
-from analysis.pool import ROOT, read_run
+from studies.pool import ROOT, read_run
 from dragcore.files import write_text_atomic
 from analysis.plotting import save_figure
 from dragcore.steady import is_steady, rows_through, steady_mean, window_trend
