@@ -46,6 +46,15 @@ def is_steady(change, t):
     return not (abs(change) > CLIMB and abs(t) > CLIMB_T)
 
 
+def mean_se(x):
+    """(mean, standard error of the mean) of independent values: the paired differences or ratios
+    of two scenes, a quantity over realisations; the SE is NaN for fewer than two values."""
+    x = np.asarray(x, float)
+    if len(x) < 2:
+        return (float(x[0]) if len(x) else math.nan), math.nan
+    return float(x.mean()), float(x.std(ddof=1) / math.sqrt(len(x)))
+
+
 def over_realisations(F, block_se):
     """(mean, SE, SD, from_realisations) of window means F over realisations; with one realisation
     its block SE (block_se[0]) and SD NaN: one run's SE understates the realisation spread."""

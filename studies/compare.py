@@ -32,7 +32,7 @@ from analysis.plotting import save_figure
 from studies.pool import read_run
 from kept.seed import BED_FIELDS, same_bed
 from dragcore.names import run_id
-from dragcore.steady import BLOCKS
+from dragcore.steady import BLOCKS, mean_se
 
 
 def points(runs):
@@ -40,7 +40,7 @@ def points(runs):
     out = []
     for (shape, v), g in runs.groupby(["shape", "v"], sort=True):
         n = len(g)
-        se = float(g.F_d.std(ddof=1) / math.sqrt(n)) if n >= 2 else float(g.F_d_se.iloc[0])
+        se = mean_se(g.F_d)[1] if n >= 2 else float(g.F_d_se.iloc[0])
         out.append({"shape": shape, "v": float(v), "F_d": float(g.F_d.mean()), "se": se, "n": n,
                     "not_steady": int((~g.steady.astype(bool)).sum()) if "steady" in g else 0})
     return pd.DataFrame(out)
@@ -114,7 +114,7 @@ def paired(dir_a, dir_b, runs_a, runs_b):
             meta, h = done
             bm.append(block_means(h["x"], h["F_d"], h["steps"], meta["window"]))
         d = bm[1] - bm[0]
-        diff, diff_se = float(d.mean()), float(d.std(ddof=1) / math.sqrt(len(d)))
+        diff, diff_se = mean_se(d)
         rows.append({"shape": r.shape, "v": float(r.v), "shift_x_dp": r.shift_x_dp, "shift_y_dp": r.shift_y_dp,
                      "F_d_a": r.F_d_a, "F_d_b": r.F_d_b, "diff": diff, "diff_se": diff_se,
                      "change": diff / float(bm[0].mean()), "change_se": diff_se / float(bm[0].mean()),

@@ -40,7 +40,7 @@ from analysis.plotting import save_figure
 from studies.pool import ROOT, read_run, run_all
 from studies.reference import KEPT
 from kept.seed import BED_FIELDS
-from dragcore.steady import CLIMB, CLIMB_T, box_means, is_steady, over_realisations, window_trend
+from dragcore.steady import CLIMB, CLIMB_T, box_means, is_steady, mean_se, over_realisations, window_trend
 
 from dragcore import bedfile
 
@@ -292,8 +292,7 @@ def summarise(df):
         if len(pr):
             ratio = (pr.F_d / pr.F_d_b - 1).to_numpy()
             s.loc[i, "pairs"] = len(ratio)
-            s.loc[i, "paired_change"] = float(ratio.mean())
-            s.loc[i, "paired_change_se"] = float(ratio.std(ddof=1) / math.sqrt(len(ratio))) if len(ratio) > 1 else math.nan
+            s.loc[i, "paired_change"], s.loc[i, "paired_change_se"] = mean_se(ratio)
     return s
 
 

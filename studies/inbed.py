@@ -31,7 +31,7 @@ from analysis import solver
 from studies.pool import ROOT, read_run, run_all
 from dragcore.files import write_if_changed, write_text_atomic
 from analysis.plotting import save_figure
-from dragcore.steady import LOADING_D, loading_mean, over_realisations
+from dragcore.steady import LOADING_D, loading_mean, mean_se, over_realisations
 from studies.validate import bed_tag
 
 REL_TOL = 0.03    # the check's target: F_d within 3 % ...
@@ -134,12 +134,10 @@ def compare(df, summ):
             pdiff = (pairs.F_d_mean - pairs.F_d_mean_ref).to_numpy()  # the ratio is ill-conditioned where the reference is small
             ramp = (pairs.loading_mean / pairs.loading_mean_ref - 1).to_numpy()
             # the ramp, paired: before the histories part it is nearly deterministic, the sharper test
-            ramp_mean = float(ramp.mean()) if len(ramp) else math.nan
-            ramp_se = float(ramp.std(ddof=1) / math.sqrt(len(ramp))) if len(ramp) > 1 else math.nan
+            ramp_mean, ramp_se = mean_se(ramp)
             # the reference over the same realisations as the variant (the study runs on a subset)
             k = len(pairs)
-            ref_mean = float(pairs.F_d_mean_ref.mean())
-            ref_se = float(pairs.F_d_mean_ref.std(ddof=1) / math.sqrt(k)) if k > 1 else math.nan
+            ref_mean, ref_se = mean_se(pairs.F_d_mean_ref)
             diff = s.F_d_mean - ref_mean
             se = math.hypot(s.F_d_se, ref_se)
             tol = max(REL_TOL * abs(ref_mean), SIGMA * se) if math.isfinite(se) else math.nan

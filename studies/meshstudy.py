@@ -18,7 +18,6 @@ finest mesh), report.md, mesh.png.
 """
 import argparse
 import json
-import math
 import os
 import subprocess
 import sys
@@ -33,7 +32,7 @@ from studies.pool import ROOT, read_run, run_all
 from dragcore.files import write_if_changed, write_text_atomic
 from analysis.plotting import save_figure
 from dragcore.names import parse_shape_name
-from dragcore.steady import loading_mean, steady_mean
+from dragcore.steady import loading_mean, mean_se, steady_mean
 
 STUDY = os.path.join(ROOT, "configs", "studies", "mesh.yaml")
 EARLY_D = (0.1, 0.2)
@@ -165,19 +164,16 @@ def summarise(df, finest):
                "max_overlap_dp": g.max_overlap_dp.max(), "missed": int(g.missed.sum()), "max_jump_rel": g.max_jump_rel.max(),
                "multi_patch_steps": g.multi_patch_steps.mean(), "us_per_particle_step": g.us_per_particle_step.mean()}
         for q in QUANTITIES:
-            row[q] = g[q].mean()
-            row[q + "_se"] = g[q].std(ddof=1) / math.sqrt(len(g)) if len(g) > 1 else float("nan")
+            row[q], row[q + "_se"] = mean_se(g[q])
             rel = []
             for sx, val in zip(g.shift_x_dp, g[q]):
                 if (shape, finest, v, sx) in key.index:
                     rel.append(val / key.loc[(shape, finest, v, sx), q] - 1)
-            row[q + "_vs_finest"] = float(np.mean(rel)) if rel else float("nan")
-            row[q + "_vs_finest_se"] = float(np.std(rel, ddof=1) / math.sqrt(len(rel))) if len(rel) > 1 else float("nan")
+            row[q + "_vs_finest"], row[q + "_vs_finest_se"] = mean_se(rel)
             if shape != "sphere":
                 eff = [val - key.loc[("sphere", m, v, sx), q] for sx, val in zip(g.shift_x_dp, g[q])
                        if ("sphere", m, v, sx) in key.index]
-                row[q + "_minus_sphere"] = float(np.mean(eff)) if eff else float("nan")
-                row[q + "_minus_sphere_se"] = float(np.std(eff, ddof=1) / math.sqrt(len(eff))) if len(eff) > 1 else float("nan")
+                row[q + "_minus_sphere"], row[q + "_minus_sphere_se"] = mean_se(eff)
         out.append(row)
     return pd.DataFrame(out)
 

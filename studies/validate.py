@@ -20,7 +20,6 @@ import math
 import os
 import sys
 
-import numpy as np
 import pandas as pd
 
 from analysis.config import ConfigError, resolve, results_root
@@ -28,7 +27,7 @@ from analysis import solver as solver_cmd
 from studies.pool import read_run, run_all
 from dragcore.files import write_if_changed, write_text_atomic
 from analysis.plotting import save_figure
-from dragcore.steady import LOADING_D, loading_mean, over_realisations
+from dragcore.steady import LOADING_D, loading_mean, mean_se, over_realisations
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 A_REL_TOL = 0.05     # the check's target: F_d within 5 % ...
@@ -132,8 +131,7 @@ def comparison_a(df, summ):
                 ramps.append(float(a.loading_mean.iloc[0] / b.loading_mean.iloc[0] - 1))
                 paired.append(float(a.F_d_mean.iloc[0] / b.F_d_mean.iloc[0] - 1))
         # same realisation in both solvers: the paired ratio is the sharper (reported) statistic
-        p_mean = float(np.mean(paired)) if paired else math.nan
-        p_se = float(np.std(paired, ddof=1) / math.sqrt(len(paired))) if len(paired) > 1 else math.nan
+        p_mean, p_se = mean_se(paired)
         out.append({"velocity": v, "yade": y.F_d_mean, "yade_se": y.F_d_se, "liggghts": li.F_d_mean,
                     "liggghts_se": li.F_d_se, "rel_diff": diff / li.F_d_mean, "tolerance": tol,
                     "window_ok": bool(abs(diff) <= tol), "ramp_rel_diffs": ramps,

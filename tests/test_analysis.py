@@ -274,3 +274,13 @@ def test_a_sweep_with_some_second_realisations_says_which_points_have_them(tmp_p
     s = (R / "summary.md").read_text()
     assert "Runs: 30 finished (18 points), 6 missing" in s
     assert "12 of 18 points are means over 2-2 realisations" in s and "the other 6 have one run" in s
+
+
+def test_mean_se_of_known_values():
+    from dragcore.steady import mean_se
+    m, se = mean_se([1.0, 3.0])
+    assert (m, se) == (2.0, 1.0)                          # sd sqrt(2), over sqrt(2)
+    m, se = mean_se([2.0, 4.0, 9.0])
+    assert m == 5.0 and se == pytest.approx(math.sqrt(13.0 / 3.0))   # sd^2 = (9 + 1 + 16) / 2 = 13
+    assert mean_se([7.0])[0] == 7.0 and math.isnan(mean_se([7.0])[1])
+    assert all(math.isnan(x) for x in mean_se([]))
