@@ -31,6 +31,7 @@ from analysis import solver
 from studies.pool import ROOT, read_run, run_all
 from dragcore.files import write_if_changed, write_text_atomic
 from analysis.plotting import save_figure
+from dragcore.names import parse_shape_name
 from dragcore.steady import LOADING_D, loading_mean, mean_se, over_realisations
 from studies.validate import bed_tag
 
@@ -65,14 +66,17 @@ def run_dir(base, var, v, sx, sy):
     return os.path.join(base, var, f"v{v:g}_x{sx:g}_y{sy:g}")
 
 
-def mesh_stl(cfg, base, h):
-    """The sphere meshed at h d_p (shapegen, as `make shapes` does for the profile's mesh)."""
+def mesh_stl(cfg, base, h, name="sphere"):
+    """The shape `name` (dragcore.names: 'sphere' or 'df<Df>_rr<Rr>_s<seed>') meshed at h d_p
+    (shapegen, as `make shapes` does for the profile's mesh)."""
     from shapegen import make_shape, write_shape
-    path = os.path.join(base, "shapes", f"sphere_m{h:g}.stl")
+    path = os.path.join(base, "shapes", f"{name}_m{h:g}.stl")
     if not os.path.isfile(path):
         i = cfg["intruder"]
-        shape = make_shape(None, 0.0, 1, cfg["bed"]["d_p"], i["diameter_dp"], h, i["harmonic_degree"])
-        write_shape(shape, os.path.dirname(path), f"sphere_m{h:g}")
+        D_f, R_r, seed = parse_shape_name(name)
+        shape = make_shape(D_f, R_r, seed if name != "sphere" else 1, cfg["bed"]["d_p"], i["diameter_dp"], h,
+                           i["harmonic_degree"])
+        write_shape(shape, os.path.dirname(path), f"{name}_m{h:g}")
     return path
 
 

@@ -1,4 +1,4 @@
-"""The reference: the sphere in the paper's scene, computed by LIGGGHTS.
+"""The reference: the sphere (or another shape, the study's `shape`) in the paper's scene, computed by LIGGGHTS.
 
     python -m studies.reference [--study configs/studies/reference.yaml] [--report-only] [--keep]
 
@@ -33,6 +33,7 @@ from dragcore.files import copy_atomic, write_if_changed, write_text_atomic
 from analysis.plotting import save_figure
 from studies.inbed import mesh_stl
 from studies.pool import ROOT, read_run, run_all
+from dragcore.names import ShapeNameError, parse_shape_name
 from dragcore.steady import CLIMB, CLIMB_T, box_means, is_steady, over_realisations, window_trend
 
 from dragcore import bedfile
@@ -62,6 +63,11 @@ def load_study(path):
             sys.exit(f"error: {path}: {key} = {s[key]!r} (allowed: integers 1 to 1024)")
     if not s["realisations"].get("shifts_x_dp"):
         sys.exit(f"error: {path}: realisations.shifts_x_dp is empty (allowed: a list of shifts in d_p)")
+    # the intruder: the sphere unless the study names another shape of the grid's convention
+    try:
+        parse_shape_name(s.setdefault("shape", "sphere"))
+    except ShapeNameError as e:
+        sys.exit(f"error: {path}: {e}")
     r = s.setdefault("restart_every_D", 0.0)
     if not (isinstance(r, (int, float)) and not isinstance(r, bool) and 0 <= r <= 100):
         sys.exit(f"error: {path}: restart_every_D = {r!r} (allowed: 0 = no restart files, or a travel in D up to 100)")
@@ -153,7 +159,7 @@ def collect(study, p):
             m, h = done
             rel, t = window_trend(h.x, h.F_d, h.steps, m["window"])
             steps = m["steps_driven"] + m["config"]["drag"]["settle_steps"]
-            rows.append({"velocity": float(v), "shift_x_dp": float(sx), "F_d": m["F_d_mean"], "F_d_block_se": m["F_d_stderr"],
+            rows.append({"shape": study.get("shape", "sphere"), "velocity": float(v), "shift_x_dp": float(sx), "F_d": m["F_d_mean"], "F_d_block_se": m["F_d_stderr"],
                          "trend_rel": rel, "trend_t": t, "steady": is_steady(rel, t), "law": m["law"],
                          "particles": m["particles"], "removed": m["removed"], "dt": m["dt"], "steps": steps,
                          "ranks": m.get("ranks", 1), "wall_time_s": m["wall_time_s"],
@@ -200,7 +206,7 @@ def plot(path, study, p, df):
         box.set_ylabel("layer force / (p Lx Ly)")
         box.legend(fontsize=7)
         ax.set_ylabel("F_d (N)")
-        ax.set_title(f"reference, sphere, v = {v:g} m/s")
+        ax.set_title(f"reference, {study.get('shape', 'sphere')}, v = {v:g} m/s")
         ax.legend(fontsize=7)
     fig.tight_layout()
     save_figure(fig, path, dpi=120)
@@ -209,7 +215,7 @@ def plot(path, study, p, df):
 def report(path, study, study_path, cfg, summ_bed, df, s, mach):
     Lx, Ly = cfg["derived"]["cell"][0] * study["tiles"][0], cfg["derived"]["cell"][1] * study["tiles"][1]
     d_p = cfg["bed"]["d_p"]
-    lines = [f"# Reference study `{study['name']}`: the sphere, LIGGGHTS, profile `{study['profile']}` with the study's overrides", "",
+    lines = [f"# Reference study `{study['name']}`: {study.get('shape', 'sphere')}, LIGGGHTS, profile `{study['profile']}` with the study's overrides", "",
              f"Study: `{os.path.relpath(study_path, ROOT)}`. Machine: {mach}. Law `{study['law']}` "
              f"(E = {cfg['material']['young']:g} Pa, e = {cfg['material']['restitution']:g}, "
              f"mu_s = {cfg['material']['friction']:g}, mu_r = {cfg['material']['rolling_friction']:g}), "
@@ -291,7 +297,7 @@ def main(argv=None):
     if not a.report_only:
         seed_from_kept(study, cfg, p, a.keep_dir)
         summ_bed = build_bed(study, p)
-        stl = mesh_stl(cfg, base, cfg["intruder"]["mesh_dp"])
+        stl = mesh_stl(cfg, base, cfg["intruder"]["mesh_dp"], study["shape"])
         failed = run_all(tasks(study, cfg, p, stl), 1, "reference")   # one run at a time: each has every core
     elif not os.path.isfile(os.path.join(p["base_bed"], "bed_summary.json")):
         sys.exit("error: no reference bed yet: nothing to report (run without --report-only)")

@@ -35,11 +35,24 @@ def ref(tmp_path, *extra, study=STUDY):
                                          ("law: matched_damped", "law: soft", "law 'soft'"),
                                          ("ranks: 1", "ranks: 0", "ranks = 0"),
                                          ("drag.travel_D: 0.3", "drag.travel_D: -1", "drag.travel_D"),
-                                         ("restart_every_D: 0.1", "restart_every_D: -0.1", "restart_every_D = -0.1")])
+                                         ("restart_every_D: 0.1", "restart_every_D: -0.1", "restart_every_D = -0.1"),
+                                         ("law: matched_damped", "law: matched_damped\nshape: df2.6_xx", "shape name 'df2.6_xx'")])
 def test_bad_study_is_refused_before_any_work(tmp_path, old, new, msg):
     p = ref(tmp_path, "--keep", study=STUDY.replace(old, new))
     assert p.returncode != 0 and msg in p.stdout + p.stderr
     assert not (tmp_path / "ref" / "runs").exists() and not (tmp_path / "kept").exists()
+
+
+def test_every_reference_study_file_is_valid():
+    """The study files the project ships load and resolve (no run): a shape of the grid's names,
+    the profile with the overrides."""
+    import glob
+    from studies.reference import load_study
+    files = sorted(glob.glob(os.path.join(ROOT, "configs", "studies", "reference*.yaml")))
+    assert any(f.endswith("reference-norolldamp-rough.yaml") for f in files)
+    for f in files:
+        s = load_study(f)
+        assert s["shape"] in ("sphere", "df2.6_rr0.2_s1"), f
 
 
 def test_report_without_runs_is_an_error(tmp_path):
