@@ -16,25 +16,11 @@ import pandas as pd
 from scipy import stats
 
 from dragcore.files import write_text_atomic
-from analysis.plotting import save_figure
+from analysis.plotting import MARKERS, colour, label, save_figure
 
 from . import fits, results
 
-MARKERS = {None: "o", 2.2: "s", 2.4: "^", 2.6: "D"}
 EXAMPLE = (2.6, 0.2)  # the paper's worked example shape
-
-
-def label(df, rr):
-    """A shape as the paper names it: (D_f, R_r), or the sphere."""
-    return "sphere" if rr == 0 else f"D_f {df:g}, R_r {rr:g}"
-
-
-def colour(rr, rrs):
-    if rr == 0:
-        return "black"
-    cmap = plt.get_cmap("viridis")
-    rrs = sorted(x for x in rrs if x > 0)
-    return cmap(0.15 + 0.7 * (rrs.index(rr) / max(len(rrs) - 1, 1)))
 
 
 def save(fig, out_base):

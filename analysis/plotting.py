@@ -1,9 +1,37 @@
-"""Writing a figure: every plot of the analysis ends here.
+"""Every figure's two shared pieces: how a shape is drawn (one colour, one marker and one name per
+shape, whatever the figure) and how a figure is written.
 
 Each file goes through dragcore.files.atomic_path (a killed write leaves no half image that looks
 finished), in the order given (make's target, the png, last), and the figure is closed after.
 """
 from dragcore.files import atomic_path
+from dragcore.names import parse_shape_name
+
+# a shape's marker by its D_f, its colour by its R_r (the sphere black): the paper's two parameters
+MARKERS = {None: "o", 2.2: "s", 2.4: "^", 2.6: "D"}
+
+
+def label(df, rr):
+    """A shape as the paper names it: (D_f, R_r), or the sphere."""
+    return "sphere" if rr == 0 else f"D_f {df:g}, R_r {rr:g}"
+
+
+def colour(rr, rrs):
+    """R_r's colour among the roughnesses rrs drawn together (viridis; the sphere black)."""
+    if rr == 0:
+        return "black"
+    import matplotlib.pyplot as plt
+    cmap = plt.get_cmap("viridis")
+    rrs = sorted(x for x in rrs if x > 0)
+    return cmap(0.15 + 0.7 * (rrs.index(rr) / max(len(rrs) - 1, 1)))
+
+
+def shape_style(name, names):
+    """matplotlib keywords (color, marker, label) of the shape `name` (a grid name, dragcore.names)
+    among the shapes `names` drawn in the same figure."""
+    df, rr, _ = parse_shape_name(name)
+    rrs = {parse_shape_name(n)[1] for n in names}
+    return {"color": colour(rr, rrs), "marker": MARKERS.get(df, "o"), "label": label(df, rr)}
 
 
 def save_figure(fig, paths, dpi=120, bbox_inches=None):

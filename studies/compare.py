@@ -28,7 +28,7 @@ import numpy as np
 import pandas as pd
 
 from dragcore.files import write_text_atomic
-from analysis.plotting import save_figure
+from analysis.plotting import save_figure, shape_style
 from studies.pool import read_run
 from kept.seed import BED_FIELDS, same_bed
 from dragcore.names import run_id
@@ -127,10 +127,11 @@ def plot_paired(path, p, labels):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6, 4.2))
+    names = list(dict.fromkeys(p["shape"]))
     for i, (shape, g) in enumerate(p.groupby("shape", sort=False)):
         g = g.sort_values("v")
-        ax.errorbar(g.v * (1 + 0.04 * (i - 1)), 100 * g.change, 100 * g.change_se, marker="o", ls="", capsize=2,
-                    color=f"C{i}", label=shape)
+        ax.errorbar(g.v * (1 + 0.04 * (i - 1)), 100 * g.change, 100 * g.change_se, ls="", capsize=2,
+                    **shape_style(shape, names))
     ax.axhline(0, color="0.6", lw=0.8)
     ax.set_xscale("log"); ax.set_xlabel("v (m/s)"); ax.set_ylabel(f"{labels[1]} / {labels[0]} - 1 (%)")
     ax.set_title("paired, run by run (same bed, same start): block SE of the difference", fontsize=9)
@@ -147,10 +148,11 @@ def plot(path, m, labels):
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.2))
     for i, shape in enumerate(shapes):
         g = m[m["shape"] == shape].sort_values("v")
-        c = f"C{i}"
-        ax.errorbar(g.v, g.F_d_a, g.se_a, color=c, ls="--", marker="o", mfc="none", capsize=2, label=f"{shape}, {labels[0]}")
-        ax.errorbar(g.v, g.F_d_b, g.se_b, color=c, ls="-", marker="o", capsize=2, label=f"{shape}, {labels[1]}")
-        bx.errorbar(g.v * (1 + 0.04 * (i - 1)), 100 * g.change, 100 * g.change_se, color=c, marker="o", ls="", capsize=2, label=shape)
+        st = shape_style(shape, shapes)
+        c, mk, name = st["color"], st["marker"], st["label"]
+        ax.errorbar(g.v, g.F_d_a, g.se_a, color=c, ls="--", marker=mk, mfc="none", capsize=2, label=f"{name}, {labels[0]}")
+        ax.errorbar(g.v, g.F_d_b, g.se_b, color=c, ls="-", marker=mk, capsize=2, label=f"{name}, {labels[1]}")
+        bx.errorbar(g.v * (1 + 0.04 * (i - 1)), 100 * g.change, 100 * g.change_se, ls="", capsize=2, **st)
     ax.set_xscale("log"); ax.set_xlabel("v (m/s)"); ax.set_ylabel("F̄_d (N)"); ax.legend(fontsize=6)
     ax.set_title(f"dashed: {labels[0]}, solid: {labels[1]}", fontsize=9)
     bx.axhline(0, color="0.6", lw=0.8)

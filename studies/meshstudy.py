@@ -30,7 +30,7 @@ from analysis import solver
 from analysis.config import ConfigError, bed_key, resolve, results_root
 from studies.pool import ROOT, read_run, run_all
 from dragcore.files import write_if_changed, write_text_atomic
-from analysis.plotting import save_figure
+from analysis.plotting import save_figure, shape_style
 from dragcore.names import parse_shape_name
 from dragcore.steady import loading_mean, mean_se, steady_mean
 
@@ -220,9 +220,10 @@ def plot(path, s):
     for i, v in enumerate(vs):
         for j, (q, title) in enumerate(zip(QUANTITIES, ("loading 0-0.1 D", "early 0.1-0.2 D", "profile's window"))):
             ax = axes[i, j]
+            names = list(dict.fromkeys(s.shape))
             for shape, g in s[s.v == v].groupby("shape", sort=False):
                 g = g.sort_values("mesh_dp")
-                ax.errorbar(g.mesh_dp, g[q], yerr=g[q + "_se"].fillna(0), marker="o", capsize=3, label=shape)
+                ax.errorbar(g.mesh_dp, g[q], yerr=g[q + "_se"].fillna(0), capsize=3, **shape_style(shape, names))
             ax.set_xscale("log"); ax.set_xlabel("mesh edge (d_p)"); ax.set_ylabel("F_d (N)")
             ax.set_title(f"{title}, v = {v:g} m/s", fontsize=9)
             ax.axvline(0.1, color="0.7", lw=0.8, ls=":")

@@ -284,3 +284,14 @@ def test_mean_se_of_known_values():
     assert m == 5.0 and se == pytest.approx(math.sqrt(13.0 / 3.0))   # sd^2 = (9 + 1 + 16) / 2 = 13
     assert mean_se([7.0])[0] == 7.0 and math.isnan(mean_se([7.0])[1])
     assert all(math.isnan(x) for x in mean_se([]))
+
+
+def test_one_style_per_shape_in_every_figure():
+    """analysis.plotting.shape_style: each shape of a grid its own (colour, marker), named by
+    (D_f, R_r), the same in any figure that draws the same shapes."""
+    from analysis.plotting import shape_style
+    names = ["sphere", "df2.6_rr0.1_s1", "df2.6_rr0.2_s1", "df2.2_rr0.2_s1"]
+    styles = [shape_style(n, names) for n in names]
+    assert len({(str(s["color"]), s["marker"]) for s in styles}) == len(names)
+    assert [s["label"] for s in styles] == ["sphere", "D_f 2.6, R_r 0.1", "D_f 2.6, R_r 0.2", "D_f 2.2, R_r 0.2"]
+    assert shape_style("df2.6_rr0.2_s1", list(reversed(names))) == styles[2]
