@@ -286,19 +286,23 @@ def test_killed_run_leaves_nothing_finished_and_reruns(ci_inputs, tmp_path):
     assert (out / "meta.json").exists() and (out / "force.csv").exists()
 
 
-def test_lid_boundary_holds_the_pressure_at_rest_and_lets_the_bed_dilate(ci_inputs, tmp_path):
-    """drag.boundary lid: at rest (settle) the lid stays where the fixed layer was; driven, the
-    jammed bed dilates and lifts it (measured on ci at 1 m/s: 1.4 d_p over 0.6 D, F_d ~1 N against
-    ~160-300 N with the fixed layer; docs/convergence.md)."""
+@pytest.mark.parametrize("boundary, at_rest_dp", [("lid", 0.01), ("pistons", 0.1)])
+def test_a_held_top_layer_holds_the_pressure_at_rest_and_lets_the_bed_dilate(ci_inputs, tmp_path, boundary, at_rest_dp):
+    """drag.boundary lid (one rigid body) and pistons (each top-layer sphere on its own, at its
+    share of the load): at rest (settle) the top layer stays where the fixed layer was (a rigid lid
+    to 0.01 d_p; the pistons each find their own share's equilibrium on the soft ci grains, measured
+    0.06 d_p down on average); driven, the jammed bed dilates and lifts it (measured on ci at 1 m/s:
+    the lid 1.4 d_p, the pistons 0.44 d_p over 0.6 D, F_d 1-2 N against ~160-300 N with the fixed
+    layer; docs/pressure-held.md). The records balance the bed's momentum either way."""
     from analysis.config import resolve
-    cfg = resolve("ci", overrides={"drag.boundary": "lid"})
+    cfg = resolve("ci", overrides={"drag.boundary": boundary, "drag.lid_mass": 0.1 if boundary == "pistons" else 1.0})
     p = tmp_path / "cfg.json"
     p.write_text(json.dumps(cfg))
     _, bed, shapes = ci_inputs
     out = tmp_path / "lid"
     run_yade(["yade_scripts/drag.py", p, bed, os.path.join(shapes, "sphere.stl"), "1.0", out, "--contact", "sphere"])
     m = json.load(open(out / "meta.json"))
-    assert m["boundary"] == "lid"
+    assert m["boundary"] == boundary
     assert m["lid_rise_dp"] > 0.1
     h = pd.read_csv(out / "force.csv")
     assert h.lid_rise.iloc[-1] / cfg["bed"]["d_p"] == pytest.approx(m["lid_rise_dp"], abs=0.05)
@@ -307,7 +311,7 @@ def test_lid_boundary_holds_the_pressure_at_rest_and_lets_the_bed_dilate(ci_inpu
     run_yade(["yade_scripts/drag.py", p, bed, os.path.join(shapes, "sphere.stl"), "0.001", settle, "--contact", "sphere",
               "--bench-steps", "1", "--settle-steps", "2000"])
     b = json.load(open(settle / "bench.json"))
-    assert abs(b["lid_rise_dp"]) < 0.01
+    assert abs(b["lid_rise_dp"]) < at_rest_dp
 
 
 def _box_records_balance_the_bed(h, m, cfg, bed):
@@ -329,7 +333,7 @@ def _box_records_balance_the_bed(h, m, cfg, bed):
     assert implied == pytest.approx(weight, rel=0.01)
     summary = json.load(open(os.path.join(os.path.dirname(bed), "bed_summary.json")))
     assert h.phi_bed.iloc[0] == pytest.approx(summary["phi_interior"], abs=0.01)
-    if m["boundary"] == "lid":        # the bed dilates: phi falls as the lid rises
+    if m["boundary"] in ("lid", "pistons"):        # the bed dilates: phi falls as the top layer rises
         assert h.phi_bed.iloc[-1] < h.phi_bed.iloc[0]
 
 

@@ -176,9 +176,11 @@ class DragRun:
         keep = np.nonzero(~gone)[0]
         self.sphere_ids = []
         # drag.boundary "lid": the top fixed layer is one rigid body free along z only, loaded by
-        # p Lx Ly (a measured alternative to the paper's fixed layers: the bed may dilate); "free":
-        # no top layer, the bed held by gravity alone (the limit without the confining pressure)
-        lid = cfg["drag"]["boundary"] == "lid"
+        # p Lx Ly (a measured alternative to the paper's fixed layers: the bed may dilate);
+        # "pistons": each top-layer sphere free along z alone and loaded by its share of p Lx Ly, so
+        # the pressure is held locally, not by a rigid body over the whole footprint; "free": no top
+        # layer, the bed held by gravity alone (the limit without the confining pressure)
+        lid = cfg["drag"]["boundary"] in ("lid", "pistons")
         top = fixed & (pos[:, 2] > 0.5 * (z0 + z1))
         if cfg["drag"]["boundary"] == "free":
             keep = keep[~top[keep]]
@@ -196,7 +198,23 @@ class DragRun:
         self.free_ids = [i for i, k in zip(self.sphere_ids, keep) if not fixed[k]]
         self._box_geometry(pos, rad, fixed, top, keep, tris, Lx * Ly)
         self.lid = None
-        if lid:
+        self.pistons, self.piston_force = [], None
+        if cfg["drag"]["boundary"] == "pistons":
+            # the same inertia in all as the lid's (drag.lid_mass times the free bed's mass), shared
+            # equally; each piston's weight stays its own sphere's, as the lid's
+            self.pistons = list(lid_ids)
+            m_each = cfg["drag"]["lid_mass"] * sum(O.bodies[i].state.mass for i in self.free_ids) / len(lid_ids)
+            load = cfg["bed"]["pressure"] * Lx * Ly / len(lid_ids)
+            self.piston_force, self.piston_z0 = {}, {}
+            for i in lid_ids:
+                st = O.bodies[i].state
+                st.blockedDOFs = "xyXYZ"
+                own = st.mass
+                st.mass = m_each
+                self.piston_force[i] = Vector3(0, 0, -load + (m_each - own) * cfg["gravity"])
+                O.forces.setPermF(i, self.piston_force[i])
+                self.piston_z0[i] = st.pos[2]
+        elif lid:
             self.lid = O.bodies.clump(lid_ids)
             st = O.bodies[self.lid].state
             st.blockedDOFs = "xyXYZ"
@@ -294,8 +312,17 @@ class DragRun:
         if not self.top_ids:     # free surface: no top layer, no height
             return float("nan"), 0.0, F_bottom, float("nan")
         F_top = _utils.sumForces(self.top_ids, Vector3(0, 0, 1))
-        rise = 0.0 if self.lid is None else O.bodies[self.lid].state.pos[2] - self.lid_z0
+        if self.pistons:
+            # the permanent loads are part of each piston's force: the bed's push is the rest
+            F_top += sum(f[2] for f in self.piston_force.values()) * -1.0
+        rise = self.top_rise()
         return rise, F_top, F_bottom, self.box_volume / (self.box_area * (self.box_h0 + rise))
+
+    def top_rise(self):
+        """The top layer's rise (m): the lid's, the pistons' mean, 0 with a fixed layer."""
+        if self.pistons:
+            return float(np.mean([O.bodies[i].state.pos[2] - self.piston_z0[i] for i in self.pistons]))
+        return 0.0 if self.lid is None else O.bodies[self.lid].state.pos[2] - self.lid_z0
 
     def bed_momentum_z(self):
         """The free bed's z momentum. YADE's momentum() counts a clump and its members, both moving
@@ -304,6 +331,8 @@ class DragRun:
         if self.lid is not None:
             st = O.bodies[self.lid].state
             pz -= (st.mass + self.lid_own_mass) * st.vel[2]
+        for i in self.pistons:
+            pz -= O.bodies[i].state.mass * O.bodies[i].state.vel[2]
         return pz
 
     @property
@@ -504,6 +533,8 @@ class DragRun:
         self.dt = O.dt
         if self.lid is not None:     # the permanent force may not be part of the saved scene: set it again
             O.forces.setPermF(self.lid, self.lid_force)
+        for i in self.pistons:
+            O.forces.setPermF(i, self.piston_force[i])
         self.csv = open(os.path.join(self.out, "force.csv.part"), "w")   # the rows up to the checkpoint, again
         self.csv.write(",".join(FORCE_COLUMNS + BOX_COLUMNS) + "\n")
         for r in self.rows:
@@ -557,7 +588,7 @@ class DragRun:
         return self.cfg["drag"]["settle_steps"] if self.a.settle_steps is None else self.a.settle_steps
 
     def lid_rise_dp(self):
-        return None if self.lid is None else (O.bodies[self.lid].state.pos[2] - self.lid_z0) / self.cfg["bed"]["d_p"]
+        return None if self.lid is None and not self.pistons else self.top_rise() / self.cfg["bed"]["d_p"]
 
     def bench(self, n):
         """Benchmark: settle, drive n steps with YADE's timing on, write OUT/bench.json only."""
