@@ -314,7 +314,7 @@ class DragRun:
         F_top = _utils.sumForces(self.top_ids, Vector3(0, 0, 1))
         if self.pistons:
             # the permanent loads are part of each piston's force: the bed's push is the rest
-            F_top += sum(f[2] for f in self.piston_force.values()) * -1.0
+            F_top -= sum(f[2] for f in self.piston_force.values())
         rise = self.top_rise()
         return rise, F_top, F_bottom, self.box_volume / (self.box_area * (self.box_h0 + rise))
 
