@@ -102,7 +102,9 @@ def check_box_balance(out, bed):
     """The fixed layers' forces in LIGGGHTS' force.csv, against the bed's momentum balance over the
     drive: the floor's push minus the top layer's and the intruder's z force carries the free
     spheres' weight (from bed.txt, not from the code that wrote the columns), within 4 SE of the
-    rows' mean (the bed's momentum swings from row to row)."""
+    rows' mean (the bed's momentum swings from row to row). On ci that SE is 1.5 N against a
+    weight of 1.2 N: it catches a wrong sign or a wrong layer (seen: -825 N), not an offset below
+    about 6 N (the YADE runs' Pz_bed closes their balance to 1 %; LIGGGHTS does not write it)."""
     import numpy as np
     from dragcore import bedfile
     cfg = json.load(open(out / "config.json"))
