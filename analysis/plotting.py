@@ -16,22 +16,24 @@ def label(df, rr):
     return "sphere" if rr == 0 else f"D_f {df:g}, R_r {rr:g}"
 
 
-def colour(rr, rrs):
-    """R_r's colour among the roughnesses rrs drawn together (viridis; the sphere black)."""
+RR_SCALE = 0.2   # the paper grid's roughest R_r: viridis from dark (R_r -> 0) to light (0.2 and above)
+
+
+def colour(rr, rrs=None):
+    """R_r's colour, fixed by R_r alone (viridis over 0 < R_r <= RR_SCALE; the sphere black), so a
+    shape has one colour in every figure whatever else it draws (`rrs`, the other roughnesses
+    drawn, is not needed: kept for the callers that pass it)."""
     if rr == 0:
         return "black"
     import matplotlib.pyplot as plt
-    cmap = plt.get_cmap("viridis")
-    rrs = sorted(x for x in rrs if x > 0)
-    return cmap(0.15 + 0.7 * (rrs.index(rr) / max(len(rrs) - 1, 1)))
+    return plt.get_cmap("viridis")(0.15 + 0.7 * min(rr / RR_SCALE, 1.0))
 
 
-def shape_style(name, names):
-    """matplotlib keywords (color, marker, label) of the shape `name` (a grid name, dragcore.names)
-    among the shapes `names` drawn in the same figure."""
+def shape_style(name, names=None):
+    """matplotlib keywords (color, marker, label) of the shape `name` (a grid name, dragcore.names),
+    the same in every figure (`names`, the shapes drawn with it, does not change it)."""
     df, rr, _ = parse_shape_name(name)
-    rrs = {parse_shape_name(n)[1] for n in names}
-    return {"color": colour(rr, rrs), "marker": MARKERS.get(df, "o"), "label": label(df, rr)}
+    return {"color": colour(rr), "marker": MARKERS.get(df, "o"), "label": label(df, rr)}
 
 
 def save_figure(fig, paths, dpi=120, bbox_inches=None):

@@ -220,7 +220,7 @@ def plot(path, s):
     for i, v in enumerate(vs):
         for j, (q, title) in enumerate(zip(QUANTITIES, ("loading 0-0.1 D", "early 0.1-0.2 D", "profile's window"))):
             ax = axes[i, j]
-            names = list(dict.fromkeys(s.shape))
+            names = list(dict.fromkeys(s["shape"]))
             for shape, g in s[s.v == v].groupby("shape", sort=False):
                 g = g.sort_values("mesh_dp")
                 ax.errorbar(g.mesh_dp, g[q], yerr=g[q + "_se"].fillna(0), capsize=3, **shape_style(shape, names))

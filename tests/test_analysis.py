@@ -295,3 +295,4 @@ def test_one_style_per_shape_in_every_figure():
     assert len({(str(s["color"]), s["marker"]) for s in styles}) == len(names)
     assert [s["label"] for s in styles] == ["sphere", "D_f 2.6, R_r 0.1", "D_f 2.6, R_r 0.2", "D_f 2.2, R_r 0.2"]
     assert shape_style("df2.6_rr0.2_s1", list(reversed(names))) == styles[2]
+    assert shape_style("df2.6_rr0.2_s1", ["sphere", "df2.6_rr0.2_s1"]) == styles[2]   # whatever else is drawn
