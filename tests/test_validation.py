@@ -111,7 +111,7 @@ def check_box_balance(out, bed):
     _, s = bedfile.read_bed(bed)
     a = np.array(s, float).reshape(-1, 5)
     m_free = 4 / 3 * np.pi * a[a[:, 4] == 0, 3] ** 3 * cfg["material"]["density"]
-    runs = sorted(out.glob("*/liggghts_matched_damped/v*_s*"))
+    runs = sorted(d for d in out.glob("*/liggghts_matched_damped/v*_s*") if d.is_dir())   # not the runs' .log files
     assert runs
     for d in runs:
         meta = json.load(open(d / "meta.json"))
