@@ -111,6 +111,14 @@ def loading_mean(x, F, D, extent_D=LOADING_D):
     return float(F[m].mean()) if m.any() else float("nan")
 
 
+def box_window_means(rows, window):
+    """The box's window means of a run's force.csv rows (FORCE_COLUMNS + BOX_COLUMNS, as arrays), by
+    F_d's own window rule (steady_mean); the row-end momentum has none. drag.py's and
+    liggghts/run.py's meta.json `box_window_means`."""
+    n = len(FORCE_COLUMNS)
+    return {c: steady_mean(rows[:, 1], rows[:, n + j], rows[:, 11], window)[0] for j, c in enumerate(BOX_COLUMNS[:4])}
+
+
 def box_means(m):
     """The box's window means of a run (a run's meta.json, YADE's or LIGGGHTS'; NaN for runs written before it recorded
     them): the top layer's rise in d_p, the bed's z force on the top and bottom layers over the

@@ -25,7 +25,7 @@ import numpy as np
 from dragcore.files import write_json_atomic
 from dragcore.gitinfo import git_commit
 from dragcore.progress import Progress
-from dragcore.steady import BOX_COLUMNS, FORCE_COLUMNS, steady_mean
+from dragcore.steady import BOX_COLUMNS, FORCE_COLUMNS, box_window_means, steady_mean
 from liggghts import deck
 
 ROOT = deck.ROOT
@@ -180,8 +180,7 @@ def run(cfg_path, bed, stl, velocity, out, law, shift_dp=0.0, progress=True, ran
     if len(rows) < info["rows"]:  # x of a row is k * steps_per_row * dt * v: within half a step of k * interval
         sys.exit(f"error: the LIGGGHTS run stopped at x = {rows[-1, 1] if len(rows) else 0:.4g} m of {travel:.4g} m")
     Fbar, se, nb = steady_mean(rows[:, 1], rows[:, 2], rows[:, 11], window)
-    # the box's window means by F_d's window rule, as drag.py's meta.json
-    box = {c: steady_mean(rows[:, 1], rows[:, 12 + j], rows[:, 11], window)[0] for j, c in enumerate(BOX_COLUMNS[:4])}
+    box = box_window_means(rows, window)
     os.makedirs(out, exist_ok=True)
     tmp = os.path.join(out, "force.csv.part")
     with open(tmp, "w") as fh:

@@ -57,7 +57,7 @@ from dragcore import bedfile
 from dragcore.files import write_json_atomic
 from dragcore.intruder_contact import overlapping, read_ascii_stl
 from dragcore.progress import Progress
-from dragcore.steady import BOX_COLUMNS, FORCE_COLUMNS, steady_mean
+from dragcore.steady import BOX_COLUMNS, FORCE_COLUMNS, box_window_means, steady_mean
 from yade_scripts.common import O, bed_material, headless, law_functors, law_material, load_config, provenance
 from yade_scripts.contacts import MODES
 
@@ -647,9 +647,7 @@ class DragRun:
             sys.exit(f"error: the run stopped at x = {rows[-1, 1] if len(rows) else 0:.4g} m of {self.travel:.4g} m")
         Fbar, se, nb = steady_mean(rows[:, 1], rows[:, 2], rows[:, 11], self.window)
         particle_steps = len(self.sphere_ids) * (O.iter - self.iter0)
-        # the box's window means by F_d's own window rule (the row-end momentum has none)
-        box = {c: steady_mean(rows[:, 1], rows[:, 12 + j], rows[:, 11], self.window)[0]
-               for j, c in enumerate(BOX_COLUMNS[:4])}
+        box = box_window_means(rows, self.window)
         drive_wall = self.drive_wall_before + time.time() - self.wall0
         meta = {
             "config": self.cfg, "shape": self.shape_info, "stl": self.a.stl, "bed": self.a.bed,
