@@ -92,7 +92,7 @@ def imports(path):
     # the kept-data tools: the pipeline's config and the core
     ("kept", {"dragcore", "analysis", "kept"}),
     # the studies: the pipeline, the kept data, the core and the shapes (one-way: nothing imports them)
-    ("studies", {"numpy", "pandas", "matplotlib", "yaml", "dragcore", "analysis", "kept", "shapegen", "studies"}),
+    ("studies", {"numpy", "scipy", "pandas", "matplotlib", "yaml", "dragcore", "analysis", "kept", "shapegen", "studies"}),
 ])
 def test_layers_import_one_way(root, layer, allowed):
     import pathlib

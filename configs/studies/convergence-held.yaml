@@ -19,6 +19,8 @@ variants:
   - {name: free,     knob: pressure hold, value: "free surface (gravity only)", overrides: {drag.boundary: free}}
   - {name: E1e9,     knob: stiffness, value: "E = 1e9 Pa",       overrides: {material.young: 1.0e+9}}
   - {name: tile2x2,  knob: footprint, value: "2x2 tiles",        tiles: [2, 2]}
+  # is 2x2 the footprint's limit? (the rigid lid rises as a whole: its rise goes as 1/area)
+  - {name: tile3x3,  knob: footprint, value: "3x3 tiles",        tiles: [3, 3]}
   - {name: tall30,   knob: height,    value: "Lz = 30 d_p",      overrides: {bed.size_dp: [20, 14, 30]}}
   - {name: dt0.1,    knob: dt,        value: "0.1 sqrt(m/k)",   overrides: {drag.dt_fraction: 0.1}}
   # the starting solid fraction: a bed held at its pressure should forget it (prep friction 0.14:
