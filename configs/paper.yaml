@@ -59,8 +59,8 @@ drag:
   ramp_D: 0.0              # Section 2.1, constant velocity: an impulsive start (> 0: accelerate from rest, linearly in time, over this travel in D)
   settle_damping: 0.5      # project choice: Cundall damping of the settle phase (0 while driven)
   skin_dp: 0.05            # project choice: intruder-contact neighbour skin (cost only, not physics)
-  boundary: fixed          # Section 2.1: top and bottom layers fixed ("lid": the top layer held at bed.pressure instead; "pistons": each top-layer sphere held at its share; "free": no top layer)
-  lid_mass: 1.0            # project choice, boundary lid or pistons only: the top layer's inertia in units of the free bed's mass
+  boundary: fixed          # Section 2.1: top and bottom layers fixed ("lid": the top layer held at bed.pressure instead; "pistons": each top-layer sphere held at its share; "layer": each a free sphere at its share; "free": no top layer)
+  lid_mass: 1.0            # project choice, boundary lid, pistons or layer only: the top layer's inertia in units of the free bed's mass
   verlet_dist_dp: 0.05     # project choice: collider Verlet distance (cost only; YADE default 0.2375 = half r_min): docs/benchmarks.md
   start_x_dp: 5.0          # project choice: initial x of the intruder centroid
   vtk_at_D: []             # displacements (in D) at which to write VTK; empty = none

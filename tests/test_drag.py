@@ -286,16 +286,18 @@ def test_killed_run_leaves_nothing_finished_and_reruns(ci_inputs, tmp_path):
     assert (out / "meta.json").exists() and (out / "force.csv").exists()
 
 
-@pytest.mark.parametrize("boundary, at_rest_dp", [("lid", 0.01), ("pistons", 0.1)])
+@pytest.mark.parametrize("boundary, at_rest_dp", [("lid", 0.01), ("pistons", 0.1), ("layer", 0.02)])
 def test_a_held_top_layer_holds_the_pressure_at_rest_and_lets_the_bed_dilate(ci_inputs, tmp_path, boundary, at_rest_dp):
-    """drag.boundary lid (one rigid body) and pistons (each top-layer sphere on its own, at its
-    share of the load): at rest (settle) the top layer stays where the fixed layer was (a rigid lid
-    to 0.01 d_p; the pistons each find their own share's equilibrium on the soft ci grains, measured
-    0.06 d_p down on average); driven, the jammed bed dilates and lifts it (measured on ci at 1 m/s:
-    the lid 1.4 d_p, the pistons 0.44 d_p over 0.6 D, F_d 1-2 N against ~160-300 N with the fixed
-    layer; docs/pressure-held.md). The records balance the bed's momentum either way."""
+    """drag.boundary lid (one rigid body), pistons (each top-layer sphere at its share of the load,
+    along z only) and layer (each a free sphere at its share): at rest (settle) the top layer stays
+    where the fixed layer was (a rigid lid to 0.01 d_p; the pistons each find their own share's
+    equilibrium on the soft ci grains, measured 0.06 d_p down on average; the layer's spheres hold
+    each other up, measured 0.004 d_p); driven, the jammed bed dilates and lifts it (measured on ci
+    at 1 m/s, 2026-12-20: the lid 0.83 d_p, the pistons 0.26, the layer 0.56 over 0.6 D, F_d 2.5-2.8 N
+    against ~160-300 N with the fixed layer; docs/pressure-held.md). The records balance the bed's
+    momentum either way."""
     from analysis.config import resolve
-    cfg = resolve("ci", overrides={"drag.boundary": boundary, "drag.lid_mass": 0.1 if boundary == "pistons" else 1.0})
+    cfg = resolve("ci", overrides={"drag.boundary": boundary, "drag.lid_mass": 1.0 if boundary == "lid" else 0.1})
     p = tmp_path / "cfg.json"
     p.write_text(json.dumps(cfg))
     _, bed, shapes = ci_inputs
@@ -333,7 +335,7 @@ def _box_records_balance_the_bed(h, m, cfg, bed):
     assert implied == pytest.approx(weight, rel=0.01)
     summary = json.load(open(os.path.join(os.path.dirname(bed), "bed_summary.json")))
     assert h.phi_bed.iloc[0] == pytest.approx(summary["phi_interior"], abs=0.01)
-    if m["boundary"] in ("lid", "pistons"):        # the bed dilates: phi falls as the top layer rises
+    if m["boundary"] in ("lid", "pistons", "layer"):   # the bed dilates: phi falls as the top layer rises
         assert h.phi_bed.iloc[-1] < h.phi_bed.iloc[0]
 
 

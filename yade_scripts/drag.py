@@ -179,8 +179,11 @@ class DragRun:
         # p Lx Ly (a measured alternative to the paper's fixed layers: the bed may dilate);
         # "pistons": each top-layer sphere free along z alone and loaded by its share of p Lx Ly, so
         # the pressure is held locally, not by a rigid body over the whole footprint; "free": no top
-        # layer, the bed held by gravity alone (the limit without the confining pressure)
-        lid = cfg["drag"]["boundary"] in ("lid", "pistons")
+        # layer, the bed held by gravity alone (the limit without the confining pressure); "layer":
+        # each top-layer sphere free in every direction and loaded by its share, the layer's spheres
+        # touching each other and the bed (a granular top layer under local loads, not a brush)
+        lid = cfg["drag"]["boundary"] in ("lid", "pistons", "layer")
+        granular_top = cfg["drag"]["boundary"] == "layer"
         top = fixed & (pos[:, 2] > 0.5 * (z0 + z1))
         if cfg["drag"]["boundary"] == "free":
             keep = keep[~top[keep]]
@@ -189,7 +192,7 @@ class DragRun:
         for k in keep:
             b = utils.sphere(tuple(pos[k]), float(rad[k]), material=self._sphere_material(mat, rad[k]),
                              fixed=bool(fixed[k]) and not (lid and top[k]),
-                             mask=MASK_FIXED if fixed[k] else MASK_SPHERE)
+                             mask=MASK_FIXED if fixed[k] and not (granular_top and top[k]) else MASK_SPHERE)
             self.sphere_ids.append(O.bodies.append(b))
             if fixed[k]:
                 (self.top_ids if top[k] else self.bottom_ids).append(self.sphere_ids[-1])
@@ -199,18 +202,20 @@ class DragRun:
         self._box_geometry(pos, rad, fixed, top, keep, tris, Lx * Ly)
         self.lid = None
         self.pistons, self.piston_force = [], None
-        if cfg["drag"]["boundary"] == "pistons":
+        if cfg["drag"]["boundary"] in ("pistons", "layer"):
             # the same inertia in all as the lid's (drag.lid_mass times the free bed's mass), shared
-            # equally; each piston's weight stays its own sphere's, as the lid's
+            # equally; each piston's weight stays its own sphere's, as the lid's. A layer sphere
+            # rotates too: its moment of inertia follows its mass.
             self.pistons = list(lid_ids)
             m_each = cfg["drag"]["lid_mass"] * sum(O.bodies[i].state.mass for i in self.free_ids) / len(lid_ids)
             load = cfg["bed"]["pressure"] * Lx * Ly / len(lid_ids)
             self.piston_force, self.piston_z0 = {}, {}
             for i in lid_ids:
                 st = O.bodies[i].state
-                st.blockedDOFs = "xyXYZ"
+                st.blockedDOFs = "" if granular_top else "xyXYZ"
                 own = st.mass
                 st.mass = m_each
+                st.inertia = st.inertia * (m_each / own)
                 self.piston_force[i] = Vector3(0, 0, -load + (m_each - own) * cfg["gravity"])
                 O.forces.setPermF(i, self.piston_force[i])
                 self.piston_z0[i] = st.pos[2]
@@ -319,7 +324,7 @@ class DragRun:
         return rise, F_top, F_bottom, self.box_volume / (self.box_area * (self.box_h0 + rise))
 
     def top_rise(self):
-        """The top layer's rise (m): the lid's, the pistons' mean, 0 with a fixed layer."""
+        """The top layer's rise (m): the lid's, the pistons' (or layer spheres') mean, 0 with a fixed layer."""
         if self.pistons:
             return float(np.mean([O.bodies[i].state.pos[2] - self.piston_z0[i] for i in self.pistons]))
         return 0.0 if self.lid is None else O.bodies[self.lid].state.pos[2] - self.lid_z0
