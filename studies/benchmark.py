@@ -38,6 +38,9 @@ from dragcore import bedfile
 VELOCITY = 1.0
 MESHES = (0.2, 0.1, 0.05)
 VERLET = (0.025, 0.1, 0.2375)   # besides the profile's own drag.verlet_dist_dp
+# --verlet: the collider's Verlet distance and the contact's skin (d_p, set together) at each speed
+VERLET_VELOCITIES = (0.1, 1.0, 5.0)
+VERLET_DISTANCES = (0.0125, 0.025, 0.05, 0.1, 0.2)
 
 
 def machine():
@@ -74,18 +77,18 @@ def write_cfg(d, name, cfg):
     return path
 
 
-def plan(profile, d, steps, tiles, tiny):
+def plan(profile, d, steps, tiles, tiny, verlet=False):
     """[(case, bed label, threads, command, out_dir, result file)] for one repeat."""
     cfg = resolve(profile)
     bed = os.path.join(results_root(), profile, "bed", "bed.txt")
-    beds = {"default": bed} if tiny else {"default": bed, f"x{tiles[0]}x{tiles[1]}": tiled_bed(d, bed, *tiles)}
+    beds = {"default": bed} if tiny or verlet else {"default": bed, f"x{tiles[0]}x{tiles[1]}": tiled_bed(d, bed, *tiles)}
     base = write_cfg(d, "base", cfg)
     settle = "50" if tiny else "100"   # the cavity's first relaxation; the cost is measured after it
     cases = []
 
-    def yade_case(case, bedl, threads, cfgp, stl, contact, profile_step=False, pair=False):
+    def yade_case(case, bedl, threads, cfgp, stl, contact, profile_step=False, pair=False, v=VELOCITY):
         out = os.path.join(d, "runs", bedl, f"{case}_t{threads}")
-        cmd = solver.yade("yade_scripts/drag.py", [cfgp, beds[bedl], stl, VELOCITY, out, "--contact", contact,
+        cmd = solver.yade("yade_scripts/drag.py", [cfgp, beds[bedl], stl, v, out, "--contact", contact,
                                                    "--bench-steps", steps[bedl], "--settle-steps", settle], threads)
         if profile_step:
             cmd.append("--bench-profile")
@@ -94,6 +97,14 @@ def plan(profile, d, steps, tiles, tiny):
         cases.append((case, bedl, threads, cmd, out, "bench.json"))
 
     prof_mesh = cfg["intruder"]["mesh_dp"]
+    if verlet:
+        # the neighbour distances against the speed: the collider's Verlet distance and the single
+        # contact's skin together (both cost only, not physics), single contact at the profile's mesh
+        for v in VERLET_VELOCITIES:
+            for x in VERLET_DISTANCES:
+                c = write_cfg(d, f"dist{x:g}", resolve(profile, overrides={"drag.verlet_dist_dp": x, "drag.skin_dp": x}))
+                yade_case(f"single_v{v:g}_d{x:g}", "default", 1, c, sphere_stl(d, prof_mesh, cfg), "single", v=v)
+        return cfg, cases
     meshes = (prof_mesh,) if tiny else MESHES
     for bedl in beds:
         big = bedl != "default"
@@ -166,7 +177,8 @@ def read_case(case, bedl, threads, out, result, rep):
             "steps": m["steps"], "wall_s": m["wall_s"], "us_per_particle_step": m["us_per_particle_step"],
             "maxrss_MiB": m.get("peak_rss_MiB") or float("nan"), "intruder_s": eng["intruder"]["s"],
             "interaction_loop_s": eng["InteractionLoop"]["s"], "collider_s": eng["collider"]["s"],
-            "collider_runs": eng["collider"]["count"], "pairs": m["pairs"]}
+            "collider_runs": eng["collider"]["count"], "pairs": m["pairs"],
+            "rebuilds": m.get("rebuilds"), "interactions": m.get("interactions")}
 
 
 def table(rows):
@@ -223,6 +235,49 @@ def plot(path, med):
     save_figure(fig, path, dpi=120)
 
 
+def write_verlet(d, t, mach, profile, own, repeats):
+    """verlet.csv (every repeat), verlet_table.csv / .md (medians), verlet.png: the step's cost at each
+    speed against the neighbour distance, and the collider runs and contact-list rebuilds behind it."""
+    t["v"] = [float(c.split("_v")[1].split("_d")[0]) for c in t.case]
+    t["distance_dp"] = [float(c.split("_d")[-1]) for c in t.case]
+    med = t.groupby(["v", "distance_dp"]).agg(
+        us_per_particle_step=("us_per_particle_step", "median"), us_min=("us_per_particle_step", "min"),
+        us_max=("us_per_particle_step", "max"), collider_runs=("collider_runs", "median"),
+        rebuilds=("rebuilds", "median"), interactions=("interactions", "median"), pairs=("pairs", "median"),
+        steps=("steps", "first"), repeats=("repeat", "count")).reset_index()
+    ref = med[med.distance_dp == own].set_index("v").us_per_particle_step
+    med["cost_vs_own"] = [r.us_per_particle_step / ref.get(r.v, float("nan")) - 1 for r in med.itertuples()]
+    write_text_atomic(os.path.join(d, "verlet.csv"), t.to_csv(index=False))
+    write_text_atomic(os.path.join(d, "verlet_table.csv"), med.to_csv(index=False))
+    L = [f"# Neighbour distances against the speed, profile `{profile}`", "",
+         f"Machine: {mach['cpu']}, {mach['cores']} cores; YADE {mach['yade']}. Sphere intruder, single contact at "
+         f"the profile's mesh, one thread, {int(med.steps.iloc[0])} driven steps after a short settle, median of "
+         f"{repeats} repeat(s) (min-max). The distance is the collider's Verlet distance and the contact's skin "
+         f"together (d_p); the profile's own is {own:g}. Both are cost only: the lists are exact at any distance.", "",
+         "| v (m/s) | distance (d_p) | µs / particle-step | against the profile's | collider runs | list rebuilds | interactions | contact pairs listed |",
+         "|---|---|---|---|---|---|---|---|"]
+    for r in med.itertuples():
+        L.append(f"| {r.v:g} | {r.distance_dp:g} | {r.us_per_particle_step:.3g} [{r.us_min:.3g}-{r.us_max:.3g}] | "
+                 f"{r.cost_vs_own:+.0%} | {r.collider_runs:.0f} | {r.rebuilds:.0f} | {r.interactions:.0f} | {r.pairs:.0f} |")
+    best = med.loc[med.groupby("v").us_per_particle_step.idxmin()]
+    L += ["", "Cheapest distance per speed: " + "; ".join(
+        f"{r.v:g} m/s: {r.distance_dp:g} d_p ({r.cost_vs_own:+.0%} against {own:g})" for r in best.itertuples()) + ".", ""]
+    write_text_atomic(os.path.join(d, "verlet.md"), "\n".join(L))
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for v, g in med.groupby("v"):
+        ax.errorbar(g.distance_dp, g.us_per_particle_step, yerr=[g.us_per_particle_step - g.us_min, g.us_max - g.us_per_particle_step],
+                    fmt="o-", capsize=3, label=f"{v:g} m/s")
+    ax.axvline(own, color="grey", ls=":", label="profile's")
+    ax.set_xscale("log"); ax.set_xlabel("Verlet distance = skin (d_p)"); ax.set_ylabel("µs per particle-step")
+    ax.legend(fontsize=8); fig.tight_layout()
+    save_figure(fig, os.path.join(d, "verlet.png"))
+    print(open(os.path.join(d, "verlet.md")).read())
+    return 0
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description="the project's performance table")
     ap.add_argument("--profile", required=True)
@@ -231,6 +286,8 @@ def main(argv=None):
     ap.add_argument("--big-steps", type=int, default=300, help="driven steps on the tiled bed")
     ap.add_argument("--tiles", type=int, nargs=2, default=[2, 3], metavar=("NX", "NY"))
     ap.add_argument("--tiny", action="store_true", help="CI: one repeat of a few cases on the profile's bed")
+    ap.add_argument("--verlet", action="store_true",
+                    help="instead of the table: the neighbour distances (Verlet, skin) against the speed -> <out>/verlet/")
     ap.add_argument("--out")
     a = ap.parse_args(argv)
     for k in ("repeats", "steps", "big_steps"):
@@ -239,10 +296,12 @@ def main(argv=None):
     if min(a.tiles) < 1 or a.tiles[0] * a.tiles[1] < 2:
         sys.exit(f"error: --tiles {a.tiles} out of range (allowed: integers >= 1, at least 2 tiles)")
     d = a.out or os.path.join(results_root(), a.profile, "benchmark")
+    if a.verlet:
+        d = os.path.join(d, "verlet")
     os.makedirs(d, exist_ok=True)
     repeats = 1 if a.tiny else a.repeats
     steps = {"default": a.steps, f"x{a.tiles[0]}x{a.tiles[1]}": a.big_steps}
-    cfg, cases = plan(a.profile, d, steps, a.tiles, a.tiny)
+    cfg, cases = plan(a.profile, d, steps, a.tiles, a.tiny, a.verlet)
     rows, failed = [], 0
     total = len(cases) * repeats
     for rep in range(repeats):   # repeats outermost: a slow spell of the machine spreads over cases
@@ -267,8 +326,10 @@ def main(argv=None):
     if failed:
         sys.exit(f"error: {failed} benchmark runs failed (logs beside their folders under {d}/runs); "
                  "the table is not written")
-    t, med = table(rows)
     mach = machine()
+    if a.verlet:
+        return write_verlet(d, pd.DataFrame(rows), mach, a.profile, cfg["drag"]["verlet_dist_dp"], repeats)
+    t, med = table(rows)
     for name, frame in (("benchmark.csv", t), ("table.csv", med)):
         write_text_atomic(os.path.join(d, name), frame.to_csv(index=False))
     eng = []
