@@ -31,7 +31,7 @@ JOBS       ?= $(shell n=$$(( $$(nproc) / $(THREADS) )); [ $$n -ge 1 ] && echo $$
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:
 .SECONDARY:
-.PHONY: help setup setup-liggghts setup-slurm config shapes figure2 bed runs seed keep figure3 figures scenes noise test test-fast benchmark convergence mesh travel reference validate inbed clean
+.PHONY: help setup setup-liggghts setup-slurm config shapes figure2 bed runs seed keep figure3 figures scenes noise fields test test-fast benchmark convergence mesh travel reference validate inbed clean
 
 ## help: list the targets (default)
 help:
@@ -169,6 +169,11 @@ scenes: setup
 NOISE_FROM ?= $(R)
 noise: setup
 	$(PY) -m studies.noise --results $(NOISE_FROM) $(NOISE_ARGS)
+
+## fields: local fields around the intruder (solid fraction, velocity, stress; the drag by surface region and contact state; the box over the travel) from runs with field snapshots of the sphere and the roughest shape at 0.1, 1, 3 m/s (FIELDS_ARGS: e.g. --beside quick) -> results/<p>/fields/fields.md
+fields: config
+	@$(SUB) $(BED) $(STLS)
+	$(PY) -m studies.fields --profile $(PROFILE) --jobs $(JOBS) $(FIELDS_ARGS)
 
 ## benchmark: the performance table (bed alone, sphere body, single contact at 0.2/0.1/0.05 d_p, raw facets, LIGGGHTS; default and tiled bed; 1-2 threads) -> results/<p>/benchmark/table.md
 benchmark: config setup-liggghts

@@ -127,6 +127,7 @@ def closest_point_on_triangles(p, a, b, c, interior=False):
 
 PATCH_ANGLE = 45.0  # deg: triangles whose normals differ more belong to distinct patches (a crease)
 MAX_PATCHES = 4     # patches per sphere; pairs beyond are counted in `dropped_pairs`
+NO_CONTACTS = (np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0, int), np.zeros(0, bool))
 
 
 class SurfaceContact:
@@ -317,6 +318,7 @@ class SurfaceContact:
         if k.size == 0:
             self.state = {}
             self.contacts_last = 0
+            self.last_contacts = NO_CONTACTS
             return k, np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(3), np.zeros(3)
         r = self.r_near
         rr = r[k]; p = rel[k]
@@ -365,7 +367,7 @@ class SurfaceContact:
         Fs -= (ks * dt)[:, None] * vt
         cap = L["friction"] * fn
         mag = np.linalg.norm(Fs, axis=1)
-        over = mag > cap
+        over = over_s = mag > cap
         Fs[over] *= (cap[over] / mag[over])[:, None]
         Fs_applied = Fs
         if hertz and beta > 0:   # Mindlin's shear dashpot, only while sticking; the history keeps the elastic part
@@ -382,6 +384,9 @@ class SurfaceContact:
         Fc = fn[:, None] * n + Fs_applied
         Tc = cross(-arm, Fc) + M
         cpt = p - arm                                     # contact point in the intruder frame
+        # this step's contacts, for field snapshots: point, outward normal, force on the intruder,
+        # the listed sphere, sliding (the tangential force at its Coulomb cap)
+        self.last_contacts = (cpt, n, -Fc, self.near[k], over_s)
         Fint = -Fc.sum(0)
         Tint = (cross(cpt, -Fc) - M).sum(0)
         idx, inv = np.unique(k, return_inverse=True)      # one total per sphere

@@ -15,7 +15,7 @@ import math
 import numpy as np
 from yade import wrapper
 
-from dragcore.intruder_contact import SurfaceContact
+from dragcore.intruder_contact import NO_CONTACTS, SurfaceContact
 from yade_scripts.common import O, law_material, rolling_alpha
 
 FACET_SUM_EVERY = 10  # raw-facet mode: Python sum over thousands of facets, every 10th step only
@@ -33,6 +33,11 @@ class IntruderContact:
 
     def __init__(self, run):
         self.run = run
+
+    def contacts(self, xi):
+        """The intruder's contacts now, for field snapshots: (points relative to xi, outward normals,
+        forces on the intruder, sphere body ids, sliding flags); none in a mode that does not say."""
+        return NO_CONTACTS
 
     def proxy(self, cfg, law_name, r_bound):
         """(material, radius) of the sphere that moves with the intruder: zero stiffness, radius
@@ -120,6 +125,9 @@ class SingleSurface(IntruderContact):
             O.forces.addF(near[k], f); O.forces.addT(near[k], t)
         return Fint, Tint, sc.contacts_last, sample
 
+    def contacts(self, xi):
+        return getattr(self.surface, "last_contacts", NO_CONTACTS)
+
     def checkpoint_state(self):
         return self.surface   # the spring histories and counters travel with it
 
@@ -151,6 +159,24 @@ class SphereBody(IntruderContact):
         nc = sum(1 for i in O.bodies[p].intrs() if i.isReal and i.phys.normalForce.norm() > 0) \
             if sample and driven else 0
         return F, T, nc, sample
+
+    def contacts(self, xi):
+        # YADE's law applies -(Fn + Fs) to id1 and its opposite to id2; the normal points id1 -> id2
+        p, mu = self.run.proxy, self.run.cfg["material"]["friction"]
+        pts, nrm, frc, ids, slide = [], [], [], [], []
+        for i in O.bodies[p].intrs():
+            if not i.isReal or i.phys.normalForce.squaredNorm() == 0.0:
+                continue
+            sign = 1.0 if i.id1 == p else -1.0
+            f = -(i.phys.normalForce + i.phys.shearForce) * sign
+            n = i.geom.normal * sign
+            c = i.geom.contactPoint
+            pts.append((c[0] - xi[0], c[1] - xi[1], c[2] - xi[2])); nrm.append((n[0], n[1], n[2]))
+            frc.append((f[0], f[1], f[2])); ids.append(i.id2 if i.id1 == p else i.id1)
+            slide.append(i.phys.shearForce.norm() >= (1 - 1e-9) * mu * i.phys.normalForce.norm())
+        if not ids:
+            return NO_CONTACTS
+        return (np.array(pts), np.array(nrm), np.array(frc), np.array(ids, int), np.array(slide, bool))
 
 
 class RawFacets(IntruderContact):

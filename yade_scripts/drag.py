@@ -80,7 +80,7 @@ ENERGY_WATCHDOG = 10.0
 
 
 # the Python side of a driven run that a checkpoint carries (YADE's scene carries the rest)
-PY_STATE = ("phase", "t_drive", "acc", "acc_n", "acc_s", "acc_c", "acc_ke", "acc_box", "rows", "next_record", "vtk_at",
+PY_STATE = ("phase", "t_drive", "acc", "acc_n", "acc_s", "acc_c", "acc_ke", "acc_box", "rows", "next_record", "vtk_at", "fields_at",
             "work", "ke0", "iter0", "end_iter", "wall_before", "drive_wall_before", "resumed")
 
 
@@ -96,7 +96,10 @@ def parse(argv):
     ap.add_argument("--bench-steps", type=int)
     ap.add_argument("--settle-steps", type=int)
     ap.add_argument("--bench-profile", action="store_true")
+    ap.add_argument("--fields-every-D", type=float, default=0.0)
     a = ap.parse_args(argv)
+    if not (math.isfinite(a.fields_every_D) and 0 <= a.fields_every_D <= 10):
+        sys.exit(f"error: --fields-every-D {a.fields_every_D!r} is out of range (allowed: 0 < x <= 10 D; 0 = no field snapshots)")
     try:
         a.velocity = float(a.velocity)
     except ValueError:
@@ -281,6 +284,12 @@ class DragRun:
         self.rows = []
         self.next_record = self.interval
         self.vtk_at = sorted(x * self.D for x in cfg["drag"]["vtk_at_D"])  # snapshots for ParaView
+        # field snapshots (--fields-every-D): evenly through the steady window, its ends included
+        self.fields_at = []
+        if self.a.fields_every_D > 0:
+            w0, w1 = self.window
+            n = int(math.floor((w1 - w0) / (self.a.fields_every_D * self.D) + 1e-9))
+            self.fields_at = [w0 + k * self.a.fields_every_D * self.D for k in range(n + 1)]
         self.tris = tris
         self.wall0 = None
         self.failed = None
@@ -411,6 +420,16 @@ class DragRun:
                                   f"N m g d_p ({self.ke_scale:.3g} J): {self._dt_text()}")
             self.acc_s += 1; self.acc_c += nc; self.acc_ke += ke
         x = self.travelled()
+        # snapshots before the row: the last row pauses the scene, and the run's end must not
+        # race a file still being written from this step
+        while self.vtk_at and x >= self.vtk_at[0] - 1e-12:
+            self.write_vtk(self.vtk_at.pop(0), xi)
+        if self.fields_at and x >= self.fields_at[0] - 1e-12:
+            self.fields_at.pop(0)
+            from yade_scripts import snapshots
+            d = os.path.join(self.out, "fields")
+            os.makedirs(d, exist_ok=True)
+            snapshots.write(os.path.join(d, f"snap-{int(round(1000 * x / self.D)):05d}.npz"), self, xi, x, u, F)
         if x >= self.next_record - 1e-12:
             n, ns = self.acc_n, self.acc_s
             Fm, Tm = self.acc[:3] / n, self.acc[3:6] / n
@@ -427,8 +446,6 @@ class DragRun:
             elif self.checkpoint_s and time.time() - self.last_checkpoint > self.checkpoint_s:
                 self.want_checkpoint = True   # written by run() once this step is complete
                 O.pause()
-        while self.vtk_at and x >= self.vtk_at[0] - 1e-12:
-            self.write_vtk(self.vtk_at.pop(0), xi)
 
     def profiled_step(self):
         self._prof.enable()
@@ -532,7 +549,8 @@ class DragRun:
         with open(os.path.join(d, "python.pickle"), "rb") as fh:
             state = pickle.load(fh)
         for k in PY_STATE:
-            setattr(self, k, state[k])
+            if k in state:   # a checkpoint of older code lacks the later keys: they keep their built values
+                setattr(self, k, state[k])
         self.mode.restore(state["contact"])
         self.resumed += 1
         self.dt = O.dt
@@ -664,6 +682,7 @@ class DragRun:
             "us_per_particle_step": 1e6 * drive_wall / max(particle_steps, 1),
             "F_d_mean": Fbar, "F_d_stderr": se, "F_d_blocks": nb, "window": self.window, "travel": self.travel,
             "boundary": self.cfg["drag"]["boundary"], "box_window_means": box, "cell": list(self.cell),
+            "fields_every_D": self.a.fields_every_D,
             "lid_rise_dp": self.lid_rise_dp(), "resumed_from_checkpoint": self.resumed,
             # the collider's proxy (the sphere body itself in `sphere` mode) as YADE moved it, against
             # the record's x (the imposed schedule): the schedule's kinematics as integrated
