@@ -31,7 +31,7 @@ JOBS       ?= $(shell n=$$(( $$(nproc) / $(THREADS) )); [ $$n -ge 1 ] && echo $$
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:
 .SECONDARY:
-.PHONY: help setup setup-liggghts setup-slurm config shapes figure2 bed runs seed keep figure3 figures scenes noise fields test test-fast benchmark convergence mesh travel reference validate inbed clean
+.PHONY: help setup setup-liggghts setup-slurm config shapes figure2 bed runs seed keep figure3 figures scenes noise fields paperscene test test-fast benchmark convergence mesh travel reference validate inbed clean
 
 ## help: list the targets (default)
 help:
@@ -174,6 +174,11 @@ noise: setup
 fields: config
 	@$(SUB) $(BED) $(STLS)
 	$(PY) -m studies.fields --profile $(PROFILE) --jobs $(JOBS) $(FIELDS_ARGS)
+
+## paperscene: the paper's claims in its own box from the kept LIGGGHTS references (PAPER_STUDIES: kept study folders) -> reference/paperscene/summary.md
+PAPER_STUDIES ?= reference/paper_sphere_norolldamp $(wildcard reference/paper_rough_norolldamp)
+paperscene: setup
+	$(PY) -m studies.paperscene $(foreach s,$(PAPER_STUDIES),--study $(s)) --out reference/paperscene
 
 ## benchmark: the performance table (bed alone, sphere body, single contact at 0.2/0.1/0.05 d_p, raw facets, LIGGGHTS; default and tiled bed; 1-2 threads) -> results/<p>/benchmark/table.md
 benchmark: config setup-liggghts

@@ -1,0 +1,206 @@
+"""The paper's claims in the paper's own scene, from the kept LIGGGHTS reference studies.
+
+    python -m studies.paperscene --study reference/paper_sphere_norolldamp [--study DIR ...] [--out DIR]
+
+Each DIR is a kept reference study (studies/reference.py --keep: study.yaml, summary.csv, runs/):
+the paper's box (60 x 50 x 30 d_p, fixed layers, Table 1, dt 1e-7 s) for one shape. From their
+points: F_d(v) with its error bars; the Eq. 3 fit above 1 m/s with F_0 the 1 m/s point (the
+scene has no point below it: stated as such), its R^2 and the local exponent d ln(F_d - F_0) / d ln v
+between neighbouring velocities (2 in a quadratic regime); C_d against Fr; the shape effect at each
+common velocity in combined SE; the box's layer loads over p Lx Ly where the runs recorded them.
+Written to --out (default results/paper/paperscene/): summary.md, whose claims table has the form
+and claim texts of analysis.figures' summary.md (so that `python -m studies.scenes` sets it beside
+the default's and the held scene's), paperscene.csv and paperscene.png.
+"""
+import argparse
+import json
+import math
+import os
+import sys
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from analysis import fits
+from analysis.config import ConfigError, resolve, results_root
+from analysis.plotting import save_figure, shape_style
+from dragcore.files import write_text_atomic
+from dragcore.names import parse_shape_name
+from dragcore.steady import box_means
+
+F0_AT = 1.0      # m/s: the scene's slowest point, F_0 of Eq. 3
+
+
+def projected_area(shape, cfg, study_name):
+    """A_p of the shape: pi R_eq^2 for the sphere, else its sidecar's (the reference's own mesh, or
+    the profile's `make shapes`)."""
+    if shape == "sphere":
+        return math.pi * cfg["derived"]["R_eq"] ** 2
+    for d in (os.path.join(results_root(), "paper", "reference", study_name, "shapes"),
+              os.path.join(results_root(), "paper", "shapes")):
+        if os.path.isdir(d):
+            for f in sorted(os.listdir(d)):
+                if f.startswith(shape) and f.endswith(".json"):
+                    side = json.load(open(os.path.join(d, f)))
+                    if side.get("A_p"):
+                        return float(side["A_p"])
+    sys.exit(f"error: no A_p for shape {shape!r}: make shapes PROFILE=paper writes its sidecar")
+
+
+def load_study(d):
+    for f in ("study.yaml", "summary.csv"):
+        if not os.path.isfile(os.path.join(d, f)):
+            sys.exit(f"error: {d} is not a kept reference study (no {f}; studies.reference --keep writes it)")
+    study = yaml.safe_load(open(os.path.join(d, "study.yaml")))
+    try:
+        cfg = resolve(study["profile"], overrides=study.get("overrides"))
+    except ConfigError as e:
+        sys.exit(f"error: {d}/study.yaml: {e}")
+    shape = study.get("shape", "sphere")
+    t = pd.read_csv(os.path.join(d, "summary.csv"))
+    A_p = projected_area(shape, cfg, study["name"])
+    rows = []
+    for r in t.itertuples():
+        box = {}
+        for run in sorted(os.listdir(os.path.join(d, "runs"))):
+            if run.startswith(f"v{r.velocity:g}_"):
+                m = json.load(open(os.path.join(d, "runs", run, "meta.json")))
+                if m.get("box_window_means"):
+                    box = box_means(m)
+        rows.append({"shape": shape, "D_f": parse_shape_name(shape)[0], "R_r": parse_shape_name(shape)[1] or 0.0,
+                     "v": float(r.velocity), "n": int(r.n), "F_d": float(r.F_d), "F_d_se": float(r.F_d_se),
+                     "se_kind": r.se_kind, "steady": int(r.not_steady) == 0, "A_p": A_p,
+                     "wall_time_s": float(r.wall_time_s), "study": study["name"],
+                     "F_top_over_pA": box.get("F_top_over_pA", math.nan), "F_bottom_over_pA": box.get("F_bottom_over_pA", math.nan)})
+    return cfg, pd.DataFrame(rows).sort_values("v")
+
+
+def eq3(g):
+    """Eq. 3 above F0_AT with F_0 the F0_AT point: (alpha2, sigma, R^2) or None."""
+    at = g[np.isclose(g.v, F0_AT)]
+    up = g[g.v > F0_AT + 1e-9]
+    if at.empty or len(up) < 2:
+        return None
+    a, s, r2, _ = fits.fit_prefactor(up.v, up.F_d, up.F_d_se, float(at.F_d.iloc[0]), float(at.F_d_se.iloc[0]), 2)
+    return a, s, r2
+
+
+def exponents(g):
+    """[(v_lo, v_hi, d ln(F_d - F_0) / d ln v)] between neighbouring velocities above F0_AT."""
+    at = g[np.isclose(g.v, F0_AT)]
+    if at.empty:
+        return []
+    F0 = float(at.F_d.iloc[0])
+    up = g[g.v > F0_AT + 1e-9].sort_values("v")
+    out = []
+    for (v1, f1), (v2, f2) in zip(zip(up.v, up.F_d), list(zip(up.v, up.F_d))[1:]):
+        if f1 > F0 and f2 > F0:
+            out.append((v1, v2, math.log((f2 - F0) / (f1 - F0)) / math.log(v2 / v1)))
+    return out
+
+
+def yn(b):
+    return "n/a" if b is None else ("yes" if b else "**no**")
+
+
+def summary(cfg, t, studies):
+    rho, phi, g = cfg["material"]["density"], cfg["bed"]["phi"], cfg["gravity"]
+    t = t.copy()
+    t["C_d"] = fits.drag_coefficient(t.F_d, t.v, t.A_p, rho, phi)
+    t["Fr"] = fits.froude(t.v, g, cfg["derived"]["R_eq"])
+    L = ["# Summary - the paper's scene (LIGGGHTS, kept references)", "",
+         "Studies: " + ", ".join(f"`{s}`" for s in studies) + ". The paper's box (60 x 50 x 30 d_p, top and bottom "
+         "layers fixed, Table 1, dt 1e-7 s), the law without the rolling dashpot (Eq. 1's beta_r has no value in "
+         f"the paper). F_0 of Eq. 3 is the {F0_AT:g} m/s point: this scene has no point below it, so Eq. 2 and the "
+         "linear range are not measured here.", ""]
+    one = t[t.n < 2]
+    L.append(f"{len(one)} of {len(t)} points have one realisation: their error bar is that run's block SE, which "
+             "understates the spread between realisations (several times on the small beds, docs/convergence.md).")
+    L += ["", "| claim (paper) | this profile | agrees? |", "|---|---|---|",
+          "| linear then quadratic, transition near 1 m/s | no point below 1 m/s in this scene | n/a |"]
+    fitted, r2s, expo = [], [], []
+    for s, gg in t.groupby("shape", sort=False):
+        f = eq3(gg)
+        if f:
+            fitted.append((s, f)); r2s.append(f[2])
+        expo += [(s,) + e for e in exponents(gg)]
+    if r2s:
+        L.append(f"| R^2 > 0.98 in all fits | Eq. 3 above {F0_AT:g} m/s: " + ", ".join(
+            f"{s} R^2 = {f[2]:.3f}" for s, f in fitted) + f" | {yn(bool(min(r2s) > 0.98))} |")
+    else:
+        L.append("| R^2 > 0.98 in all fits | fewer than two points above 1 m/s | n/a |")
+    if expo:
+        quad = all(1.6 <= e[3] <= 2.4 for e in expo)
+        L.append("| quadratic above 1 m/s (exponent of F_d - F_0 near 2) | " + ", ".join(
+            f"{s} {a:g}-{b:g} m/s: {e:.2f}" for s, a, b, e in expo) + f" | {yn(quad)} (1.6-2.4) |")
+    ex = t[(t.D_f == 2.6) & (t.R_r == 0.2)].set_index("v")
+    sp = t[t["shape"] == "sphere"].set_index("v")
+    vs = sorted(set(ex.index) & set(sp.index))
+    if vs:
+        z = [(ex.F_d[v] - sp.F_d[v]) / math.hypot(ex.F_d_se[v], sp.F_d_se[v]) for v in vs]
+        L.append("| the rough shape drags more than the sphere, resolved (> 3 combined SE) at every velocity | " + ", ".join(
+            f"{v:g} m/s: {ex.F_d[v] - sp.F_d[v]:+.3g} N ({zz:+.1f} SE)" for v, zz in zip(vs, z)) + f" | {yn(all(zz > 3 for zz in z))} |")
+    else:
+        L.append("| the rough shape drags more than the sphere, resolved (> 3 combined SE) at every velocity | "
+                 "the rough shape is not run in this scene yet | n/a |")
+    hi = t[t.Fr >= 10]
+    L.append(f"| C_d levels above Fr ~ 10 | C_d range above Fr 10: {hi.C_d.min():.3g} to {hi.C_d.max():.3g} | see paperscene.png |"
+             if len(hi) >= 2 else "| C_d levels above Fr ~ 10 | too few points above Fr = 10 | n/a |")
+    L += ["", "| shape | v (m/s) | n | F_d (N) | SE (N) | SE from | C_d | Fr | F_top / p Lx Ly | F_bottom / p Lx Ly |",
+          "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in t.itertuples():
+        L.append(f"| {r.shape} | {r.v:g} | {r.n} | {r.F_d:.4g} | {r.F_d_se:.2g} | {r.se_kind} | {r.C_d:.3g} | {r.Fr:.3g} | "
+                 f"{r.F_top_over_pA:.3g} | {r.F_bottom_over_pA:.3g} |".replace("nan", "–"))
+    for s, f in fitted:
+        L.append("")
+        L.append(f"Eq. 3 for {s}: alpha_2 = {f[0]:.4g} ± {f[1]:.2g} N s^2/m^2 (F_0 = the {F0_AT:g} m/s point), R^2 = {f[2]:.4f}.")
+    L.append("")
+    return "\n".join(L), t
+
+
+def figure(t, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+    for s, g in t.groupby("shape", sort=False):
+        st = shape_style(s)
+        ax[0].errorbar(g.v, g.F_d, yerr=g.F_d_se, fmt=st["marker"], color=st["color"], capsize=3, label=st["label"])
+        f = eq3(g)
+        if f:
+            at = float(g[np.isclose(g.v, F0_AT)].F_d.iloc[0])
+            vv = np.linspace(F0_AT, g.v.max(), 100)
+            ax[0].plot(vv, at + f[0] * vv ** 2, ":", color=st["color"], label=f"Eq. 3, R^2 {f[2]:.3f}")
+        ax[1].loglog(g.Fr, g.C_d, st["marker"] + "-", color=st["color"], label=st["label"])
+    ax[0].set_xscale("log"); ax[0].set_yscale("log")
+    ax[0].set_xlabel("v (m/s)"); ax[0].set_ylabel("F_d (N)"); ax[0].legend(fontsize=7)
+    ax[0].set_title("(a) the paper's scene: F_d(v)", fontsize=9)
+    ax[1].set_xlabel("Fr"); ax[1].set_ylabel("C_d"); ax[1].set_title("(b) C_d against Fr", fontsize=9)
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--study", action="append", required=True)
+    ap.add_argument("--out")
+    a = ap.parse_args(argv)
+    cfg, parts = None, []
+    for d in a.study:
+        c, t = load_study(d)
+        cfg = cfg or c
+        parts.append(t)
+    t = pd.concat(parts, ignore_index=True)
+    text, t = summary(cfg, t, [os.path.basename(os.path.normpath(d)) for d in a.study])
+    out = a.out or os.path.join(results_root(), "paper", "paperscene")
+    os.makedirs(out, exist_ok=True)
+    write_text_atomic(os.path.join(out, "summary.md"), text)
+    write_text_atomic(os.path.join(out, "paperscene.csv"), t.to_csv(index=False))
+    figure(t, os.path.join(out, "paperscene.png"))
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

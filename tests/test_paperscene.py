@@ -1,0 +1,73 @@
+"""studies.paperscene: the paper's claims in its own scene from kept reference studies, judged on
+drag laws whose answer is known (an exact quadratic above 1 m/s, and a linear law)."""
+import json
+import math
+
+import pandas as pd
+import pytest
+import yaml
+
+from studies import paperscene
+
+
+def _study(tmp_path, name, F, shape="sphere"):
+    d = tmp_path / name
+    (d / "runs").mkdir(parents=True)
+    (d / "study.yaml").write_text(yaml.safe_dump({"name": name, "profile": "paper", "shape": shape,
+                                                  "overrides": {"drag.travel_D": 1.2, "drag.window_D": [0.4, 1.2]}}))
+    rows = ["velocity,n,F_d,F_d_se,se_kind,not_steady,particles,wall_time_s,us_per_particle_step"]
+    for v, f in F.items():
+        rows.append(f"{v},1,{f},{0.01 * f},one run's block SE (understates the spread),0,100,10.0,0.2")
+        (d / "runs" / f"v{v:g}_x0").mkdir()
+        (d / "runs" / f"v{v:g}_x0" / "meta.json").write_text(json.dumps({"F_d_mean": f}))
+    (d / "summary.csv").write_text("\n".join(rows) + "\n")
+    return str(d)
+
+
+def test_an_exact_eq3_above_1_m_s_is_judged_quadratic(tmp_path):
+    # F = F_0 + a2 v^2 above 1 m/s, F_0 the 1 m/s point: the fit returns a2 and R^2 = 1, the local
+    # exponents of F - F_0 are 2
+    F0, a2 = 500.0, 60.0
+    F = {1.0: F0, **{v: F0 + a2 * v ** 2 for v in (3.0, 5.0, 10.0)}}
+    cfg, t = paperscene.load_study(_study(tmp_path, "quad", F))
+    a, s, r2 = paperscene.eq3(t)
+    assert a == pytest.approx(a2, rel=1e-9) and r2 == pytest.approx(1.0)
+    assert [e[2] for e in paperscene.exponents(t)] == pytest.approx([2.0, 2.0])
+    text, _ = paperscene.summary(cfg, t, ["quad"])
+    assert "| yes (1.6-2.4) |" in text
+    assert "no point below 1 m/s" in text and "is not run in this scene yet" in text
+
+
+def test_a_linear_law_is_not_quadratic(tmp_path):
+    # F - F_0 = 200 (v - 1): the exponent between v1 and v2 is ln((v2 - 1) / (v1 - 1)) / ln(v2 / v1)
+    cfg, t = paperscene.load_study(_study(tmp_path, "lin", {v: 500.0 + 200.0 * (v - 1) for v in (1.0, 3.0, 5.0, 10.0)}))
+    want = [math.log(4 / 2) / math.log(5 / 3), math.log(9 / 4) / math.log(10 / 5)]
+    assert [e[2] for e in paperscene.exponents(t)] == pytest.approx(want)
+    text, _ = paperscene.summary(cfg, t, ["lin"])
+    assert "| **no** (1.6-2.4) |" in text
+
+
+def test_the_shape_effect_is_judged_in_combined_se(tmp_path, monkeypatch):
+    monkeypatch.setenv("INTRUDER_RESULTS", str(tmp_path / "results"))
+    side = tmp_path / "results" / "paper" / "shapes"
+    side.mkdir(parents=True)
+    (side / "df2.6_rr0.2_s1.json").write_text(json.dumps({"A_p": 4e-4}))
+    cfg, ts = paperscene.load_study(_study(tmp_path, "s", {1.0: 100.0, 3.0: 300.0}))
+    _, tr = paperscene.load_study(_study(tmp_path, "r", {1.0: 101.0, 3.0: 400.0}, shape="df2.6_rr0.2_s1"))
+    assert ts.A_p.iloc[0] == pytest.approx(math.pi * cfg["derived"]["R_eq"] ** 2) and tr.A_p.iloc[0] == 4e-4
+    text, _ = paperscene.summary(cfg, pd.concat([ts, tr]), ["s", "r"])
+    # SEs are 1 % of F: 1 m/s +1 N over hypot(1, 1.01) = +0.7 SE, 3 m/s +100 N over 5 N = +20 SE
+    assert "1 m/s: +1 N (+0.7 SE), 3 m/s: +100 N (+20.0 SE) | **no** |" in text
+
+
+def test_a_rough_shape_without_its_area_is_refused(tmp_path, monkeypatch):
+    monkeypatch.setenv("INTRUDER_RESULTS", str(tmp_path / "results"))
+    with pytest.raises(SystemExit) as e:
+        paperscene.load_study(_study(tmp_path, "r", {1.0: 101.0}, shape="df2.6_rr0.2_s1"))
+    assert "no A_p" in str(e.value)
+
+
+def test_a_folder_that_is_no_kept_study_is_refused(tmp_path):
+    with pytest.raises(SystemExit) as e:
+        paperscene.main(["--study", str(tmp_path)])
+    assert "not a kept reference study" in str(e.value)
