@@ -176,7 +176,7 @@ fields: config
 	$(PY) -m studies.fields --profile $(PROFILE) --jobs $(JOBS) $(FIELDS_ARGS)
 
 ## paperscene: the paper's claims in its own box from the kept LIGGGHTS references (PAPER_STUDIES: kept study folders) -> reference/paperscene/summary.md
-PAPER_STUDIES ?= reference/paper_sphere_norolldamp $(wildcard reference/paper_rough_norolldamp)
+PAPER_STUDIES ?= reference/paper_sphere_norolldamp $(wildcard reference/paper_df2.6_rr0.2_norolldamp)
 paperscene: setup
 	$(PY) -m studies.paperscene $(foreach s,$(PAPER_STUDIES),--study $(s)) --out reference/paperscene
 
