@@ -302,12 +302,26 @@ def test_a_held_top_layer_holds_the_pressure_at_rest_and_lets_the_bed_dilate(ci_
     p.write_text(json.dumps(cfg))
     _, bed, shapes = ci_inputs
     out = tmp_path / "lid"
-    run_yade(["yade_scripts/drag.py", p, bed, os.path.join(shapes, "sphere.stl"), "1.0", out, "--contact", "sphere"])
+    run_yade(["yade_scripts/drag.py", p, bed, os.path.join(shapes, "sphere.stl"), "1.0", out, "--contact", "sphere",
+              "--fields-every-D", "0.2"])
     m = json.load(open(out / "meta.json"))
     assert m["boundary"] == boundary
     assert m["lid_rise_dp"] > 0.1
     h = pd.read_csv(out / "force.csv")
     assert h.lid_rise.iloc[-1] / cfg["bed"]["d_p"] == pytest.approx(m["lid_rise_dp"], abs=0.05)
+    # the rise against the spheres themselves: the top layer's mean height in each field snapshot
+    # (every sphere's own position) less its mean height in bed.txt, beside the row at that travel
+    # (a row is a mean over its interval, the snapshot an instant: measured apart by <= 0.007 d_p)
+    from analysis.fields import load_snapshots
+    (_, _, z0, z1), spheres = bedfile.read_bed(bed)
+    sb = np.array(spheres)
+    top0 = sb[(sb[:, 4] == 1) & (sb[:, 2] > 0.5 * (z0 + z1)), 2].mean()
+    snaps = load_snapshots(str(out))
+    assert len(snaps) >= 2
+    for sn in snaps:
+        rise = sn["pos"][sn["kind"] == 2, 2].mean() - top0
+        row = h.iloc[(h.x - float(sn["x"])).abs().argmin()]
+        assert rise / cfg["bed"]["d_p"] == pytest.approx(row.lid_rise / cfg["bed"]["d_p"], abs=0.015)
     _box_records_balance_the_bed(h, m, cfg, bed)
     settle = tmp_path / "settle"   # the same scene, the intruder at rest for the whole settle only
     run_yade(["yade_scripts/drag.py", p, bed, os.path.join(shapes, "sphere.stl"), "0.001", settle, "--contact", "sphere",
