@@ -160,14 +160,15 @@ def averaged_plane(snaps, which, h, w, z_range):
 def decay_length(u, speed, R, d_p, v, floor=1e-3):
     """The disturbance's e-folding length ahead of the intruder: a straight line through
     ln(speed / v) against the distance from the surface s = u - R, over s in [d_p / 2, where
-    speed / v first falls below `floor`). NaN with fewer than three points."""
+    speed / v first falls below `floor`). NaN with fewer than three points, or when the speed does
+    not fall by a factor e over the range (no decay within the cell: a plug, as in a jammed bed)."""
     s = u - R
     ok = (s >= 0.5 * d_p) & np.isfinite(speed)
     s, y = s[ok], speed[ok] / v
     if len(y) and (y < floor).any():
         cut = np.argmax(y < floor)
         s, y = s[:cut], y[:cut]
-    if len(s) < 3 or np.any(y <= 0):
+    if len(s) < 3 or np.any(y <= 0) or y[-1] > y[0] / math.e:
         return math.nan
     slope = np.polyfit(s, np.log(y), 1)[0]
     return -1.0 / slope if slope < 0 else math.nan

@@ -97,6 +97,8 @@ def test_the_decay_length_of_an_exponential():
     R, lam, v = 2.5, 3.25, 1.5
     speed = v * 0.8 * np.exp(-(u - R) / lam)
     assert F.decay_length(u, speed, R, 1.0, v) == pytest.approx(lam, rel=1e-6)
+    # a plug (the speed hardly falls over the cell) has no decay length
+    assert math.isnan(F.decay_length(u, v * (1 - 0.01 * u), R, 1.0, v))
 
 
 def test_a_plane_is_in_the_intruder_frame():
