@@ -119,19 +119,27 @@ def box_window_means(rows, window):
     return {c: steady_mean(rows[:, 1], rows[:, n + j], rows[:, 11], window)[0] for j, c in enumerate(BOX_COLUMNS[:4])}
 
 
+def confining_load(m):
+    """p Lx Ly of a run (its meta.json): the load the top layer carries at rest, over the run's own
+    cell (a tiled bed's is nx x ny the config's: meta.json's, else its bed file's header); NaN
+    when the run does not say."""
+    try:
+        Lx, Ly = (m.get("cell") or bedfile.read_cell(m["bed"]))[:2]
+        return (m.get("config") or {})["bed"]["pressure"] * Lx * Ly
+    except (KeyError, IndexError, TypeError, OSError, ValueError):
+        return math.nan
+
+
 def box_means(m):
     """The box's window means of a run (a run's meta.json, YADE's or LIGGGHTS'; NaN for runs written before it recorded
     them): the top layer's rise in d_p, the bed's z force on the top and bottom layers over the
     confining load p Lx Ly, the bed's mean solid fraction."""
     b = m.get("box_window_means") or {}
-    cfg = m.get("config") or {}
+    load = confining_load(m)
     try:
-        # the run's own cell (a tiled bed's is nx x ny the config's): meta.json's, else its bed file's header
-        Lx, Ly = (m.get("cell") or bedfile.read_cell(m["bed"]))[:2]
-        load = cfg["bed"]["pressure"] * Lx * Ly
-        d_p = cfg["bed"]["d_p"]
-    except (KeyError, IndexError, TypeError, OSError, ValueError):
-        load = d_p = math.nan
+        d_p = m["config"]["bed"]["d_p"]
+    except (KeyError, TypeError):
+        d_p = math.nan
 
     def get(k, scale=1.0):
         x = b.get(k)

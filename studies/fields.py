@@ -34,6 +34,7 @@ from analysis.config import ConfigError, resolve, results_root, run_id
 from analysis.plotting import save_figure, shape_style
 from dragcore.files import write_if_changed, write_text_atomic
 from dragcore.names import parse_shape_name
+from dragcore.steady import confining_load
 from studies.pool import read_run, run_all
 
 REGIMES = (0.1, 1.0, 3.0)
@@ -298,15 +299,12 @@ def main(argv=None):
     write_text_atomic(os.path.join(out, "fields.md"), report(table, a.profile, a.width_dp, a.every_D))
     plane_figure(planes, cfg, os.path.join(out, "fields.png"))
     split_figure(table, os.path.join(out, "split.png"))
-    pA = cfg["bed"]["pressure"]
-
     def with_load(runs, c):
         res = []
         for s, v, h in runs:
             meta = read_run(os.path.join(results_root(), c["profile"], "fields", "runs",
                                          run_id(s, v, c["drag"]["shifts_x_dp"][0], c["drag"]["shifts_y_dp"][0])))
-            A = meta[0]["cell"][0] * meta[0]["cell"][1]
-            res.append((s, v, h, pA * A))
+            res.append((s, v, h, confining_load(meta[0])))
         return res
     groups = [(a.profile, with_load(hists, cfg))]
     if a.beside:

@@ -34,7 +34,7 @@ from analysis.plotting import save_figure
 from studies.inbed import mesh_stl
 from studies.pool import ROOT, read_run, run_all
 from dragcore.names import ShapeNameError, parse_shape_name
-from dragcore.steady import CLIMB, CLIMB_T, box_means, is_steady, over_realisations, window_trend
+from dragcore.steady import CLIMB, CLIMB_T, box_means, confining_load, is_steady, over_realisations, window_trend
 
 from dragcore import bedfile
 
@@ -196,7 +196,7 @@ def plot(path, study, p, df):
             w0, w1 = m["window"]
             # the box: the bed's push on each fixed layer over the 1 kPa load it was built at
             if "F_top" in h and h.F_top.notna().any():
-                load = m["config"]["bed"]["pressure"] * m["cell"][0] * m["cell"][1]
+                load = confining_load(m)
                 box.plot(h.x / D, h.F_top / load, lw=0.8, label=f"top, shift {r.shift_x_dp:g}")
                 box.plot(h.x / D, h.F_bottom / load, lw=0.8, ls="--", label=f"bottom, shift {r.shift_x_dp:g}")
         for a in (ax, box):
