@@ -89,8 +89,7 @@ def analyse_run(s, v, d, cfg, w):
     meta, hist = read_run(d)
     d_p, D = cfg["bed"]["d_p"], cfg["derived"]["D"]
     s0 = snaps[0]
-    lay = s0["pos"][s0["kind"] > 0, 2]
-    z_range = (float(lay.min()), float(lay.max()))
+    z_range = (float(s0["pos"][:, 2].min()), float(s0["pos"][:, 2].max()))   # the whole bed, layers included
     h = GRID_DP * d_p
     xz, ax_xz = F.averaged_plane(snaps, "xz", h, w * d_p, z_range)
     xy, ax_xy = F.averaged_plane(snaps, "xy", h, w * d_p, z_range)
