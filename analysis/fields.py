@@ -14,8 +14,9 @@ Points and particles are in the periodic cell (x, y); every field is computed in
 frame (the grid moves with it) and averaged over snapshots.
 
 Also from the intruder's contacts: the drag split by surface region (front / sides / back by the
-outward normal against the drive direction +x, 45 degree cones) and by contact state (sliding at
-the Coulomb cap, or sticking).
+outward normal against the drive direction +x, 45 degree cones), by contact state (sliding at
+the Coulomb cap, or sticking) and by contact age (long-term: older than LONG binary collision
+times; short-term: collisions).
 """
 import glob
 import math
@@ -115,13 +116,23 @@ def plane(snap, which, h, z_range):
     raise ValueError(f"plane {which!r} is not one of 'xz', 'xy'")
 
 
-def region_split(snaps):
-    """The drag (-F_x on the intruder) carried by the front / sides / back of the surface and by
-    sliding / sticking contacts, summed over snapshots: {name: fraction of the total}, and the total
-    drag per snapshot (N)."""
-    parts = {"front": 0.0, "sides": 0.0, "back": 0.0, "sliding": 0.0, "sticking": 0.0}
+LONG = 10.0   # a contact older than LONG binary collision times is long-term (enduring), else short-term
+
+
+def region_split(snaps, t_c=None):
+    """The drag (-F_x on the intruder) carried by the front / sides / back of the surface, by
+    sliding / sticking contacts and (with t_c, the binary collision time, and the snapshots'
+    contact ages) by long-term contacts (older than LONG t_c) against short-term ones, summed over
+    snapshots: {name: fraction of the total}, the drag-weighted median contact age over t_c, and
+    the total drag per snapshot (N)."""
+    parts = {"front": 0.0, "sides": 0.0, "back": 0.0, "sliding": 0.0, "sticking": 0.0, "long": 0.0}
+    ages, weights = [], []
     total = 0.0
     for s in snaps:
+        if t_c and "c_age" in s and len(s["c_age"]):
+            drag = -s["c_force"][:, 0]
+            parts["long"] += drag[s["c_age"] > LONG * t_c].sum()
+            ages.append(s["c_age"] / t_c); weights.append(drag)
         drag = -s["c_force"][:, 0]
         nx = s["c_normal"][:, 0] if len(drag) else np.zeros(0)
         front, back = nx > CONE, nx < -CONE
@@ -131,8 +142,22 @@ def region_split(snaps):
         parts["sliding"] += drag[slide].sum(); parts["sticking"] += drag[~slide].sum()
         total += drag.sum()
     out = {k: (v / total if total else math.nan) for k, v in parts.items()}
+    if not ages:
+        out["long"] = math.nan
+    out["age_median_tc"] = weighted_median(np.concatenate(ages), np.concatenate(weights)) if ages else math.nan
     out["drag_per_snapshot"] = total / max(len(snaps), 1)
     return out
+
+
+def weighted_median(x, w):
+    """The median of x under positive weights w (non-positive weights dropped)."""
+    ok = w > 0
+    x, w = x[ok], w[ok]
+    if not len(x):
+        return math.nan
+    o = np.argsort(x)
+    c = np.cumsum(w[o])
+    return float(x[o][np.searchsorted(c, 0.5 * c[-1])])
 
 
 def load_snapshots(run_dir):

@@ -127,7 +127,8 @@ def closest_point_on_triangles(p, a, b, c, interior=False):
 
 PATCH_ANGLE = 45.0  # deg: triangles whose normals differ more belong to distinct patches (a crease)
 MAX_PATCHES = 4     # patches per sphere; pairs beyond are counted in `dropped_pairs`
-NO_CONTACTS = (np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0, int), np.zeros(0, bool))
+# (points, outward normals, forces on the intruder, sphere ids, sliding, ages in s) of no contact
+NO_CONTACTS = (np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0, int), np.zeros(0, bool), np.zeros(0))
 
 
 class SurfaceContact:
@@ -138,6 +139,9 @@ class SurfaceContact:
     surface is a flat wall, R* = r, as in LIGGGHTS), optional constant `kn`
     (overrides the rule above) and optional damping ratio `beta` (0 = no dashpot). cell: (Lx, Ly) periodic.
     """
+
+    calls = 0     # forces() calls, and the call at which each touching sphere's contact began:
+    born = {}     # class defaults, so that a checkpoint pickled before they existed still loads
 
     def __init__(self, tris, radii, law, cell, skin, reach_limit=None):
         self.verts, self.faces = index_mesh(np.asarray(tris, float))
@@ -314,9 +318,11 @@ class SurfaceContact:
         force and torque on the intruder (torque about its centroid).
         """
         L = self.law
+        self.calls += 1
         k, d, qc, n, slot = self.patches(rel)
         if k.size == 0:
             self.state = {}
+            self.born = {}
             self.contacts_last = 0
             self.last_contacts = NO_CONTACTS
             return k, np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(3), np.zeros(3)
@@ -386,7 +392,11 @@ class SurfaceContact:
         cpt = p - arm                                     # contact point in the intruder frame
         # this step's contacts, for field snapshots: point, outward normal, force on the intruder,
         # the listed sphere, sliding (the tangential force at its Coulomb cap)
-        self.last_contacts = (cpt, n, -Fc, self.near[k], over_s)
+        # a sphere's contact is as old as its unbroken run of steps touching the surface
+        born = self.born
+        self.born = {i: born.get(i, self.calls) for i in ids}
+        age = (self.calls - np.array([self.born[i] for i in ids], float)) * dt
+        self.last_contacts = (cpt, n, -Fc, self.near[k], over_s, age)
         Fint = -Fc.sum(0)
         Tint = (cross(cpt, -Fc) - M).sum(0)
         idx, inv = np.unique(k, return_inverse=True)      # one total per sphere

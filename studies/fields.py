@@ -76,6 +76,14 @@ def tasks(p, cfg, cfg_path, shapes, vs, every):
     return out
 
 
+def collision_time(cfg):
+    """A mean sphere's binary collision time against the intruder's surface (a wall to it):
+    pi sqrt(m / kn), kn = 2 E r (CohFrictMat's pair stiffness as the other radius grows large)."""
+    r = 0.5 * cfg["bed"]["d_p"]
+    m = cfg["material"]["density"] * 4.0 / 3.0 * math.pi * r ** 3
+    return math.pi * math.sqrt(m / (2 * cfg["material"]["young"] * r))
+
+
 def centreline(planes, axes, z_c):
     """Index of the x-z plane's row at the intruder's depth."""
     return int(np.argmin(np.abs(axes[1] - z_c)))
@@ -108,7 +116,7 @@ def analyse_run(s, v, d, cfg, w):
     front = (U > R) & (U < R + D) & (np.abs(Z - z_c) < R)
     wake = (U < -R) & (U > -R - D) & (np.abs(Z - z_c) < R)
     p0 = cfg["bed"]["pressure"]
-    split = F.region_split(snaps)
+    split = F.region_split(snaps, collision_time(cfg))
     box = meta.get("box_window_means") or {}
     A = meta["cell"][0] * meta["cell"][1] if meta.get("cell") else float("nan")
     out = {"shape": s, "v": v, "snapshots": len(snaps), "F_d": meta["F_d_mean"], "F_d_se": meta["F_d_stderr"],
@@ -117,7 +125,8 @@ def analyse_run(s, v, d, cfg, w):
            "p_far_over_p0": float(xz["p"][far].mean() / p0) if far.any() else math.nan,
            "p_front_over_p0": float(xz["p"][front].mean() / p0), "p_wake_over_p0": float(xz["p"][wake].mean() / p0),
            "decay_length_dp": lam / d_p, "seguin_dp": (D / 4 + 2 * d_p) / d_p,
-           **{f"drag_{k}": split[k] for k in ("front", "sides", "back", "sliding", "sticking")},
+           **{f"drag_{k}": split[k] for k in ("front", "sides", "back", "sliding", "sticking", "long")},
+           "age_median_tc": split["age_median_tc"],
            "contacts_drag_N": split["drag_per_snapshot"],
            "lid_rise_dp": (box.get("lid_rise", math.nan) or 0.0) / d_p if box else math.nan,
            "F_top_over_pA": box.get("F_top", math.nan) / (p0 * A) if box else math.nan,
@@ -164,13 +173,17 @@ def split_figure(table, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(1, 2, figsize=(10, 3.8))
+    fig, ax = plt.subplots(1, 3, figsize=(14, 3.8))
     for s, g in table.groupby("shape", sort=False):
         st = shape_style(s)
         for col, ls in (("drag_front", "-"), ("drag_sides", "--"), ("drag_back", ":")):
             ax[0].plot(g.v, g[col], ls=ls, marker=st["marker"], color=st["color"],
                        label=f"{st['label']}: {col.split('_')[1]}")
         ax[1].plot(g.v, g.drag_sliding, marker=st["marker"], color=st["color"], label=st["label"])
+        ax[2].plot(g.v, g.drag_long, marker=st["marker"], color=st["color"], label=st["label"])
+    ax[2].set_ylabel(f"share of the drag from contacts older than {F.LONG:g} t_c")
+    ax[2].set_title("(c) long-term contacts against collisions"); ax[2].legend(fontsize=7)
+    ax[2].set_xscale("log"); ax[2].set_xlabel("v (m/s)")
     for a in ax:
         a.set_xscale("log"); a.set_xlabel("v (m/s)")
     ax[0].set_ylabel("share of the drag"); ax[0].set_title("(a) by surface region (normal vs +x, 45 deg cones)")
@@ -238,13 +251,16 @@ def report(table, p, w, every):
          "one D ahead of and behind the surface within its radius of the centre's depth. p is the coarse-grained "
          "pressure (contact and kinetic) over the confining p0. λ: the e-folding length of the bed's speed ahead "
          "of the intruder on its centreline, against Seguin et al.'s D/4 + 2 d. The drag split sums the "
-         "intruder's contacts over the snapshots (front / back: outward normal within 45° of ±x).", "",
-         "| shape | v (m/s) | F_d (N) | φ far | φ front | φ wake | p far / p0 | p front / p0 | p wake / p0 | λ (d_p) | D/4 + 2d | front | sides | back | sliding | top rise (d_p) | F_top / pA |",
-         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+         "intruder's contacts over the snapshots (front / back: outward normal within 45° of ±x); long-term: "
+         "the share from contacts older than 10 binary collision times t_c = π √(m / 2 E r) of a mean sphere on "
+         "the surface, beside the drag-weighted median contact age.", "",
+         "| shape | v (m/s) | F_d (N) | φ far | φ front | φ wake | p far / p0 | p front / p0 | p wake / p0 | λ (d_p) | D/4 + 2d | front | sides | back | sliding | long-term | median age (t_c) | top rise (d_p) | F_top / pA |",
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in table.itertuples():
         L.append(f"| {r.shape} | {r.v:g} | {r.F_d:.4g} | {r.phi_far:.3f} | {r.phi_front:.3f} | {r.phi_wake:.3f} | "
                  f"{r.p_far_over_p0:.3g} | {r.p_front_over_p0:.3g} | {r.p_wake_over_p0:.3g} | {r.decay_length_dp:.2f} | "
                  f"{r.seguin_dp:.2f} | {r.drag_front:.2f} | {r.drag_sides:.2f} | {r.drag_back:.2f} | {r.drag_sliding:.2f} | "
+                 f"{r.drag_long:.2f} | {r.age_median_tc:.3g} | "
                  f"{r.lid_rise_dp:.3f} | {r.F_top_over_pA:.3g} |")
     L += ["", "Figures: fields.png (x-z planes), split.png, box.png, cut_*.png; ParaView: *_xz.vtk, *_xy.vtk.", ""]
     return "\n".join(L).replace("nan", "–")

@@ -82,7 +82,7 @@ def test_the_region_split_of_a_uniform_pressure_on_a_sphere():
     n = rng.normal(size=(200000, 3)); n /= np.linalg.norm(n, axis=1)[:, None]
     R, P = 1.0, 1.0
     dA = 4 * math.pi * R ** 2 / len(n)
-    snap = {"c_force": -P * dA * n, "c_normal": n, "c_sliding": n[:, 1] > 0}
+    snap = {"c_force": -P * dA * n, "c_normal": n, "c_sliding": n[:, 1] > 0, "c_age": np.zeros(len(n))}
     front_only = {k: v[n[:, 0] > 0] for k, v in snap.items()}     # the pressure on the front half only
     out = F.region_split([front_only])
     # the front half's drag: P pi R^2; its 45 deg cap: P pi R^2 sin^2(45) = half of it
@@ -90,6 +90,18 @@ def test_the_region_split_of_a_uniform_pressure_on_a_sphere():
     assert out["front"] == pytest.approx(0.5, abs=0.01) and out["sides"] == pytest.approx(0.5, abs=0.01)
     assert out["back"] == 0.0
     assert out["sliding"] == pytest.approx(0.5, abs=0.01)
+
+
+def test_the_drag_split_by_contact_age():
+    # four contacts along -x: two young (0.5 and 2 t_c) carrying 1 N each, two old (20 and 50 t_c)
+    # carrying 3 N each: the long-term share is 6 / 8, the drag-weighted median age 20 t_c
+    t_c = 1e-4
+    snap = {"c_force": np.array([[-1.0, 0, 0], [-1.0, 0, 0], [-3.0, 0, 0], [-3.0, 0, 0]]),
+            "c_normal": np.tile([1.0, 0, 0], (4, 1)), "c_sliding": np.zeros(4, bool),
+            "c_age": np.array([0.5, 2.0, 20.0, 50.0]) * t_c}
+    out = F.region_split([snap], t_c)
+    assert out["long"] == pytest.approx(0.75) and out["age_median_tc"] == pytest.approx(20.0)
+    assert math.isnan(F.region_split([snap])["long"])     # no collision time given: no age split
 
 
 def test_the_decay_length_of_an_exponential():

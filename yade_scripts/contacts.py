@@ -36,7 +36,7 @@ class IntruderContact:
 
     def contacts(self, xi):
         """The intruder's contacts now, for field snapshots: (points relative to xi, outward normals,
-        forces on the intruder, sphere body ids, sliding flags); none in a mode that does not say."""
+        forces on the intruder, sphere body ids, sliding flags, ages in s); none in a mode that does not say."""
         return NO_CONTACTS
 
     def proxy(self, cfg, law_name, r_bound):
@@ -163,7 +163,7 @@ class SphereBody(IntruderContact):
     def contacts(self, xi):
         # YADE's law applies -(Fn + Fs) to id1 and its opposite to id2; the normal points id1 -> id2
         p, mu = self.run.proxy, self.run.cfg["material"]["friction"]
-        pts, nrm, frc, ids, slide = [], [], [], [], []
+        pts, nrm, frc, ids, slide, age = [], [], [], [], [], []
         for i in O.bodies[p].intrs():
             if not i.isReal or i.phys.normalForce.squaredNorm() == 0.0:
                 continue
@@ -174,9 +174,10 @@ class SphereBody(IntruderContact):
             pts.append((c[0] - xi[0], c[1] - xi[1], c[2] - xi[2])); nrm.append((n[0], n[1], n[2]))
             frc.append((f[0], f[1], f[2])); ids.append(i.id2 if i.id1 == p else i.id1)
             slide.append(i.phys.shearForce.norm() >= (1 - 1e-9) * mu * i.phys.normalForce.norm())
+            age.append((O.iter - i.iterMadeReal) * O.dt)   # since the spheres touched (the pair made real)
         if not ids:
             return NO_CONTACTS
-        return (np.array(pts), np.array(nrm), np.array(frc), np.array(ids, int), np.array(slide, bool))
+        return (np.array(pts), np.array(nrm), np.array(frc), np.array(ids, int), np.array(slide, bool), np.array(age))
 
 
 class RawFacets(IntruderContact):

@@ -13,7 +13,9 @@ Each snapshot holds, in SI units:
   branch (m,3)      pos[pair[:,0]] - pos[pair[:,1]] across the periodic cell (the centre-to-centre vector)
   c_point (k,3)     the intruder's contacts: the contact point relative to x_int
   c_normal (k,3)    the intruder's outward surface normal there
-  c_force (k,3)     the force on the intruder; c_sphere (k) the sphere's index; c_sliding (k) bool
+  c_force (k,3)     the force on the intruder; c_sphere (k) the sphere's index; c_sliding (k) bool;
+  c_age (k)         how long the contact has lasted (s): the single contact's unbroken run of touching
+                    steps; for the sphere body, since YADE made the pair real (the spheres touched)
 """
 import os
 
@@ -69,11 +71,11 @@ def write(path, run, xi, x, v, F):
     index = {i: k for k, i in enumerate(ids)}
     pos, vel, rad, mass = sphere_arrays(ids)
     pair, force, branch = sphere_contacts(index)
-    cp, cn, cf, cs, slide = run.mode.contacts(xi)
+    cp, cn, cf, cs, slide, age = run.mode.contacts(xi)
     c_sphere = np.array([index.get(int(j), -1) for j in cs], int)
     tmp = path + ".part.npz"   # np.savez adds .npz; renamed whole, so a snapshot is never half written
     np.savez_compressed(tmp, t=O.time - run.t_drive, x=x, x_int=np.asarray(xi, float), v=v, F_int=np.asarray(F, float),
                         cell=np.array(run.cell, float), pos=pos, vel=vel, radius=rad, mass=mass,
                         kind=np.array(kinds, int), pair=pair, force=force, branch=branch,
-                        c_point=cp, c_normal=cn, c_force=cf, c_sphere=c_sphere, c_sliding=slide)
+                        c_point=cp, c_normal=cn, c_force=cf, c_sphere=c_sphere, c_sliding=slide, c_age=age)
     os.replace(tmp, path)
