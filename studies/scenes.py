@@ -56,7 +56,7 @@ def table(scenes):
                 order.append(c)
     L = ["| claim (paper) | " + " | ".join(f"{label}: numbers | {label}: agrees?" for label, _ in scenes) + " |",
          "|---|" + "---|---|" * len(scenes)]
-    every, none, some = [], [], []
+    every, none, some, partial = [], [], [], []
     for c in order:
         cells, verdicts = [], []
         for _, rows in scenes:
@@ -67,10 +67,13 @@ def table(scenes):
         known = [v for v in verdicts if v is not None]
         if len(known) == len(scenes):
             (every if all(known) else none if not any(known) else some).append(c)
+        elif known:
+            partial.append(f"{c} (holds in {sum(known)} of the {len(known)} that judge it)")
     labels = [label for label, _ in scenes]
     L += ["", f"Holds in every scene ({', '.join(labels)}): " + ("; ".join(every) or "none") + ".",
           "Holds in none: " + ("; ".join(none) or "none") + ".",
-          "Holds in some only: " + ("; ".join(some) or "none") + "."]
+          "Holds in some only: " + ("; ".join(some) or "none") + ".",
+          "Not judged in every scene: " + ("; ".join(partial) or "none") + "."]
     return L
 
 

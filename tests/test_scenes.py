@@ -38,6 +38,7 @@ def test_claims_are_matched_by_text_and_sorted_by_where_they_hold(tmp_path):
     assert "Holds in every scene (held, fixed): alpha1 rises with R_r." in text
     assert "Holds in some only: R^2 > 0.98 in all fits." in text
     assert "Holds in none: none." in text                    # 'see Figure 5' and a missing claim judge nothing
+    assert "Not judged in every scene: only here (holds in 0 of the 1 that judge it)." in text
 
 
 def test_a_summary_without_claims_is_refused(tmp_path):

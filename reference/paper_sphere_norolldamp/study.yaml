@@ -11,7 +11,7 @@ overrides:
   validation.rolling_damping: 0.0   # no EPSD rolling dashpot (Eq. 1's beta_r has no value in the paper)
 tiles: [4, 4]
 law: matched_damped
-velocities: [3.0, 1.0]         # the cheaper first: a stopped study has the 3 m/s point
+velocities: [3.0, 1.0, 10.0, 5.0]   # 3 and 1 kept; then the cheaper first (steps go as 1/v)
 realisations:
   shifts_x_dp: [0.0]
 ranks: 2                       # MPI processes per LIGGGHTS run (the whole machine)
