@@ -3,7 +3,7 @@
     python -m studies.fields --profile P [--shapes A B] [--velocities 0.1 1 3] [--every-D 0.05]
                              [--width-dp 0.5] [--jobs N] [--beside Q] [--analyse-only]
 
-Runs the profile's first realisation of the sphere and its roughest shape (or --shapes) at 0.1, 1
+Runs the profile's first realisation (or --realisations N) of the sphere and its roughest shape (or --shapes) at 0.1, 1
 and 3 m/s (those of them the profile has, or --velocities) with field snapshots every --every-D
 of travel through the steady window (drag.py --fields-every-D; the physics and force.csv are the
 sweep's own), under results/P/fields/runs/. Then, from the snapshots (analysis/fields.py), in the
@@ -34,7 +34,7 @@ from analysis.config import ConfigError, resolve, results_root, run_id
 from analysis.plotting import save_figure, shape_style
 from dragcore.files import write_if_changed, write_text_atomic
 from dragcore.names import parse_shape_name
-from dragcore.steady import confining_load
+from dragcore.steady import confining_load, over_realisations
 from studies.pool import read_run, run_all
 
 REGIMES = (0.1, 1.0, 3.0)
@@ -58,22 +58,28 @@ def choose(cfg, shapes, velocities):
     return shapes, vs
 
 
-def tasks(p, cfg, cfg_path, shapes, vs, every):
+def tasks(p, cfg, cfg_path, shapes, vs, every, n_real=1):
     R = os.path.join(results_root(), p)
     bed = os.path.join(R, "bed", "bed.txt")
     for f in [bed] + [os.path.join(R, "shapes", s + ".stl") for s in shapes]:
         if not os.path.isfile(f):
             sys.exit(f"error: {f} does not exist (make bed shapes PROFILE={p} builds it)")
-    sx, sy = cfg["drag"]["shifts_x_dp"][0], cfg["drag"]["shifts_y_dp"][0]
+    starts = starts_of(cfg)
     out = []
-    for s in shapes:
-        for v in vs:
-            d = os.path.join(R, "fields", "runs", run_id(s, v, sx, sy))
-            cmd = solver.yade("yade_scripts/drag.py", [cfg_path, bed, os.path.join(R, "shapes", s + ".stl"), repr(v), d,
-                                                       "--shift-dp", repr(sx), "--shift-y-dp", repr(sy),
-                                                       "--fields-every-D", repr(every)], cfg["drag"]["threads"])
-            out.append((s, v, d, cmd))
+    for sx, sy in starts[:n_real]:   # realisation-major, as the sweep: a stopped study has every point once
+        for s in shapes:
+            for v in vs:
+                d = os.path.join(R, "fields", "runs", run_id(s, v, sx, sy))
+                cmd = solver.yade("yade_scripts/drag.py", [cfg_path, bed, os.path.join(R, "shapes", s + ".stl"), repr(v), d,
+                                                           "--shift-dp", repr(sx), "--shift-y-dp", repr(sy),
+                                                           "--fields-every-D", repr(every)], cfg["drag"]["threads"])
+                out.append((s, v, d, cmd))
     return out
+
+
+def starts_of(cfg):
+    """The profile's realisations (bed shifts), in the sweep's order."""
+    return [(sx, sy) for sx in cfg["drag"]["shifts_x_dp"] for sy in cfg["drag"]["shifts_y_dp"]]
 
 
 def collision_time(cfg):
@@ -89,12 +95,17 @@ def centreline(planes, axes, z_c):
     return int(np.argmin(np.abs(axes[1] - z_c)))
 
 
-def analyse_run(s, v, d, cfg, w):
-    """The row of fields.csv and the plane fields of one run."""
-    snaps = F.load_snapshots(d)
-    if not snaps:
-        sys.exit(f"error: {d} has no field snapshots (fields/snap-*.npz): was it run with --fields-every-D?")
-    meta, hist = read_run(d)
+def analyse_point(s, v, dirs, cfg, w):
+    """The row of fields.csv and the plane fields of one (shape, v): every snapshot of its
+    realisations (dirs), each in its own intruder frame, averaged alike (equal snapshots a run)."""
+    snaps, metas = [], []
+    for d in dirs:
+        got = F.load_snapshots(d)
+        if not got:
+            sys.exit(f"error: {d} has no field snapshots (fields/snap-*.npz): was it run with --fields-every-D?")
+        snaps += got
+        metas.append(read_run(d))
+    meta, hist = metas[0]
     d_p, D = cfg["bed"]["d_p"], cfg["derived"]["D"]
     s0 = snaps[0]
     z_range = (float(s0["pos"][:, 2].min()), float(s0["pos"][:, 2].max()))   # the whole bed, layers included
@@ -117,9 +128,11 @@ def analyse_run(s, v, d, cfg, w):
     wake = (U < -R) & (U > -R - D) & (np.abs(Z - z_c) < R)
     p0 = cfg["bed"]["pressure"]
     split = F.region_split(snaps, collision_time(cfg))
-    box = meta.get("box_window_means") or {}
+    boxes = [m.get("box_window_means") or {} for m, _ in metas]
+    box = {k: float(np.mean([b[k] for b in boxes])) for k in boxes[0]} if all(boxes) else {}
     A = meta["cell"][0] * meta["cell"][1] if meta.get("cell") else float("nan")
-    out = {"shape": s, "v": v, "snapshots": len(snaps), "F_d": meta["F_d_mean"], "F_d_se": meta["F_d_stderr"],
+    Fd, se, _, _ = over_realisations([m["F_d_mean"] for m, _ in metas], [m["F_d_stderr"] for m, _ in metas])
+    out = {"shape": s, "v": v, "realisations": len(dirs), "snapshots": len(snaps), "F_d": Fd, "F_d_se": se,
            "phi_far": float(xz["phi"][far].mean()) if far.any() else math.nan,
            "phi_front": float(xz["phi"][front].mean()), "phi_wake": float(xz["phi"][wake].mean()),
            "p_far_over_p0": float(xz["p"][far].mean() / p0) if far.any() else math.nan,
@@ -246,7 +259,8 @@ def cut_figure(snap, row, cfg, path):
 def report(table, p, w, every):
     L = [f"# Local fields, profile `{p}`", "",
          f"Fields in the intruder's frame, averaged over the steady window's snapshots (every {every:g} D), "
-         f"Gaussian kernel of standard deviation {w:g} d_p (analysis/fields.py); the first realisation. "
+         f"Gaussian kernel of standard deviation {w:g} d_p (analysis/fields.py), and over the realisations (column n; "
+         "F_d's SE is over them when n > 1, else the run's block SE). "
          "φ far: the band at the cell's edge in x (|x - x_int| ≥ 0.4 Lx, halfway to the intruder's periodic image), the middle third of the bed's depth; front and wake: "
          "one D ahead of and behind the surface within its radius of the centre's depth. p is the coarse-grained "
          "pressure (contact and kinetic) over the confining p0. λ: the e-folding length of the bed's speed ahead "
@@ -254,10 +268,10 @@ def report(table, p, w, every):
          "intruder's contacts over the snapshots (front / back: outward normal within 45° of ±x); long-term: "
          "the share from contacts older than 10 binary collision times t_c = π √(m / 2 E r) of a mean sphere on "
          "the surface, beside the drag-weighted median contact age.", "",
-         "| shape | v (m/s) | F_d (N) | φ far | φ front | φ wake | p far / p0 | p front / p0 | p wake / p0 | λ (d_p) | D/4 + 2d | front | sides | back | sliding | long-term | median age (t_c) | top rise (d_p) | F_top / pA |",
-         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+         "| shape | v (m/s) | n | F_d (N) | φ far | φ front | φ wake | p far / p0 | p front / p0 | p wake / p0 | λ (d_p) | D/4 + 2d | front | sides | back | sliding | long-term | median age (t_c) | top rise (d_p) | F_top / pA |",
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in table.itertuples():
-        L.append(f"| {r.shape} | {r.v:g} | {r.F_d:.4g} | {r.phi_far:.3f} | {r.phi_front:.3f} | {r.phi_wake:.3f} | "
+        L.append(f"| {r.shape} | {r.v:g} | {r.realisations} | {r.F_d:.4g} | {r.phi_far:.3f} | {r.phi_front:.3f} | {r.phi_wake:.3f} | "
                  f"{r.p_far_over_p0:.3g} | {r.p_front_over_p0:.3g} | {r.p_wake_over_p0:.3g} | {r.decay_length_dp:.2f} | "
                  f"{r.seguin_dp:.2f} | {r.drag_front:.2f} | {r.drag_sides:.2f} | {r.drag_back:.2f} | {r.drag_sliding:.2f} | "
                  f"{r.drag_long:.2f} | {r.age_median_tc:.3g} | "
@@ -274,6 +288,7 @@ def main(argv=None):
     ap.add_argument("--every-D", type=float, default=0.05)
     ap.add_argument("--width-dp", type=float, default=0.5)
     ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--realisations", type=int, default=1, help="the profile's first N starts, averaged")
     ap.add_argument("--beside", help="another profile whose fields runs exist: its box drawn beside")
     ap.add_argument("--analyse-only", action="store_true")
     a = ap.parse_args(argv)
@@ -286,21 +301,26 @@ def main(argv=None):
     except ConfigError as e:
         sys.exit(f"error: {e}")
     shapes, vs = choose(cfg, a.shapes, a.velocities)
+    if not 1 <= a.realisations <= len(starts_of(cfg)):
+        sys.exit(f"error: --realisations {a.realisations} is out of range (allowed: 1 to {len(starts_of(cfg))}, the profile's starts)")
     out = os.path.join(results_root(), a.profile, "fields")
     os.makedirs(out, exist_ok=True)
     cfg_path = os.path.join(out, "config.json")
     write_if_changed(cfg_path, json.dumps(cfg, indent=1, sort_keys=True))
-    todo = tasks(a.profile, cfg, cfg_path, shapes, vs, a.every_D)
+    todo = tasks(a.profile, cfg, cfg_path, shapes, vs, a.every_D, a.realisations)
     if not a.analyse_only:
         failed = run_all([(f"{s} v={v:g}", cmd, d) for s, v, d, cmd in todo], a.jobs, "fields")
         if failed:
             sys.exit(f"error: {failed} fields runs failed (logs beside their folders under {out}/runs); nothing analysed")
     rows, planes, hists = [], [], []
+    points = {}
     for s, v, d, _ in todo:
         if read_run(d) is None:
             sys.exit(f"error: {d} is not finished (run without --analyse-only)")
-        print(f"[fields] coarse-graining {s} at {v:g} m/s", flush=True)
-        row, pl, snaps, hist = analyse_run(s, v, d, cfg, a.width_dp)
+        points.setdefault((s, v), []).append(d)
+    for (s, v), dirs in points.items():
+        print(f"[fields] coarse-graining {s} at {v:g} m/s ({len(dirs)} realisation(s))", flush=True)
+        row, pl, snaps, hist = analyse_point(s, v, dirs, cfg, a.width_dp)
         rows.append(row); planes.append((row, pl)); hists.append((s, v, hist))
         nm = name_of(s, v)
         xz, ax_xz, xy, ax_xy, z_c = pl
@@ -325,7 +345,7 @@ def main(argv=None):
     if a.beside:
         cb = resolve(a.beside)
         other = []
-        for s, v, _, _ in todo:
+        for s, v in points:
             r = read_run(os.path.join(results_root(), a.beside, "fields", "runs",
                                       run_id(s, v, cb["drag"]["shifts_x_dp"][0], cb["drag"]["shifts_y_dp"][0])))
             if r is not None:
