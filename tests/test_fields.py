@@ -171,3 +171,42 @@ def test_the_fields_study_refuses_bad_input_before_any_run():
         with pytest.raises(SystemExit) as e:
             study.main(["--profile", "ci", "--analyse-only"] + args)
         assert text in str(e.value)
+
+
+@pytest.mark.yade
+def test_a_packing_held_at_its_pressure_carries_it(ci_inputs, tmp_path):
+    """The ci bed held at 1 kPa by a lid (0.1 of the bed's mass), at rest (one snapshot at the
+    drive's first step, after the settle): the coarse-grained sigma_zz averaged over horizontal
+    planes between the intruder and the lid is the confining pressure plus the weight above the
+    plane over the cell's area (measured 2.6-4.3 % below it: the 2,000-step settle is not a full
+    equilibrium; 4-5 % with a lid of the bed's mass), and the force the contacts crossing each plane
+    transmit (the method of planes, no kernel: measured within 0.4-3.1 %)."""
+    from analysis.config import resolve
+    cfg = resolve("ci", overrides={"drag.boundary": "lid", "drag.lid_mass": 0.1, "drag.travel_D": 0.02,
+                                   "drag.window_D": [0.0, 0.02], "drag.record_interval_D": 0.02})
+    p = tmp_path / "cfg.json"
+    p.write_text(json.dumps(cfg))
+    _, bed, shapes = ci_inputs
+    out = tmp_path / "rest"
+    run_yade(["yade_scripts/drag.py", p, bed, f"{shapes}/sphere.stl", "0.1", out, "--contact", "sphere",
+              "--fields-every-D", "1"])
+    (s,) = F.load_snapshots(str(out))
+    d, g, p0 = cfg["bed"]["d_p"], cfg["gravity"], cfg["bed"]["pressure"]
+    Lx, Ly = s["cell"]
+    A = Lx * Ly
+    z, r, m = s["pos"][:, 2], s["radius"], s["mass"]
+    z_lo, z_hi = s["x_int"][2] + 0.5 * cfg["derived"]["D"] + 0.5 * d, z[s["kind"] == 2].min() - 0.5 * d
+    planes = np.arange(z_lo, z_hi, 0.5 * d)
+    assert len(planes) >= 2
+    X, Y = np.meshgrid(np.arange(0, Lx, 0.25 * d), np.arange(0, Ly, 0.25 * d), indexing="ij")
+    i = s["pair"][:, 0]
+    zi, zj = z[i], z[i] - s["branch"][:, 2]      # the other sphere by the branch (z is not periodic)
+    for zp in planes:
+        grid = np.stack([X.ravel(), Y.ravel(), np.full(X.size, zp)], -1)
+        szz = F.coarse_grain(grid, s, w=0.5 * d)["sigma"][:, 2, 2].mean()
+        h = np.clip(z + r - zp, 0, 2 * r)            # each sphere's cap above the plane
+        weight = float((m * (np.pi * h ** 2 * (3 * r - h) / 3) / (4 / 3 * np.pi * r ** 3)).sum() * g)
+        crossing = (np.minimum(zi, zj) < zp) & (np.maximum(zi, zj) > zp)
+        upward = np.where(zi > zj, 1.0, -1.0) * s["force"][:, 2]   # on the upper sphere from the lower
+        assert szz == pytest.approx(p0 + weight / A, rel=0.06)
+        assert szz == pytest.approx(upward[crossing].sum() / A, rel=0.04)
