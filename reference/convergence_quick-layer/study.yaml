@@ -1,0 +1,16 @@
+# The box knobs of the scene held at its pressure by a granular top layer (configs/quick-layer.yaml):
+# does the drag still depend on the footprint and the height once the pressure is held locally by
+# a layer that holds together? `make convergence PROFILE=quick-layer CONV_ARGS="--study
+# configs/studies/convergence-layer.yaml"`. The sphere as one YADE sphere body, four realisations
+# (the bed shifted periodically in x), the two velocities where the rigid lid and the pistons
+# failed (the footprint at 1 m/s, the height at 3 m/s) first.
+references: []
+velocities: [1.0, 3.0, 5.0, 0.3]
+realisations:
+  shifts_x_dp: [0.0, 7.0, 3.5, 10.5]
+  shifts_y_dp: [0.0]
+variants:
+  - {name: base,     knob: base,      value: "profile"}
+  - {name: tile2x2,  knob: footprint, value: "2x2 tiles",   tiles: [2, 2]}
+  - {name: tall30,   knob: height,    value: "Lz = 30 d_p", overrides: {bed.size_dp: [20, 14, 30]}}
+  - {name: E1e9,     knob: stiffness, value: "E = 1e9 Pa",  overrides: {material.young: 1.0e+9}}
