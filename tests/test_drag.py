@@ -310,8 +310,9 @@ def test_a_held_top_layer_holds_the_pressure_at_rest_and_lets_the_bed_dilate(ci_
     h = pd.read_csv(out / "force.csv")
     assert h.lid_rise.iloc[-1] / cfg["bed"]["d_p"] == pytest.approx(m["lid_rise_dp"], abs=0.05)
     # the rise against the spheres themselves: the top layer's mean height in each field snapshot
-    # (every sphere's own position) less its mean height in bed.txt, beside the row at that travel
-    # (a row is a mean over its interval, the snapshot an instant: measured apart by <= 0.007 d_p)
+    # (every sphere's own position) less its mean height in bed.txt. A snapshot is an instant at the
+    # end of a row, a row a mean over its interval: the instant is the mean of the rows either side
+    # (exact for a steady rise; measured within 1e-4 d_p for the lid rising 0.05 d_p a row)
     from analysis.fields import load_snapshots
     (_, _, z0, z1), spheres = bedfile.read_bed(bed)
     sb = np.array(spheres)
@@ -320,8 +321,9 @@ def test_a_held_top_layer_holds_the_pressure_at_rest_and_lets_the_bed_dilate(ci_
     assert len(snaps) >= 2
     for sn in snaps:
         rise = sn["pos"][sn["kind"] == 2, 2].mean() - top0
-        row = h.iloc[(h.x - float(sn["x"])).abs().argmin()]
-        assert rise / cfg["bed"]["d_p"] == pytest.approx(row.lid_rise / cfg["bed"]["d_p"], abs=0.015)
+        k = int((h.x - float(sn["x"])).abs().argmin())        # the row that ends at the snapshot
+        either_side = 0.5 * (h.lid_rise.iloc[k] + h.lid_rise.iloc[min(k + 1, len(h) - 1)])
+        assert rise / cfg["bed"]["d_p"] == pytest.approx(either_side / cfg["bed"]["d_p"], abs=0.01)
     _box_records_balance_the_bed(h, m, cfg, bed)
     settle = tmp_path / "settle"   # the same scene, the intruder at rest for the whole settle only
     run_yade(["yade_scripts/drag.py", p, bed, os.path.join(shapes, "sphere.stl"), "0.001", settle, "--contact", "sphere",
