@@ -324,7 +324,7 @@ class SurfaceContact:
             self.state = {}
             self.born = {}
             self.contacts_last = 0
-            self.last_contacts = NO_CONTACTS
+            self.last_contacts = None
             return k, np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(3), np.zeros(3)
         r = self.r_near
         rr = r[k]; p = rel[k]
@@ -390,13 +390,11 @@ class SurfaceContact:
         Fc = fn[:, None] * n + Fs_applied
         Tc = cross(-arm, Fc) + M
         cpt = p - arm                                     # contact point in the intruder frame
-        # this step's contacts, for field snapshots: point, outward normal, force on the intruder,
-        # the listed sphere, sliding (the tangential force at its Coulomb cap)
-        # a sphere's contact is as old as its unbroken run of steps touching the surface
+        # a sphere's contact is as old as its unbroken run of steps touching the surface; this step's
+        # contacts are kept for field snapshots (contacts_now), their ages made only when asked
         born = self.born
         self.born = {i: born.get(i, self.calls) for i in ids}
-        age = (self.calls - np.array([self.born[i] for i in ids], float)) * dt
-        self.last_contacts = (cpt, n, -Fc, self.near[k], over_s, age)
+        self.last_contacts = (cpt, n, -Fc, ids, over_s, dt)
         Fint = -Fc.sum(0)
         Tint = (cross(cpt, -Fc) - M).sum(0)
         idx, inv = np.unique(k, return_inverse=True)      # one total per sphere
@@ -404,6 +402,15 @@ class SurfaceContact:
         np.add.at(F, inv, Fc); np.add.at(T, inv, Tc)
         self.contacts_last = len(k)
         return idx, F, T, Fint, Tint
+
+    def contacts_now(self):
+        """The last forces() call's contacts: (points in the intruder frame, outward normals, forces on
+        the intruder, sphere ids, sliding at the Coulomb cap, ages in s), NO_CONTACTS before any."""
+        last = getattr(self, "last_contacts", None)
+        if last is None:
+            return NO_CONTACTS
+        cpt, n, F, ids, sliding, dt = last
+        return cpt, n, F, np.asarray(ids, int), sliding, (self.calls - np.array([self.born[i] for i in ids], float)) * dt
 
     def _history(self, ids, n):
         """Tangential and rolling springs of the previous step, matched to each contact by its

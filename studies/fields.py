@@ -34,7 +34,7 @@ from analysis.config import ConfigError, resolve, results_root, run_id
 from analysis.plotting import save_figure, shape_style
 from dragcore.files import write_if_changed, write_text_atomic
 from dragcore.names import parse_shape_name
-from dragcore.steady import confining_load, over_realisations
+from dragcore.steady import box_means, confining_load, over_realisations
 from studies.pool import read_run, run_all
 
 REGIMES = (0.1, 1.0, 3.0)
@@ -90,9 +90,9 @@ def collision_time(cfg):
     return math.pi * math.sqrt(m / (2 * cfg["material"]["young"] * r))
 
 
-def centreline(planes, axes, z_c):
-    """Index of the x-z plane's row at the intruder's depth."""
-    return int(np.argmin(np.abs(axes[1] - z_c)))
+def centreline(zz, z_c):
+    """Index of the x-z plane's row (heights zz) at the intruder's depth."""
+    return int(np.argmin(np.abs(zz - z_c)))
 
 
 def analyse_point(s, v, dirs, cfg, w):
@@ -105,7 +105,7 @@ def analyse_point(s, v, dirs, cfg, w):
             sys.exit(f"error: {d} has no field snapshots (fields/snap-*.npz): was it run with --fields-every-D?")
         snaps += got
         metas.append(read_run(d))
-    meta, hist = metas[0]
+    hist = metas[0][1]
     d_p, D = cfg["bed"]["d_p"], cfg["derived"]["D"]
     s0 = snaps[0]
     z_range = (float(s0["pos"][:, 2].min()), float(s0["pos"][:, 2].max()))   # the whole bed, layers included
@@ -114,7 +114,7 @@ def analyse_point(s, v, dirs, cfg, w):
     xy, ax_xy = F.averaged_plane(snaps, "xy", h, w * d_p, z_range)
     z_c = float(s0["x_int"][2])
     u, zz = ax_xz
-    row = centreline(xz, ax_xz, z_c)
+    row = centreline(zz, z_c)
     speed = np.sqrt(xz["Vx"] ** 2 + xz["Vy"] ** 2 + xz["Vz"] ** 2)
     R = 0.5 * D
     ahead = u > R
@@ -128,9 +128,8 @@ def analyse_point(s, v, dirs, cfg, w):
     wake = (U < -R) & (U > -R - D) & (np.abs(Z - z_c) < R)
     p0 = cfg["bed"]["pressure"]
     split = F.region_split(snaps, collision_time(cfg))
-    boxes = [m.get("box_window_means") or {} for m, _ in metas]
-    box = {k: float(np.mean([b[k] for b in boxes])) for k in boxes[0]} if all(boxes) else {}
-    A = meta["cell"][0] * meta["cell"][1] if meta.get("cell") else float("nan")
+    boxes = [box_means(m) for m, _ in metas]   # NaN where a run recorded no box
+    box = {k: float(np.mean([b[k] for b in boxes])) for k in boxes[0]}
     Fd, se, _, _ = over_realisations([m["F_d_mean"] for m, _ in metas], [m["F_d_stderr"] for m, _ in metas])
     out = {"shape": s, "v": v, "realisations": len(dirs), "snapshots": len(snaps), "F_d": Fd, "F_d_se": se,
            "phi_far": float(xz["phi"][far].mean()) if far.any() else math.nan,
@@ -141,10 +140,8 @@ def analyse_point(s, v, dirs, cfg, w):
            **{f"drag_{k}": split[k] for k in ("front", "sides", "back", "sliding", "sticking", "long")},
            "age_median_tc": split["age_median_tc"],
            "contacts_drag_N": split["drag_per_snapshot"],
-           "lid_rise_dp": (box.get("lid_rise", math.nan) or 0.0) / d_p if box else math.nan,
-           "F_top_over_pA": box.get("F_top", math.nan) / (p0 * A) if box else math.nan,
-           "F_bottom_over_pA": box.get("F_bottom", math.nan) / (p0 * A) if box else math.nan,
-           "width_dp": w}
+           "lid_rise_dp": box["lid_rise_dp"], "F_top_over_pA": box["F_top_over_pA"],
+           "F_bottom_over_pA": box["F_bottom_over_pA"], "width_dp": w}
     return out, (xz, ax_xz, xy, ax_xy, z_c), snaps, hist
 
 
@@ -162,9 +159,9 @@ def plane_figure(results, cfg, path):
     for k, (row, (xz, (u, zz), _, _, z_c)) in enumerate(results):
         ext = [u[0] / d_p, u[-1] / d_p, (zz[0] - z_c) / d_p, (zz[-1] - z_c) / d_p]
         speed = np.sqrt(xz["Vx"] ** 2 + xz["Vz"] ** 2) / row["v"]
-        panels = [(xz["phi"], "solid fraction", "viridis", None), (speed, "|V| / v (x-z)", "magma", None),
-                  (xz["p"] / p0, "pressure / p0", "cividis", None)]
-        for j, (f, title, cmap, _) in enumerate(panels):
+        panels = [(xz["phi"], "solid fraction", "viridis"), (speed, "|V| / v (x-z)", "magma"),
+                  (xz["p"] / p0, "pressure / p0", "cividis")]
+        for j, (f, title, cmap) in enumerate(panels):
             ax = axes[k, j]
             im = ax.imshow(f.T, origin="lower", extent=ext, cmap=cmap, aspect="equal",
                            norm=matplotlib.colors.LogNorm(vmin=1e-3, vmax=1.5) if j == 1 else

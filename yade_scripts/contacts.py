@@ -126,7 +126,7 @@ class SingleSurface(IntruderContact):
         return Fint, Tint, sc.contacts_last, sample
 
     def contacts(self, xi):
-        return getattr(self.surface, "last_contacts", NO_CONTACTS)
+        return self.surface.contacts_now()
 
     def checkpoint_state(self):
         return self.surface   # the spring histories and counters travel with it

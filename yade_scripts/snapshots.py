@@ -64,10 +64,9 @@ def sphere_contacts(index):
 def write(path, run, xi, x, v, F):
     """One snapshot of `run` (a DragRun) with the intruder at xi, travel x, speed v, this step's
     force on the intruder F (the sum its contacts must make)."""
-    ids, kinds = [], []
+    ids = run.sphere_ids
     top, bottom = set(run.top_ids), set(run.bottom_ids)
-    for i in run.sphere_ids:
-        ids.append(i); kinds.append(2 if i in top else 1 if i in bottom else 0)
+    kinds = [2 if i in top else 1 if i in bottom else 0 for i in ids]
     index = {i: k for k, i in enumerate(ids)}
     pos, vel, rad, mass = sphere_arrays(ids)
     pair, force, branch = sphere_contacts(index)
