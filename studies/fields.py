@@ -105,7 +105,7 @@ def analyse_point(s, v, dirs, cfg, w):
             sys.exit(f"error: {d} has no field snapshots (fields/snap-*.npz): was it run with --fields-every-D?")
         snaps += got
         metas.append(read_run(d))
-    hist = metas[0][1]
+    meta, hist = metas[0]
     d_p, D = cfg["bed"]["d_p"], cfg["derived"]["D"]
     s0 = snaps[0]
     z_range = (float(s0["pos"][:, 2].min()), float(s0["pos"][:, 2].max()))   # the whole bed, layers included
@@ -142,7 +142,7 @@ def analyse_point(s, v, dirs, cfg, w):
            "contacts_drag_N": split["drag_per_snapshot"],
            "lid_rise_dp": box["lid_rise_dp"], "F_top_over_pA": box["F_top_over_pA"],
            "F_bottom_over_pA": box["F_bottom_over_pA"], "width_dp": w}
-    return out, (xz, ax_xz, xy, ax_xy, z_c), snaps, hist
+    return out, (xz, ax_xz, xy, ax_xy, z_c), snaps, (hist, confining_load(meta))
 
 
 def name_of(s, v):
@@ -317,8 +317,8 @@ def main(argv=None):
         points.setdefault((s, v), []).append(d)
     for (s, v), dirs in points.items():
         print(f"[fields] coarse-graining {s} at {v:g} m/s ({len(dirs)} realisation(s))", flush=True)
-        row, pl, snaps, hist = analyse_point(s, v, dirs, cfg, a.width_dp)
-        rows.append(row); planes.append((row, pl)); hists.append((s, v, hist))
+        row, pl, snaps, (hist, load) = analyse_point(s, v, dirs, cfg, a.width_dp)
+        rows.append(row); planes.append((row, pl)); hists.append((s, v, hist, load))
         nm = name_of(s, v)
         xz, ax_xz, xy, ax_xy, z_c = pl
         F.write_vtk(os.path.join(out, f"{nm}_xz.vtk"), xz, ax_xz, "xz")
@@ -331,14 +331,7 @@ def main(argv=None):
     write_text_atomic(os.path.join(out, "fields.md"), report(table, a.profile, a.width_dp, a.every_D))
     plane_figure(planes, cfg, os.path.join(out, "fields.png"))
     split_figure(table, os.path.join(out, "split.png"))
-    def with_load(runs, c):
-        res = []
-        for s, v, h in runs:
-            meta = read_run(os.path.join(results_root(), c["profile"], "fields", "runs",
-                                         run_id(s, v, c["drag"]["shifts_x_dp"][0], c["drag"]["shifts_y_dp"][0])))
-            res.append((s, v, h, confining_load(meta[0])))
-        return res
-    groups = [(a.profile, with_load(hists, cfg))]
+    groups = [(a.profile, hists)]
     if a.beside:
         cb = resolve(a.beside)
         other = []
@@ -346,10 +339,10 @@ def main(argv=None):
             r = read_run(os.path.join(results_root(), a.beside, "fields", "runs",
                                       run_id(s, v, cb["drag"]["shifts_x_dp"][0], cb["drag"]["shifts_y_dp"][0])))
             if r is not None:
-                other.append((s, v, r[1]))
+                other.append((s, v, r[1], confining_load(r[0])))
         if not other:
             sys.exit(f"error: --beside {a.beside}: no fields run of it exists (make fields PROFILE={a.beside})")
-        groups.append((a.beside, with_load(other, cb)))
+        groups.append((a.beside, other))
     box_figure(groups, cfg, os.path.join(out, "box.png"))
     print(open(os.path.join(out, "fields.md")).read())
     return 0
