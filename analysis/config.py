@@ -89,6 +89,7 @@ SCHEMA = {
     "drag.lid_mass": ("float", POS, 100.0, "with boundary lid, pistons or layer: the top layer's inertia in units of the free bed's mass"),
     "drag.verlet_dist_dp": ("float", POS, 1.0, "collider Verlet distance (InsertionSortCollider.verletDist), in d_p"),
     "drag.start_x_dp": ("float", 0.0, None, "start position of the intruder centroid along x, in d_p"),
+    "drag.start_dz_dp": ("float", None, None, "start height of the intruder centroid above the bed's mid-height, in d_p (negative: below it)"),
     "drag.vtk_at_D": ("floats", 0.0, 100.0, "VTK snapshots, displacement in D"),
     "drag.checkpoint_s": ("float", 0.0, None, "wall seconds between checkpoints of a driven run (0: none); a killed run resumes"),
     "drag.shifts_x_dp": ("floats", 0.0, 1000.0, "realisations: the bed shifted periodically along x (d_p); runs = x shifts times y shifts"),
@@ -249,6 +250,11 @@ def validate(cfg):
             raise ConfigError(
                 f"bed.size_dp {axis} = {L!r} d_p leaves {free:g} d_p of free bed; the intruder needs "
                 f"at least D + 2*margin = {need:g} d_p (allowed: {axis} >= {need + (2 * fixed if axis == 'z' else 0):g})")
+    dz = flat["drag.start_dz_dp"]
+    room = 0.5 * (flat["bed.size_dp"][2] - 2 * fixed - D) - margin
+    if abs(dz) > room:
+        raise ConfigError(f"drag.start_dz_dp = {dz!r} d_p puts the intruder closer than bed.margin_dp = {margin:g} d_p "
+                          f"to a fixed layer (allowed: -{room:g} <= start_dz_dp <= {room:g} for this bed)")
     return cfg
 
 
@@ -335,7 +341,7 @@ def run_list(cfg):
 
 # Keys added after runs were kept in reference/, each with the value that reproduces what the code
 # did before it existed: a kept run whose config lacks the key is the same run as one at that value.
-ADDED_KEYS = {"drag.ramp_D": 0.0, "drag.lid_mass": 1.0}
+ADDED_KEYS = {"drag.ramp_D": 0.0, "drag.lid_mass": 1.0, "drag.start_dz_dp": 0.0}
 
 
 def same_run_config(kept, cfg, stage=None):
@@ -383,7 +389,7 @@ STAGE_KEYS = {
     "runs": ["material", "gravity", "bed", "intruder.diameter_dp", "intruder.mesh_dp", "intruder.harmonic_degree",
              "drag.dt", "drag.dt_fraction", "drag.law", "drag.intruder_contact", "drag.travel_D", "drag.window_D",
              "drag.record_interval_D", "drag.settle_steps", "drag.ramp_D", "drag.settle_damping", "drag.skin_dp", "drag.verlet_dist_dp", "drag.boundary",
-             "drag.lid_mass", "drag.start_x_dp", "drag.vtk_at_D"],
+             "drag.lid_mass", "drag.start_x_dp", "drag.start_dz_dp", "drag.vtk_at_D"],
 }
 
 

@@ -63,6 +63,7 @@ drag:
   lid_mass: 1.0            # project choice, boundary lid, pistons or layer only: the top layer's inertia in units of the free bed's mass
   verlet_dist_dp: 0.05     # project choice: collider Verlet distance (cost only; YADE default 0.2375 = half r_min): docs/benchmarks.md
   start_x_dp: 5.0          # project choice: initial x of the intruder centroid
+  start_dz_dp: 0.0         # Section 2.1, "embedded at the mid-height of the bed": centroid height above it (d_p)
   vtk_at_D: []             # displacements (in D) at which to write VTK; empty = none
   checkpoint_s: 1800       # project choice: a checkpoint every 30 min of wall time (cost: one scene save); a killed run resumes
   shifts_x_dp: [0.0]       # Section 2.1: one bed for every intruder (realisations: the bed shifted periodically in x ...

@@ -58,6 +58,7 @@ def _write(tmp_path, over):
     ({"drag": {"shifts_x_dp": []}}, ["drag.shifts_x_dp", "at least one"]),
     ({"drag": {"ramp_D": 1.5}}, ["drag.ramp_D", "1.5", "drag.window_D[0] = 1.0"]),
     ({"drag": {"ramp_D": -0.1}}, ["drag.ramp_D", "-0.1"]),
+    ({"drag": {"start_dz_dp": -9.0}}, ["drag.start_dz_dp", "-9.0", "-8.5 <= start_dz_dp <= 8.5"]),
     ({"drag": {"travel_D": 1.205, "window_D": [0.4, 1.2]}}, ["drag.travel_D = 1.205", "record_interval_D = 0.01"]),
 ])
 def test_bad_values_are_refused_by_name(tmp_path, over, words):

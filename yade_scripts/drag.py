@@ -159,7 +159,7 @@ class DragRun:
         sidecar = os.path.splitext(a.stl)[0] + ".json"
         self.shape_info = json.load(open(sidecar)) if os.path.isfile(sidecar) else None
         x0 = (a.x0_dp if a.x0_dp is not None else cfg["drag"]["start_x_dp"]) * d_p
-        self.x0 = np.array([x0, 0.5 * Ly, 0.5 * (z0 + z1)])
+        self.x0 = np.array([x0, 0.5 * Ly, 0.5 * (z0 + z1) + cfg["drag"].get("start_dz_dp", 0.0) * d_p])
         pos = np.array([s[:3] for s in spheres]).reshape(-1, 3)
         pos[:, 0] = (pos[:, 0] + a.shift_dp * d_p) % Lx
         pos[:, 1] = (pos[:, 1] + a.shift_y_dp * d_p) % Ly
@@ -687,6 +687,7 @@ class DragRun:
             # the collider's proxy (the sphere body itself in `sphere` mode) as YADE moved it, against
             # the record's x (the imposed schedule): the schedule's kinematics as integrated
             "proxy_travel": float(O.bodies[self.proxy].state.pos[0] - self.x0[0]),
+            "start_m": [float(c) for c in self.x0], "proxy_end_m": [float(c) for c in O.bodies[self.proxy].state.pos],
             "intruder_contact": self.mode.meta(),
         }
         os.replace(os.path.join(self.out, "force.csv.part"), os.path.join(self.out, "force.csv"))
