@@ -32,7 +32,7 @@ class ConfigError(ValueError):
 
 
 # --- schema: key path -> (kind, lo, hi, note) ------------------------------------
-# kind: "float", "int", "bool", "str:<a>|<b>", "floats", "floats3", "dt".
+# kind: "float", "int", "bool", "str:<a>|<b>", "floats", "ints", "floats2", "floats3", "ints2", "dt".
 # lo/hi are inclusive bounds (None = open); "pos" means > 0.
 POS = "pos"
 SCHEMA = {
@@ -166,17 +166,20 @@ def _check(key, v, spec):
         allowed = kind[4:].split("|")
         if v not in allowed:
             raise ConfigError(f"{key} = {v!r}: allowed values are {', '.join(allowed)} ({note})")
-    elif kind in ("floats", "ints", "floats2", "floats3"):
-        n = {"floats2": 2, "floats3": 3}.get(kind)
+    elif kind in ("floats", "ints", "floats2", "floats3", "ints2"):
+        n = {"floats2": 2, "floats3": 3, "ints2": 2}.get(kind)
         if not isinstance(v, list) or (n and len(v) != n) or (kind in ("ints",) and not v):
             raise ConfigError(f"{key} = {v!r}: expected a list{f' of {n}' if n else ''} ({note})")
         for i, x in enumerate(v):
-            _check_number(f"{key}[{i}]", x, lo, hi, note, integer=(kind == "ints"))
+            _check_number(f"{key}[{i}]", x, lo, hi, note, integer=kind in ("ints", "ints2"))
     elif kind == "dt":
         if v != "auto":
             _check_number(key, v, lo, hi, note)
     else:  # pragma: no cover - schema typo
         raise AssertionError(kind)
+
+
+check_value = _check   # the one value check, shared with the study files (studies/studyfile.py)
 
 
 def load_raw(name, config_dir=None, _seen=()):

@@ -33,6 +33,7 @@ import yaml
 
 from analysis import solver
 from kept.bedseed import copy_kept_bed
+from studies import studyfile
 from studies.benchmark import machine
 from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root, same_run_config, shape_names
 from dragcore.files import copy_atomic, write_if_changed, write_json_atomic, write_text_atomic
@@ -51,23 +52,24 @@ STUDY = os.path.join(ROOT, "configs", "studies", "convergence.yaml")
 DEFAULT_REFS = [os.path.join(KEPT, "paper_sphere_norolldamp", "summary.csv"), os.path.join(KEPT, "paper_sphere", "summary.csv")]
 
 
+SCHEMA = {"velocities": studyfile.VELOCITIES, "realisations.shifts_x_dp": studyfile.SHIFTS,
+          "realisations.shifts_y_dp": studyfile.SHIFTS}
+
+
 def load_study(path):
-    if not os.path.isfile(path):
-        sys.exit(f"error: study file {path!r} does not exist")
-    s = yaml.safe_load(open(path))
-    for key in ("velocities", "realisations", "variants"):
-        if key not in s:
-            sys.exit(f"error: {path}: missing key {key!r}")
+    s = studyfile.load(path, SCHEMA, required=("velocities", "realisations.shifts_x_dp", "realisations.shifts_y_dp", "variants"),
+                       free=("variants", "references"))
+    if not isinstance(s["variants"], list) or not all(isinstance(v, dict) for v in s["variants"]):
+        studyfile.refuse(path, "variants: expected a list of {name, knob, value, overrides, tiles}")
     names = [v.get("name") for v in s["variants"]]
     if len(set(names)) != len(names) or None in names:
-        sys.exit(f"error: {path}: every variant needs a unique name (got {names})")
-    for v in s["velocities"]:
-        if not (isinstance(v, (int, float)) and 0 < v <= 100):
-            sys.exit(f"error: {path}: velocity {v!r} out of range (allowed: 0 < v <= 100 m/s)")
+        studyfile.refuse(path, f"every variant needs a unique name (got {names})")
     for var in s["variants"]:
-        t = var.get("tiles")
-        if t is not None and not (len(t) == 2 and all(isinstance(k, int) and k >= 1 for k in t)):
-            sys.exit(f"error: {path}: variant {var['name']}: tiles {t!r} (allowed: [nx, ny], integers >= 1)")
+        unknown = set(var) - {"name", "knob", "value", "overrides", "tiles"}
+        if unknown:
+            studyfile.refuse(path, f"variant {var['name']}: unknown key {sorted(unknown)[0]!r} (allowed: name, knob, value, overrides, tiles)")
+        if var.get("tiles") is not None:
+            studyfile.check(path, f"variant {var['name']}: tiles", var["tiles"], studyfile.TILES)
     return s
 
 

@@ -24,10 +24,10 @@ import sys
 
 import numpy as np
 import pandas as pd
-import yaml
 
 from analysis import solver
-from analysis.config import ConfigError, bed_key, resolve, results_root
+from analysis.config import POS, ConfigError, bed_key, resolve, results_root
+from studies import studyfile
 from studies.pool import ROOT, read_run, run_all
 from dragcore.files import write_if_changed, write_text_atomic
 from analysis.plotting import save_figure, shape_style
@@ -38,32 +38,26 @@ STUDY = os.path.join(ROOT, "configs", "studies", "mesh.yaml")
 EARLY_D = (0.1, 0.2)
 
 
+SCHEMA = {"meshes_dp": ("floats", 0.01, 1.0, "intruder mesh edges, in d_p"), "velocities": studyfile.VELOCITIES,
+          "shifts_x_dp": studyfile.SHIFTS, "travel_D": ("float", EARLY_D[1], 100.0, "travel in D, to the early window's end at least"),
+          "window_D": ("floats2", 0.0, 100.0, "steady window [start, end] in D"),
+          "record_interval_D": ("float", POS, 1.0, "force.csv interval in D")}
+
+
 def load_study(path, cfg):
     """The study, each value checked; a bad one exits naming it and the allowed range."""
-    if not os.path.isfile(path):
-        sys.exit(f"error: study file {path!r} does not exist")
-    s = yaml.safe_load(open(path)) or {}
-    for key in ("shapes", "meshes_dp", "velocities", "shifts_x_dp"):
-        if not s.get(key):
-            sys.exit(f"error: {path}: missing or empty key {key!r}")
+    s = studyfile.load(path, SCHEMA, required=("shapes", "meshes_dp", "velocities", "shifts_x_dp"), free=("shapes",))
     for name in s["shapes"]:
         try:
             parse_shape_name(name)
         except Exception:
-            sys.exit(f"error: {path}: shape {name!r} (allowed: 'sphere' or df<D_f>_rr<R_r>_s<seed>, e.g. df2.6_rr0.2_s1)")
-    for m in s["meshes_dp"]:
-        if not (isinstance(m, (int, float)) and 0.01 <= m <= 1.0):
-            sys.exit(f"error: {path}: mesh {m!r} d_p out of range (allowed: 0.01 <= mesh_dp <= 1.0)")
-    for v in s["velocities"]:
-        if not (isinstance(v, (int, float)) and 0 < v <= 100):
-            sys.exit(f"error: {path}: velocity {v!r} out of range (allowed: 0 < v <= 100 m/s)")
+            studyfile.refuse(path, f"shape {name!r} (allowed: 'sphere' or df<D_f>_rr<R_r>_s<seed>, e.g. df2.6_rr0.2_s1)")
     Lx = cfg["bed"]["size_dp"][0]
-    for sx in s["shifts_x_dp"]:
-        if not (isinstance(sx, (int, float)) and 0 <= sx < Lx):
-            sys.exit(f"error: {path}: shift {sx!r} d_p out of range (allowed: 0 <= shift < the bed's Lx = {Lx:g} d_p)")
-    travel = s.get("travel_D", cfg["drag"]["travel_D"])
-    if not (isinstance(travel, (int, float)) and travel >= EARLY_D[1]):
-        sys.exit(f"error: {path}: travel_D = {travel!r} (allowed: >= {EARLY_D[1]} D, the early window's end)")
+    for i, sx in enumerate(s["shifts_x_dp"]):
+        if sx >= Lx:
+            studyfile.refuse(path, f"shifts_x_dp[{i}] = {sx!r} d_p (allowed: 0 <= shift < the bed's Lx = {Lx:g} d_p)")
+    if "travel_D" not in s:     # the profile's travel, when the study keeps it, must reach the early window too
+        studyfile.check(path, "drag.travel_D of the profile", cfg["drag"]["travel_D"], SCHEMA["travel_D"])
     s["meshes_dp"] = sorted(float(m) for m in s["meshes_dp"])[::-1]     # coarse to fine
     return s
 

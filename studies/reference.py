@@ -23,7 +23,6 @@ import shutil
 import sys
 
 import pandas as pd
-import yaml
 
 from analysis import solver
 from studies.benchmark import machine
@@ -31,6 +30,7 @@ from kept.bedseed import copy_kept_bed
 from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root, same_run_config
 from dragcore.files import copy_atomic, write_if_changed, write_text_atomic
 from analysis.plotting import save_figure
+from studies import studyfile
 from studies.inbed import mesh_stl
 from studies.pool import ROOT, read_run, run_all
 from dragcore.names import ShapeNameError, parse_shape_name
@@ -43,34 +43,24 @@ KEPT = os.path.join(ROOT, "reference")
 LAWS = ("matched", "matched_damped", "hertz", "hooke")
 
 
+SCHEMA = {"profile": ("name", None, None, "the profile the study's scene starts from"),
+          "tiles": studyfile.TILES, "law": ("str:" + "|".join(LAWS), None, None, "the LIGGGHTS law (docs/validation.md)"),
+          "velocities": studyfile.VELOCITIES, "realisations.shifts_x_dp": studyfile.SHIFTS,
+          "ranks": ("int", 1, 1024, "MPI processes per LIGGGHTS run"), "bed_threads": ("int", 1, 1024, "YADE threads of the base bed's build"),
+          "restart_every_D": ("float", 0.0, 100.0, "LIGGGHTS restart files every this travel in D (0: none)")}
+
+
 def load_study(path):
-    if not os.path.isfile(path):
-        sys.exit(f"error: study file {path!r} does not exist")
-    s = yaml.safe_load(open(path))
-    for key in ("name", "profile", "tiles", "law", "velocities", "realisations", "ranks", "bed_threads"):
-        if key not in s:
-            sys.exit(f"error: {path}: missing key {key!r}")
-    t = s["tiles"]
-    if not (isinstance(t, list) and len(t) == 2 and all(isinstance(k, int) and k >= 1 for k in t)):
-        sys.exit(f"error: {path}: tiles {t!r} (allowed: [nx, ny], integers >= 1)")
-    if s["law"] not in LAWS:
-        sys.exit(f"error: {path}: law {s['law']!r} (allowed: {', '.join(LAWS)})")
-    for v in s["velocities"]:
-        if not (isinstance(v, (int, float)) and 0 < v <= 100):
-            sys.exit(f"error: {path}: velocity {v!r} out of range (allowed: 0 < v <= 100 m/s)")
-    for key in ("ranks", "bed_threads"):
-        if not (isinstance(s[key], int) and 1 <= s[key] <= 1024):
-            sys.exit(f"error: {path}: {key} = {s[key]!r} (allowed: integers 1 to 1024)")
-    if not s["realisations"].get("shifts_x_dp"):
-        sys.exit(f"error: {path}: realisations.shifts_x_dp is empty (allowed: a list of shifts in d_p)")
+    s = studyfile.load(path, SCHEMA, free=("name", "shape", "overrides"),
+                       required=("name", "profile", "tiles", "law", "velocities", "realisations.shifts_x_dp", "ranks", "bed_threads"))
+    if not (isinstance(s["name"], str) and s["name"] and "/" not in s["name"]):
+        studyfile.refuse(path, f"name = {s['name']!r} (allowed: a folder name, without '/')")
     # the intruder: the sphere unless the study names another shape of the grid's convention
     try:
         parse_shape_name(s.setdefault("shape", "sphere"))
     except ShapeNameError as e:
-        sys.exit(f"error: {path}: {e}")
-    r = s.setdefault("restart_every_D", 0.0)
-    if not (isinstance(r, (int, float)) and not isinstance(r, bool) and 0 <= r <= 100):
-        sys.exit(f"error: {path}: restart_every_D = {r!r} (allowed: 0 = no restart files, or a travel in D up to 100)")
+        studyfile.refuse(path, str(e))
+    s.setdefault("restart_every_D", 0.0)
     return s
 
 

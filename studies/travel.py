@@ -26,9 +26,9 @@ import os
 import sys
 
 import pandas as pd
-import yaml
 
-from analysis.config import run_list
+from analysis.config import POS, run_list
+from studies import studyfile
 from studies.pool import ROOT, read_run
 from dragcore.files import write_text_atomic
 from analysis.plotting import save_figure
@@ -39,22 +39,18 @@ STUDY = os.path.join(ROOT, "configs", "studies", "travel.yaml")
 
 def load_study(path):
     """The candidates: [{name, travel_D, window_D}], refused with the value and the allowed range."""
-    if not os.path.isfile(path):
-        sys.exit(f"error: study file {path!r} does not exist")
-    s = yaml.safe_load(open(path)) or {}
-    cands = s.get("candidates")
-    if not isinstance(cands, list) or not cands:
-        sys.exit(f"error: {path}: `candidates` must be a non-empty list of {{name, travel_D, window_D}}")
+    s = studyfile.load(path, {}, required=("candidates",), free=("candidates",))
+    cands = s["candidates"]
+    if not isinstance(cands, list):
+        studyfile.refuse(path, "`candidates` must be a non-empty list of {name, travel_D, window_D}")
     for c in cands:
         name, t, w = c.get("name"), c.get("travel_D"), c.get("window_D")
         if not isinstance(name, str) or not name:
-            sys.exit(f"error: {path}: candidate {c!r} has no name")
-        if not (isinstance(t, (int, float)) and 0 < t <= 100):
-            sys.exit(f"error: {path}: candidate {name}: travel_D = {t!r} (allowed: 0 < travel_D <= 100)")
-        if not (isinstance(w, list) and len(w) == 2 and all(isinstance(a, (int, float)) for a in w)
-                and 0 <= w[0] < w[1] <= t):
-            sys.exit(f"error: {path}: candidate {name}: window_D = {w!r} (allowed: [start, end] with "
-                     f"0 <= start < end <= travel_D = {t})")
+            studyfile.refuse(path, f"candidate {c!r} has no name")
+        studyfile.check(path, f"candidate {name}: travel_D", t, ("float", POS, 100.0, "travel in D"))
+        studyfile.check(path, f"candidate {name}: window_D", w, ("floats2", 0.0, t, "steady window [start, end] in D, within the travel"))
+        if not w[0] < w[1]:
+            studyfile.refuse(path, f"candidate {name}: window_D = {w!r} (allowed: [start, end] with start < end <= travel_D = {t})")
     return cands
 
 

@@ -37,7 +37,12 @@ def conv(tmp_path, *extra, study=STUDY):
 def test_bad_study_is_refused_before_any_work(tmp_path):
     bad = STUDY.replace("tiles: [2, 1]", "tiles: [0, 1]")
     p = conv(tmp_path, study=bad)
-    assert p.returncode != 0 and "tiles [0, 1]" in p.stderr + p.stdout
+    assert p.returncode != 0 and "variant tile2x1: tiles[0] = 0 is out of range: allowed >= 1" in p.stderr + p.stdout
+    # a misspelt key would otherwise be ignored: the variant run without its knob
+    p = conv(tmp_path, study=STUDY.replace("tiles: [2, 1]", "tile: [2, 1]"))
+    assert p.returncode != 0 and "variant tile2x1: unknown key 'tile'" in p.stderr
+    p = conv(tmp_path, study=STUDY.replace("realisations:", "realisation:"))
+    assert p.returncode != 0 and "unknown key 'realisation.shifts_x_dp'" in p.stderr
     p = conv(tmp_path, study=STUDY.replace("knob: base, value: profile}", "knob: base, value: profile, overrides: {material.young: -1}}"))
     assert p.returncode != 0 and "material.young = -1" in p.stderr
     assert not (tmp_path / "conv" / "runs").exists()

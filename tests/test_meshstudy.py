@@ -14,11 +14,12 @@ GOOD = {"shapes": "[sphere]", "meshes_dp": "[0.1, 0.05]", "velocities": "[3.0]",
 
 
 @pytest.mark.parametrize("key, value, words", [
-    ("meshes_dp", "[0.005]", "mesh 0.005 d_p out of range (allowed: 0.01 <= mesh_dp <= 1.0)"),
-    ("velocities", "[0.0]", "velocity 0.0 out of range (allowed: 0 < v <= 100 m/s)"),
-    ("shifts_x_dp", "[14.0]", "shift 14.0 d_p out of range (allowed: 0 <= shift < the bed's Lx = 14 d_p)"),
+    ("meshes_dp", "[0.005]", "meshes_dp[0] = 0.005 is out of range: allowed >= 0.01 and <= 1.0"),
+    ("velocities", "[0.0]", "velocities[0] = 0.0 is out of range: allowed > 0 and <= 100.0"),
+    ("shifts_x_dp", "[14.0]", "shifts_x_dp[0] = 14.0 d_p (allowed: 0 <= shift < the bed's Lx = 14 d_p)"),
     ("shapes", "[cube]", "shape 'cube' (allowed: 'sphere' or df<D_f>_rr<R_r>_s<seed>"),
-    ("travel_D", "0.1", "travel_D = 0.1 (allowed: >= 0.2 D"),
+    ("travle_D", "2.0", "unknown key 'travle_D'"),
+    ("travel_D", "0.1", "travel_D = 0.1 is out of range: allowed >= 0.2 and <= 100.0"),
 ])
 def test_bad_study_values_are_refused(tmp_path, key, value, words):
     s = dict(GOOD, **{key: value})

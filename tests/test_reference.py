@@ -31,8 +31,8 @@ def ref(tmp_path, *extra, study=STUDY):
                           cwd=ROOT, capture_output=True, text=True, timeout=3600)
 
 
-@pytest.mark.parametrize("old,new,msg", [("tiles: [2, 1]", "tiles: [0, 1]", "tiles [0, 1]"),
-                                         ("law: matched_damped", "law: soft", "law 'soft'"),
+@pytest.mark.parametrize("old,new,msg", [("tiles: [2, 1]", "tiles: [0, 1]", "tiles[0] = 0 is out of range: allowed >= 1"),
+                                         ("law: matched_damped", "law: soft", "law = 'soft': allowed values are matched, matched_damped, hertz, hooke"),
                                          ("ranks: 1", "ranks: 0", "ranks = 0"),
                                          ("drag.travel_D: 0.3", "drag.travel_D: -1", "drag.travel_D"),
                                          ("restart_every_D: 0.1", "restart_every_D: -0.1", "restart_every_D = -0.1"),

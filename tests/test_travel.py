@@ -49,9 +49,9 @@ def test_makespan_schedules_longest_first():
 
 
 @pytest.mark.parametrize("cand, words", [
-    ({"name": "a", "travel_D": 0.0, "window_D": [0.1, 0.2]}, "travel_D = 0.0 (allowed: 0 < travel_D"),
-    ({"name": "a", "travel_D": 0.6, "window_D": [0.3, 0.8]}, "window_D = [0.3, 0.8] (allowed"),
-    ({"name": "a", "travel_D": 0.6, "window_D": [0.5, 0.4]}, "window_D = [0.5, 0.4]"),
+    ({"name": "a", "travel_D": 0.0, "window_D": [0.1, 0.2]}, "candidate a: travel_D = 0.0 is out of range: allowed > 0 and <= 100.0"),
+    ({"name": "a", "travel_D": 0.6, "window_D": [0.3, 0.8]}, "candidate a: window_D[1] = 0.8 is out of range: allowed >= 0.0 and <= 0.6"),
+    ({"name": "a", "travel_D": 0.6, "window_D": [0.5, 0.4]}, "window_D = [0.5, 0.4] (allowed: [start, end] with start < end"),
 ])
 def test_bad_candidates_are_refused(tmp_path, cand, words):
     p = tmp_path / "s.yaml"

@@ -222,6 +222,9 @@ class DragRun:
                 self.piston_force[i] = Vector3(0, 0, -load + (m_each - own) * cfg["gravity"])
                 O.forces.setPermF(i, self.piston_force[i])
                 self.piston_z0[i] = st.pos[2]
+            # their sum, once: the same float the per-step sum in this order gave, without a Python
+            # loop over the layer every step
+            self.piston_load_z = sum(f[2] for f in self.piston_force.values())
         elif lid:
             self.lid = O.bodies.clump(lid_ids)
             st = O.bodies[self.lid].state
@@ -328,7 +331,7 @@ class DragRun:
         F_top = _utils.sumForces(self.top_ids, Vector3(0, 0, 1))
         if self.pistons:
             # the permanent loads are part of each piston's force: the bed's push is the rest
-            F_top -= sum(f[2] for f in self.piston_force.values())
+            F_top -= self.piston_load_z
         rise = self.top_rise()
         return rise, F_top, F_bottom, self.box_volume / (self.box_area * (self.box_h0 + rise))
 
