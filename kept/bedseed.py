@@ -24,7 +24,7 @@ import sys
 
 from analysis.config import bed_key
 from dragcore import bedfile
-from dragcore.files import copy_atomic
+from kept import folder
 
 NONE_KEPT = 3
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -52,9 +52,7 @@ def copy_kept_bed(cfg, dest, kept_beds):
               f"checkout's is {now}: {', '.join(bedfile.BED_CODE)}): not used")
         return None
     bedfile.read_bed(os.path.join(src, "bed.txt"))          # raises on a truncated or edited file
-    os.makedirs(dest, exist_ok=True)
-    for f in ("bed_summary.json", "bed.txt"):                # bed.txt last: the done marker
-        copy_atomic(os.path.join(src, f), os.path.join(dest, f))
+    folder.copy_run(src, dest, ("bed_summary.json", "bed.txt"), last="bed.txt")
     return src
 
 

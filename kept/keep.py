@@ -23,6 +23,7 @@ import sys
 from datetime import datetime, timezone
 
 from analysis.config import run_list, same_run_config
+from kept import folder
 from kept.seed import same_bed
 from dragcore.gitinfo import git_commit
 
@@ -64,36 +65,28 @@ def main(argv=None):
     copy, seeded, missing = plan(cfg, a.results)
     if not copy:
         sys.exit(f"error: no finished run of {a.results} was computed here (seeded: {len(seeded)}, missing: {len(missing)}): nothing to keep")
-    tmp = dest + ".part"
-    shutil.rmtree(tmp, ignore_errors=True)
-    if os.path.isdir(dest):
-        shutil.copytree(dest, tmp)
-    os.makedirs(tmp, exist_ok=True)
-    shutil.copy(cfg_path, os.path.join(tmp, "config.json"))
-    shutil.copy(bed_path, os.path.join(tmp, "bed_summary.json"))
-    for rel in OUTPUTS:
-        src = os.path.join(a.results, rel)
-        if os.path.isfile(src):
-            shutil.copy(src, os.path.join(tmp, os.path.basename(rel)))
-    for rid in copy:
-        d = os.path.join(tmp, "runs", rid)
-        shutil.rmtree(d, ignore_errors=True)
-        os.makedirs(d)
-        for f in ("force.csv", "meta.json"):
-            shutil.copy(os.path.join(a.results, "runs", rid, f), d)
-    kept_runs = sorted(os.path.relpath(os.path.dirname(p), os.path.join(tmp, "runs"))
-                       for p in _metas(os.path.join(tmp, "runs")))
     commit, dirty = git_commit()
     ran = sorted({str((json.load(open(os.path.join(a.results, "runs", r, "meta.json"))).get("provenance") or {}).get("git_commit"))
                   for r in copy})
-    info = {"profile": cfg.get("profile"), "kept_at": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-            "kept_by_commit": commit, "kept_by_dirty": dirty, "runs_ran_at_commits": ran,
-            "kept_on_host": socket.gethostname(), "results": os.path.abspath(a.results), "computed_here": copy,
-            "seeded_not_copied": seeded, "missing": missing, "runs_in_folder": kept_runs}
-    with open(os.path.join(tmp, "keep.json"), "w") as fh:
-        json.dump(info, fh, indent=1)
-    shutil.rmtree(dest, ignore_errors=True)
-    os.replace(tmp, dest)
+    with folder.rewritten(dest, carry="*") as tmp:
+        shutil.copy(cfg_path, os.path.join(tmp, "config.json"))
+        shutil.copy(bed_path, os.path.join(tmp, "bed_summary.json"))
+        for rel in OUTPUTS:
+            src = os.path.join(a.results, rel)
+            if os.path.isfile(src):
+                shutil.copy(src, os.path.join(tmp, os.path.basename(rel)))
+        for rid in copy:
+            d = os.path.join(tmp, "runs", rid)
+            shutil.rmtree(d, ignore_errors=True)
+            folder.copy_run(os.path.join(a.results, "runs", rid), d, ("force.csv", "meta.json"))
+        kept_runs = sorted(os.path.relpath(os.path.dirname(p), os.path.join(tmp, "runs"))
+                           for p in _metas(os.path.join(tmp, "runs")))
+        info = {"profile": cfg.get("profile"), "kept_at": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+                "kept_by_commit": commit, "kept_by_dirty": dirty, "runs_ran_at_commits": ran,
+                "kept_on_host": socket.gethostname(), "results": os.path.abspath(a.results), "computed_here": copy,
+                "seeded_not_copied": seeded, "missing": missing, "runs_in_folder": kept_runs}
+        with open(os.path.join(tmp, "keep.json"), "w") as fh:
+            json.dump(info, fh, indent=1)
     print(f"[keep] {len(copy)} runs computed here kept in {dest} ({len(kept_runs)} in the folder; "
           f"{len(seeded)} seeded runs left where they came from, {len(missing)} missing)")
     return 0

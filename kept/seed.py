@@ -23,7 +23,8 @@ import os
 import sys
 
 from analysis.config import run_list, same_run_config
-from dragcore.files import copy_atomic, write_text_atomic
+from dragcore.files import write_text_atomic
+from kept import folder
 
 BED_FIELDS = ("particles", "phi_interior", "max_overlap_dp", "height_dp", "cell", "fixed")
 
@@ -82,9 +83,7 @@ def main(argv=None):
                 continue
             skipped.pop(rid, None)                      # an earlier folder's other-config run: this one gives it
             dst = os.path.join(a.results, "runs", rid)
-            os.makedirs(dst, exist_ok=True)
-            for f in ("force.csv", "meta.json"):        # meta.json last: the run's done marker
-                copy_atomic(os.path.join(kept, f), os.path.join(dst, f))
+            folder.copy_run(kept, dst, ("force.csv", "meta.json"))
             copied.append({"run": rid, "source": os.path.relpath(kept), "source_commit": m.get("provenance", {}).get("git_commit"),
                            "source_host": m.get("provenance", {}).get("host"), "bed": bed_note})
             print(f"[seed] {rid} from {os.path.relpath(kept)} (kept, ran on {bed_note})")

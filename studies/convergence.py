@@ -32,11 +32,12 @@ import pandas as pd
 import yaml
 
 from analysis import solver
+from kept import folder
 from kept.bedseed import copy_kept_bed
 from studies import studyfile
 from studies.benchmark import machine
 from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root, same_run_config, shape_names
-from dragcore.files import copy_atomic, write_if_changed, write_json_atomic, write_text_atomic
+from dragcore.files import write_if_changed, write_json_atomic, write_text_atomic
 from analysis.plotting import save_figure
 from studies.pool import ROOT, read_run, run_all
 from studies.reference import KEPT
@@ -171,9 +172,7 @@ def seed_from_kept(prepared, study, base, src):
             other += 1
             print(f"[convergence] kept {os.path.relpath(kept, ROOT)} is of another config or variant: rerun")
             continue
-        os.makedirs(dst, exist_ok=True)
-        for f in KEPT_RUN_FILES:            # meta.json last: the run's done marker
-            copy_atomic(os.path.join(kept, f), os.path.join(dst, f))
+        folder.copy_run(kept, dst, KEPT_RUN_FILES)
         copied += 1
     if copied or other:
         print(f"[convergence] {copied} run(s) copied from {os.path.relpath(src, ROOT)} (kept, not rerun), {other} of another config")
@@ -186,35 +185,28 @@ KEPT_OUTPUTS = ("convergence.csv", "summary.csv", "front.csv", "report.md", "fro
 
 def keep(prepared, study, study_path, base, dest):
     """Write the report, its tables and figures and every finished run (with the bed summary of its
-    build and its variant's spec) into dest (tracked). Kept runs that this study did not produce
-    here stay (no result is lost); the folder is replaced whole, so a killed keep leaves the old one."""
-    tmp = dest + ".part"
-    shutil.rmtree(tmp, ignore_errors=True)
-    if os.path.isdir(os.path.join(dest, "runs")):
-        shutil.copytree(os.path.join(dest, "runs"), os.path.join(tmp, "runs"))
-    os.makedirs(os.path.join(tmp, "runs"), exist_ok=True)
-    for f in KEPT_OUTPUTS:
-        shutil.copy(os.path.join(base, f), os.path.join(tmp, f))
-    shutil.copy(study_path, os.path.join(tmp, "study.yaml"))
+    build and its variant's spec) into dest (tracked), by the kept-result protocol (kept/folder.py).
+    Kept runs that this study did not produce here stay (no result is lost)."""
     n = 0
-    for (var, cfg, cfgp, bdir, bed), v, sx, sy in variant_runs(prepared, study):
-        out = run_dir(base, var["name"], v, sx, sy)
-        if not os.path.isfile(os.path.join(out, "meta.json")):
-            continue
-        d = run_dir(tmp, var["name"], v, sx, sy)
-        shutil.rmtree(d, ignore_errors=True)
-        os.makedirs(d)
-        shutil.copy(os.path.join(out, "force.csv"), d)
-        summ = run_bed_summary(out, bdir)
-        if summ is None:
-            shutil.rmtree(tmp, ignore_errors=True)
-            sys.exit(f"error: no bed summary for {out} (its bed {bdir} is gone): nothing kept")
-        write_json_atomic(os.path.join(d, "bed_summary.json"), summ)
-        write_json_atomic(os.path.join(d, "variant.json"), var)
-        shutil.copy(os.path.join(out, "meta.json"), d)
-        n += 1
-    shutil.rmtree(dest, ignore_errors=True)
-    os.replace(tmp, dest)
+    with folder.rewritten(dest, carry=("runs",)) as tmp:
+        os.makedirs(os.path.join(tmp, "runs"), exist_ok=True)
+        for f in KEPT_OUTPUTS:
+            shutil.copy(os.path.join(base, f), os.path.join(tmp, f))
+        shutil.copy(study_path, os.path.join(tmp, "study.yaml"))
+        for (var, cfg, cfgp, bdir, bed), v, sx, sy in variant_runs(prepared, study):
+            out = run_dir(base, var["name"], v, sx, sy)
+            if not os.path.isfile(os.path.join(out, "meta.json")):
+                continue
+            summ = run_bed_summary(out, bdir)
+            if summ is None:
+                sys.exit(f"error: no bed summary for {out} (its bed {bdir} is gone): nothing kept")
+            d = run_dir(tmp, var["name"], v, sx, sy)
+            shutil.rmtree(d, ignore_errors=True)
+            os.makedirs(d)
+            write_json_atomic(os.path.join(d, "bed_summary.json"), summ)
+            write_json_atomic(os.path.join(d, "variant.json"), var)
+            folder.copy_run(out, d, ("force.csv", "meta.json"))
+            n += 1
     print(f"[convergence] {n} runs and the report kept in {os.path.relpath(dest, ROOT)}")
 
 

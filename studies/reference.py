@@ -26,9 +26,10 @@ import pandas as pd
 
 from analysis import solver
 from studies.benchmark import machine
+from kept import folder
 from kept.bedseed import copy_kept_bed
 from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root, same_run_config
-from dragcore.files import copy_atomic, write_if_changed, write_text_atomic
+from dragcore.files import write_if_changed, write_text_atomic
 from analysis.plotting import save_figure
 from studies import studyfile
 from studies.inbed import mesh_stl
@@ -101,9 +102,7 @@ def seed_from_kept(study, cfg, p, kept=KEPT):
             if not same_run_config(m.get("config") or {}, cfg) or m.get("law") != study["law"]:
                 print(f"[reference] kept run {os.path.relpath(k, ROOT)} is of another config or law: rerun")
                 continue
-            os.makedirs(d, exist_ok=True)
-            for f in ("force.csv", "in.drag", "meta.json"):   # meta.json last: the run's marker
-                copy_atomic(os.path.join(k, f), os.path.join(d, f))
+            folder.copy_run(k, d, ("force.csv", "in.drag", "meta.json"))
             print(f"[reference] run {os.path.basename(d)} from {os.path.relpath(k, ROOT)} (kept, not rerun)")
 
 
@@ -236,31 +235,24 @@ def report(path, study, study_path, cfg, summ_bed, df, s, mach):
 
 
 def keep(study, study_path, cfg, p, base, kept=KEPT):
-    """Copy the comparable results, with their provenance, into reference/<name>/ (tracked)."""
+    """Copy the comparable results, with their provenance, into reference/<name>/ (tracked), by the
+    kept-result protocol (kept/folder.py)."""
     dest = os.path.join(kept, study["name"])
-    tmp = dest + ".part"
-    shutil.rmtree(tmp, ignore_errors=True)
-    os.makedirs(os.path.join(tmp, "runs"))
-    for f in ("summary.csv", "runs.csv", "report.md", "reference.png"):
-        shutil.copy(os.path.join(base, f), os.path.join(tmp, f))
-    shutil.copy(os.path.join(p["base_bed"], "bed_summary.json"), os.path.join(tmp, "bed_summary.json"))
     # the base bed itself, once for every kept study on it (reference/beds/<bed key>/): the reference
     # reruns without its build (copy it to results/beds/<key>/)
     key = bed_key(cfg)
     beds = os.path.join(kept, "beds", key)
     if not os.path.isfile(os.path.join(beds, "bed.txt")):
-        os.makedirs(beds, exist_ok=True)
-        for f in ("bed_summary.json", "bed.txt"):
-            copy_atomic(os.path.join(p["base_bed"], f), os.path.join(beds, f))
-    with open(os.path.join(tmp, "bed_key"), "w") as fh:
-        fh.write(key + "\n")
-    shutil.copy(study_path, os.path.join(tmp, "study.yaml"))
-    for run in pd.read_csv(os.path.join(base, "runs.csv")).run:
-        os.makedirs(os.path.join(tmp, "runs", run))
-        for f in ("force.csv", "meta.json", "in.drag"):
-            shutil.copy(os.path.join(p["runs"], run, f), os.path.join(tmp, "runs", run, f))
-    shutil.rmtree(dest, ignore_errors=True)
-    os.replace(tmp, dest)
+        folder.copy_run(p["base_bed"], beds, ("bed_summary.json", "bed.txt"), last="bed.txt")
+    with folder.rewritten(dest) as tmp:
+        for f in ("summary.csv", "runs.csv", "report.md", "reference.png"):
+            shutil.copy(os.path.join(base, f), os.path.join(tmp, f))
+        shutil.copy(os.path.join(p["base_bed"], "bed_summary.json"), os.path.join(tmp, "bed_summary.json"))
+        with open(os.path.join(tmp, "bed_key"), "w") as fh:
+            fh.write(key + "\n")
+        shutil.copy(study_path, os.path.join(tmp, "study.yaml"))
+        for run in pd.read_csv(os.path.join(base, "runs.csv")).run:
+            folder.copy_run(os.path.join(p["runs"], run), os.path.join(tmp, "runs", run), ("force.csv", "meta.json", "in.drag"))
     print(f"[reference] kept in {os.path.relpath(dest, ROOT)}")
 
 
