@@ -13,7 +13,10 @@ results/<profile>/reference/<name>/: runs.csv (one row per run, window trend inc
 `--keep` copies what the studies compare against into the repository, reference/<name>/: the
 summary, the runs, each run's force.csv and meta.json (config, solver version, git commit), the
 base bed's summary and the study file; the base bed itself (a few hundred kB) once in
-reference/beds/<bed key>/ (its key in reference/<name>/bed_key). studies.convergence reads reference/<name>/summary.csv.
+reference/beds/<bed key>/ (its key in reference/<name>/bed_key), after every run that finishes (a
+study of hours stopped part-way, or moved to another machine, keeps what it finished; the run in
+progress resumes from its restart files on the same machine). studies.convergence reads
+reference/<name>/summary.csv.
 """
 import argparse
 import json
@@ -278,11 +281,27 @@ def main(argv=None):
     failed = 0
     if not a.report_only:
         seed_from_kept(study, cfg, p, a.keep_dir)
-        summ_bed = build_bed(study, p)
+        build_bed(study, p)
         stl = mesh_stl(cfg, base, cfg["intruder"]["mesh_dp"], study["shape"])
-        failed = run_all(tasks(study, cfg, p, stl), 1, "reference")   # one run at a time: each has every core
+        for task in tasks(study, cfg, p, stl):     # one run at a time: each has every core
+            ran = not os.path.isfile(os.path.join(task[2], "meta.json"))
+            bad = run_all([task], 1, "reference")
+            failed += bad
+            if a.keep and ran and not bad:
+                # kept as it finishes: a study of hours stopped part-way, or moved to another
+                # machine, loses at most the run in progress (its restart files are results/'s)
+                publish(study, a, cfg, p, base, keep_it=True)
     elif not os.path.isfile(os.path.join(p["base_bed"], "bed_summary.json")):
         sys.exit("error: no reference bed yet: nothing to report (run without --report-only)")
+    publish(study, a, cfg, p, base, keep_it=a.keep, show=True)
+    if failed:
+        sys.exit(f"error: {failed} reference runs failed (logs beside their folders under {p['runs']})")
+    return 0
+
+
+def publish(study, a, cfg, p, base, keep_it=False, show=False):
+    """The report of the finished runs (runs.csv, summary.csv, report.md, reference.png), and with
+    keep_it the kept copy in reference/<name>/."""
     summ_bed = json.load(open(os.path.join(p["base_bed"], "bed_summary.json")))
     df = collect(study, p)
     if df.empty:
@@ -293,13 +312,10 @@ def main(argv=None):
     mach = machine()
     report(os.path.join(base, "report.md"), study, a.study, cfg, summ_bed, df, s, f"{mach['cpu']}, {mach['cores']} cores")
     plot(os.path.join(base, "reference.png"), study, p, df)
-    print(open(os.path.join(base, "report.md")).read())
-    if a.keep:
+    if show:
+        print(open(os.path.join(base, "report.md")).read())
+    if keep_it:
         keep(study, a.study, cfg, p, base, a.keep_dir)
-    if failed:
-        sys.exit(f"error: {failed} reference runs failed (logs beside their folders under {p['runs']})")
-    return 0
-
 
 if __name__ == "__main__":
     sys.exit(main())
