@@ -69,8 +69,9 @@ V_MAX = 100.0  # m/s: allowed velocity range is (0, V_MAX]
 # facets (the candidate pairs would triple the cost, solver notes) nor the proxy.
 MASK_SPHERE, MASK_FIXED, MASK_FACET, MASK_PROXY = 0b0101, 0b1101, 0b0011, 0b0100
 AVOID_SELF = 0b1010
-# bookkeeping that needs no per-step value (bed kinetic energy, the sphere body's contact count)
-# is sampled every SAMPLE_EVERY steps; the force is summed every step
+# bookkeeping that needs no per-step value (bed kinetic energy, the sphere body's contact count,
+# the top layer's height and phi_bed) is sampled every SAMPLE_EVERY steps; the forces (the
+# intruder's, the layers') are summed every step
 SAMPLE_EVERY = 10
 # watchdog: the bed's kinetic energy can only come from the intruder's work (and the little elastic
 # energy of a bed at rest); far more than that, or a non-finite force, is an unstable integration
@@ -319,8 +320,8 @@ class DragRun:
         self.box_volume = float(vol[~fk].sum() + 0.5 * vol[fk].sum()) + (v_int if self.mode.removes_spheres else 0.0)
         self.box_area = area
 
-    def box_sample(self):
-        """(lid rise m, F_top N, F_bottom N, phi_bed) now: the top layer's rise, the z force the bed
+    def box_sample(self, geometry=True):
+        """(lid rise m, F_top N, F_bottom N, phi_bed) now (rise and phi_bed NaN unless `geometry`): the top layer's rise, the z force the bed
         exerts on the top layer (upwards) and on the bottom layer (downwards), the mean solid
         fraction between the layers' centre planes. The forces are summed (in C++) over the layer
         spheres, which meet no fixed sphere (masks): they are the bed's, and the intruder's where it
@@ -332,6 +333,8 @@ class DragRun:
         if self.pistons:
             # the permanent loads are part of each piston's force: the bed's push is the rest
             F_top -= self.piston_load_z
+        if not geometry:
+            return float("nan"), F_top, F_bottom, float("nan")
         rise = self.top_rise()
         return rise, F_top, F_bottom, self.box_volume / (self.box_area * (self.box_h0 + rise))
 
@@ -411,7 +414,12 @@ class DragRun:
                                f"{ENERGY_WATCHDOG:g} N m g d_p = {ENERGY_WATCHDOG * self.ke_scale:.3g} J: {self._dt_text()}")
             return
         self.acc[:3] += F; self.acc[3:6] += T; self.acc_n += 1
-        self.acc_box += self.box_sample()   # every step, as the force: its row mean is an impulse
+        # the layers' forces every step, as the intruder's: their row mean is an impulse; the top
+        # layer's height and phi_bed (slow, and a Python loop over a granular layer) at the samples
+        b = self.box_sample(sample)
+        self.acc_box[1] += b[1]; self.acc_box[2] += b[2]
+        if sample:
+            self.acc_box[0] += b[0]; self.acc_box[3] += b[3]
         # the intruder's work on the bed (drag times its travel; a sample may stand for several steps)
         self.work += -F[0] * u * O.dt * self.mode.work_every
         if sample:
@@ -438,7 +446,8 @@ class DragRun:
             Fm, Tm = self.acc[:3] / n, self.acc[3:6] / n
             # contacts and KE_bed: means over the row's samples (every SAMPLE_EVERY steps)
             self.rows.append([O.time - self.t_drive, x, -Fm[0], *Fm, *Tm, self.acc_c / ns, self.acc_ke / ns, n,
-                              *(self.acc_box / n), self.bed_momentum_z()])
+                              self.acc_box[0] / ns, self.acc_box[1] / n, self.acc_box[2] / n, self.acc_box[3] / ns,
+                              self.bed_momentum_z()])
             self.csv.write(",".join("%.9g" % v for v in self.rows[-1]) + "\n"); self.csv.flush()
             self.acc[:] = 0; self.acc_n = 0; self.acc_s = 0; self.acc_c = 0; self.acc_ke = 0.0; self.acc_box[:] = 0
             self.next_record += self.interval
