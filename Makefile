@@ -31,7 +31,7 @@ JOBS       ?= $(shell n=$$(( $$(nproc) / $(THREADS) )); [ $$n -ge 1 ] && echo $$
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:
 .SECONDARY:
-.PHONY: help setup setup-liggghts setup-slurm config shapes figure2 bed runs seed keep figure3 figures scenes noise fields paperscene test test-fast benchmark convergence mesh travel reference validate inbed clean
+.PHONY: topinertia help setup setup-liggghts setup-slurm config shapes figure2 bed runs seed keep figure3 figures scenes noise fields paperscene test test-fast benchmark convergence mesh travel reference validate inbed clean
 
 ## help: list the targets (default)
 help:
@@ -164,6 +164,10 @@ $(R)/summary.md: $(RUN_METAS) $(R)/figures/figure2.png $(wildcard analysis/*.py)
 SCENES ?= held=reference/quick-held_figure3 fixed-layers=reference/quick-r2_figure3
 scenes: setup
 	$(PY) -m studies.scenes $(foreach s,$(SCENES),--scene $(s)) --out $(RESULTS)/scenes.md
+
+## topinertia: the sphere's drag against the top boundary's inertia, free surface to fixed layer, from the kept quick, quick-held and quick-layer convergence studies -> reference/topinertia/topinertia.md
+topinertia: setup
+	$(PY) -m studies.topinertia
 
 ## noise: realisations each shape needs to be told from the sphere at 3 combined SE, and whether a longer window would do, from the profile's finished runs (NOISE_FROM: another sweep folder) -> <folder>/noise/noise.md
 NOISE_FROM ?= $(R)
