@@ -321,9 +321,9 @@ class DragRun:
         self.box_area = area
 
     def box_sample(self, geometry=True):
-        """(lid rise m, F_top N, F_bottom N, phi_bed) now (rise and phi_bed NaN unless `geometry`): the top layer's rise, the z force the bed
+        """(lid rise m, F_top N, F_bottom N, phi_bed) now: the top layer's rise, the z force the bed
         exerts on the top layer (upwards) and on the bottom layer (downwards), the mean solid
-        fraction between the layers' centre planes. The forces are summed (in C++) over the layer
+        fraction between the layers' centre planes (rise and phi_bed NaN unless `geometry`). The forces are summed (in C++) over the layer
         spheres, which meet no fixed sphere (masks): they are the bed's, and the intruder's where it
         touches a layer."""
         F_bottom = -_utils.sumForces(self.bottom_ids, Vector3(0, 0, 1))
