@@ -7,7 +7,8 @@
 # 30 d_p bed with the intruder 5 d_p lower (as far from the floor as in the base, 10 d_p more bed
 # above it) or 5 d_p higher (as far from the top layer as in the base, 10 d_p more below it), and
 # the base with the top layer as heavy in inertia as those 10 d_p of bed (its weight and load
-# unchanged); and a footprint of 3x3 tiles.
+# unchanged); a bed of 40 d_p (is the height converged at the paper's 30?); and a footprint of 3x3
+# tiles.
 references: []
 velocities: [1.0, 3.0, 5.0, 0.3]
 realisations:
@@ -22,3 +23,4 @@ variants:
   - {name: shallow,  knob: depth,     value: "Lz = 30 d_p, 10 d_p more bed below", overrides: {bed.size_dp: [20, 14, 30], drag.start_dz_dp: 5.0}}
   - {name: heavy,    knob: top inertia, value: "top layer of 0.725 x the free bed's mass", overrides: {drag.lid_mass: 0.725}}
   - {name: tile3x3,  knob: footprint, value: "3x3 tiles",   tiles: [3, 3]}
+  - {name: tall40,   knob: height,    value: "Lz = 40 d_p", overrides: {bed.size_dp: [20, 14, 40]}}
