@@ -53,10 +53,7 @@ def load(path, schema, required=(), free=()):
             refuse(path, f"missing or empty key {key!r}")
     for key, spec in schema.items():
         if key in flat:
-            try:
-                check_value(key, flat[key], spec)
-            except ConfigError as e:
-                refuse(path, str(e))
+            check(path, key, flat[key], spec)
     return s
 
 

@@ -51,7 +51,7 @@ def parse_point(text):
 def collect(points):
     rows = []
     for label, folder, variant, mass in points:
-        path = os.path.join(ROOT, folder, "summary.csv") if not os.path.isabs(folder) else os.path.join(folder, "summary.csv")
+        path = os.path.join(ROOT, folder, "summary.csv")     # an absolute folder stands as it is
         if not os.path.isfile(path):
             sys.exit(f"error: {path} does not exist (a kept convergence study: make convergence ... --keep)")
         s = pd.read_csv(path)

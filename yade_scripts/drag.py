@@ -323,9 +323,9 @@ class DragRun:
     def box_sample(self, geometry=True):
         """(lid rise m, F_top N, F_bottom N, phi_bed) now: the top layer's rise, the z force the bed
         exerts on the top layer (upwards) and on the bottom layer (downwards), the mean solid
-        fraction between the layers' centre planes (rise and phi_bed NaN unless `geometry`). The forces are summed (in C++) over the layer
-        spheres, which meet no fixed sphere (masks): they are the bed's, and the intruder's where it
-        touches a layer."""
+        fraction between the layers' centre planes (rise and phi_bed NaN unless `geometry`). The
+        forces are summed (in C++) over the layer spheres, which meet no fixed sphere (masks): they
+        are the bed's, and the intruder's where it touches a layer."""
         F_bottom = -_utils.sumForces(self.bottom_ids, Vector3(0, 0, 1))
         if not self.top_ids:     # free surface: no top layer, no height
             return float("nan"), 0.0, F_bottom, float("nan")
@@ -418,8 +418,6 @@ class DragRun:
         # layer's height and phi_bed (slow, and a Python loop over a granular layer) at the samples
         b = self.box_sample(sample)
         self.acc_box[1] += b[1]; self.acc_box[2] += b[2]
-        if sample:
-            self.acc_box[0] += b[0]; self.acc_box[3] += b[3]
         # the intruder's work on the bed (drag times its travel; a sample may stand for several steps)
         self.work += -F[0] * u * O.dt * self.mode.work_every
         if sample:
@@ -429,7 +427,7 @@ class DragRun:
                 return self.abort(f"bed kinetic energy {ke:.3g} J at step {O.iter} exceeds {ENERGY_WATCHDOG:g}x the "
                                   f"intruder's work ({self.work:.3g} J) plus the start's ({self.ke0:.3g} J) and "
                                   f"N m g d_p ({self.ke_scale:.3g} J): {self._dt_text()}")
-            self.acc_s += 1; self.acc_c += nc; self.acc_ke += ke
+            self.acc_s += 1; self.acc_c += nc; self.acc_ke += ke; self.acc_box[0] += b[0]; self.acc_box[3] += b[3]
         x = self.travelled()
         # snapshots before the row: the last row pauses the scene, and the run's end must not
         # race a file still being written from this step
