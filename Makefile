@@ -213,10 +213,10 @@ validate: config setup-liggghts
 	@$(SUB) $(BED) $(R)/shapes/sphere.stl
 	$(PY) -m studies.validate --profile $(PROFILE) --jobs $$(nproc)
 
-## inbed: the facet intruder's contact against one YADE sphere body in the bed, over realisations -> results/<p>/inbed/report.md
+## inbed: the facet intruder's contact against one YADE sphere body in the bed, over realisations -> results/<p>/inbed/report.md; INBED_ARGS="--keep reference/inbed_ci" keeps it (PROFILE=ci: what the tests read)
 inbed: config
 	@$(SUB) $(BED) $(R)/shapes/sphere.stl
-	$(PY) -m studies.inbed --profile $(PROFILE) --jobs $$(nproc)
+	$(PY) -m studies.inbed --profile $(PROFILE) --jobs $$(nproc) $(INBED_ARGS)
 
 ## test: the test suite (installs all it runs first: yade, liggghts, slurm; uses the ci profile; lists the 25 slowest tests)
 test: setup setup-liggghts setup-slurm

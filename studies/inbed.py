@@ -2,6 +2,7 @@
 contact against the same intruder as one YADE sphere body, compared over realisations.
 
     python -m studies.inbed --profile ci [--jobs 2] [--velocities V ...] [--mesh-dp H ...] [--report-only]
+                            [--keep reference/inbed_ci]
 
 A realisation is the bed shifted by (sx, sy) d_p (periodic; inbed.shifts_x_dp x inbed.shifts_y_dp):
 the steady-window mean of one run is chaotic (docs/intruder-contact.md), so one pair of runs
@@ -15,13 +16,17 @@ cannot tell a contact bias from the bed's own spread. Variants, one run per velo
 Runs are kept under results/<p>/inbed/bed-<checksum>/<variant>/v<v>_x<sx>_y<sy>/ (skipped when done:
 a rerun resumes; runs shared by every report of that bed). Written to results/<p>/inbed/ (or --out):
 inbed.csv (one row per run), summary.csv, comparison.json, report.md, inbed.png and the check's
-effective config.json.
+effective config.json. --keep DIR writes those, the bed (bed.txt, bed_summary.json) and every
+finished run (force.csv, meta.json) into DIR (tracked), whole, by the kept-result protocol
+(kept/folder.py): one bed build's check, which the tests recompute and reproduce from.
 """
 import argparse
 import json
 import math
 import os
+import shutil
 import sys
+from datetime import datetime, timezone
 
 import numpy as np
 import pandas as pd
@@ -29,7 +34,9 @@ import pandas as pd
 from analysis.config import ConfigError, resolve, results_root
 from analysis import solver
 from studies.pool import ROOT, read_run, run_all
-from dragcore.files import write_if_changed, write_text_atomic
+from dragcore.files import write_if_changed, write_json_atomic, write_text_atomic
+from dragcore.gitinfo import git_commit
+from kept import folder
 from analysis.plotting import save_figure
 from dragcore.names import parse_shape_name
 from dragcore.steady import LOADING_D, loading_mean, mean_se, over_realisations
@@ -246,6 +253,33 @@ def report(cfg, df, summ, comp, path, failed):
         fh.write("\n".join(L) + "\n")
 
 
+OUTPUTS = ("inbed.csv", "summary.csv", "comparison.json", "report.md", "inbed.png", "config.json")
+
+
+def keep(cfg, bed, base, out, dest):
+    """The check as it stands (report, tables, the bed it ran on, every finished run) into dest,
+    rewritten whole (kept/folder.py): a kept check is one bed build's."""
+    n, commits = 0, set()
+    with folder.rewritten(dest) as tmp:
+        for f in OUTPUTS:
+            shutil.copy(os.path.join(out, f), os.path.join(tmp, f))
+        folder.copy_run(os.path.dirname(bed), os.path.join(tmp, "bed"), ("bed_summary.json", "bed.txt"), last="bed.txt")
+        for r in runs(cfg):
+            src = run_dir(base, *r)
+            if os.path.isfile(os.path.join(src, "meta.json")):
+                folder.copy_run(src, run_dir(os.path.join(tmp, "runs"), *r), ("force.csv", "meta.json"))
+                prov = json.load(open(os.path.join(src, "meta.json"))).get("provenance") or {}
+                commits.add(f"{prov.get('git_commit')}{' (dirty)' if prov.get('git_dirty') else ''}")
+                n += 1
+        commit, dirty = git_commit()
+        write_json_atomic(os.path.join(tmp, "keep.json"), {
+            "profile": cfg["profile"], "bed": bed_tag(bed), "runs": n, "runs_expected": len(runs(cfg)),
+            "run_commits": sorted(commits),
+            "kept_at": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+            "keeping_commit": commit, "keeping_dirty": dirty})
+    print(f"[inbed] {n} runs, the bed and the report kept in {os.path.relpath(dest, ROOT)}", flush=True)
+
+
 def _override(cfg, key, val, lo, hi, what, lo_incl=False):
     bad = [x for x in val if not (math.isfinite(x) and (lo <= x if lo_incl else lo < x) and x <= hi)]
     if bad:
@@ -262,6 +296,7 @@ def main(argv=None):
     ap.add_argument("--velocities", type=float, nargs="+", help="override inbed.velocities (recorded in config.json)")
     ap.add_argument("--study-velocities", type=float, nargs="*", help="override inbed.study_velocities")
     ap.add_argument("--mesh-dp", type=float, nargs="*", help="override inbed.mesh_dp")
+    ap.add_argument("--keep", metavar="DIR", help="keep the check (report, bed, runs) in DIR, e.g. reference/inbed_ci")
     ap.add_argument("--out", help="folder of the report and the check's config.json (default results/<profile>/inbed; "
                                   "the runs stay under results/<profile>/inbed/bed-<checksum>/, shared)")
     a = ap.parse_args(argv)
@@ -306,7 +341,9 @@ def main(argv=None):
     report(cfg, df, summ, comp, os.path.join(out, "report.md"), failed)
     print(f"[inbed] wrote {out}/report.md, inbed.csv, summary.csv, comparison.json, inbed.png", flush=True)
     if failed:
-        sys.exit(f"error: {failed} in-bed run(s) failed (logs beside their folders in {base})")
+        sys.exit(f"error: {failed} in-bed run(s) failed (logs beside their folders in {base}): nothing kept")
+    if a.keep:
+        keep(cfg, bed, base, out, os.path.abspath(a.keep))
 
 
 if __name__ == "__main__":

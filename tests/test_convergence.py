@@ -15,11 +15,12 @@ import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
+# a third of ci's travel in every variant: the machinery is the same, the runs cost a third
 STUDY = """velocities: [1.0]
 realisations: {shifts_x_dp: [0.0, 7.0], shifts_y_dp: [0.0]}
 variants:
-  - {name: base, knob: base, value: profile}
-  - {name: tile2x1, knob: footprint, value: "2x1 tiles", tiles: [2, 1]}
+  - {name: base, knob: base, value: profile, overrides: {drag.travel_D: 0.2, drag.window_D: [0.1, 0.2]}}
+  - {name: tile2x1, knob: footprint, value: "2x1 tiles", tiles: [2, 1], overrides: {drag.travel_D: 0.2, drag.window_D: [0.1, 0.2]}}
 """
 
 
@@ -43,7 +44,7 @@ def test_bad_study_is_refused_before_any_work(tmp_path):
     assert p.returncode != 0 and "variant tile2x1: unknown key 'tile'" in p.stderr
     p = conv(tmp_path, study=STUDY.replace("realisations:", "realisation:"))
     assert p.returncode != 0 and "unknown key 'realisation.shifts_x_dp'" in p.stderr
-    p = conv(tmp_path, study=STUDY.replace("knob: base, value: profile}", "knob: base, value: profile, overrides: {material.young: -1}}"))
+    p = conv(tmp_path, study=STUDY.replace("value: profile, overrides: {", "value: profile, overrides: {material.young: -1, "))
     assert p.returncode != 0 and "material.young = -1" in p.stderr
     assert not (tmp_path / "conv" / "runs").exists()
 

@@ -1,50 +1,87 @@
-"""In the bed: the meshed sphere with the single-surface contact against the same intruder
-as one YADE sphere body, over realisations (studies/inbed.py, `make inbed PROFILE=ci`)."""
+"""In the bed: the meshed sphere with the single-surface contact against the same intruder as one
+YADE sphere body, over realisations (studies/inbed.py). The check's 24 runs (about 15 min on 2
+cores) are kept in reference/inbed_ci with the ci bed they ran on (`make inbed PROFILE=ci
+INBED_ARGS="--keep reference/inbed_ci"`). Here the comparison is recomputed from them by this code,
+and their first rows (the loading ramp the check compares) are reproduced from the kept bed by
+this code's runs: a change to the contact, the law or the start fails there, and the check is then
+run and kept again."""
 import json
 import os
 import subprocess
 import sys
 
+import numpy as np
+import pandas as pd
 import pytest
 
-from conftest import CI, ROOT, make
+from conftest import ROOT
+from analysis.config import resolve, same_run_config
+from dragcore.steady import LOADING_D
+from studies import inbed
 
-pytestmark = pytest.mark.yade
+KEPT = os.path.join(ROOT, "reference", "inbed_ci")
+
+
+def kept_config():
+    return json.load(open(os.path.join(KEPT, "config.json")))
 
 
 @pytest.fixture(scope="module")
-def comparison(ci_inputs):
-    """ci: 1 m/s, 8 realisations (bed shifts x 0, 3.5, 7, 10.5 d_p times y 0, 5.5 d_p), variants
-    single, sphere body and twin (sphere body started 4 um further). The raw-facet control (what
-    the check can see: on this bed, not the 2-5x over-count) and 0.1 m/s cost too much for CI:
-    they are the study of docs/intruder-contact.md (`python -m studies.inbed --velocities 1 0.1 ...`)."""
-    make("inbed")
-    comp = json.load(open(os.path.join(CI, "inbed", "comparison.json")))
-    return {(c["variant"], c["velocity"]): c for c in comp}
+def recomputed():
+    """The kept runs through this code's collect, summarise and compare."""
+    cfg = kept_config()
+    df, _ = inbed.collect(cfg, os.path.join(KEPT, "runs"))
+    comp = inbed.compare(df, inbed.summarise(df))
+    return df, {(c["variant"], c["velocity"]): c for c in comp}
 
 
-def test_single_contact_matches_the_sphere_body_over_realisations(comparison):
-    """The issue's test: mean F_d over realisations within 3 % or 2 combined SE (over realisations)
-    of the sphere body's; the same rule on the paired loading ramps (dragcore.steady's one
-    definition, x <= 0.1 D, before the first slip: the sharp one; on a clean clone's bed:
-    single +0.3 +- 0.3 %, twin +0.5 +- 0.1 %. Measured with the earlier x <= 0.2 D ramp:
-    single +0.4 +- 0.5 %, twin +1.0 +- 0.6 %, raw facets +5.3 +- 0.8 %, flagged;
-    the window cannot see the facets, +1.8 % with 2 SE = 23 %);
-    in every realisation the same spheres removed and none missed by the neighbour search."""
-    c = comparison[("single", 1.0)]
+def test_the_kept_check_is_cis_and_whole():
+    cfg, ci = kept_config(), resolve("ci")
+    assert same_run_config(cfg, ci, stage="runs") and cfg["inbed"] == ci["inbed"], \
+        "configs/ci.yaml changed a key the check reads: reference/inbed_ci is stale (rerun and keep it)"
+    info = json.load(open(os.path.join(KEPT, "keep.json")))
+    assert info["runs"] == info["runs_expected"] == len(inbed.runs(cfg)) == 24
+    assert inbed.study_variants(cfg) and not cfg["inbed"]["study_velocities"]   # the control is the study's
+    for r in inbed.runs(cfg):
+        m = json.load(open(os.path.join(inbed.run_dir(os.path.join(KEPT, "runs"), *r), "meta.json")))
+        assert not m["provenance"]["git_dirty"] and m["provenance"]["threads"] == 1, r
+
+
+def test_the_kept_comparison_is_this_codes(recomputed):
+    """comparison.json as kept equals the comparison this code computes from the kept runs."""
+    _, comp = recomputed
+    kept = {(c["variant"], c["velocity"]): c for c in json.load(open(os.path.join(KEPT, "comparison.json")))}
+    assert kept.keys() == comp.keys()
+    for k, c in comp.items():
+        for key, val in c.items():
+            if isinstance(val, float):
+                assert kept[k][key] == pytest.approx(val, rel=1e-12, nan_ok=True), (k, key)
+            else:
+                assert kept[k][key] == val, (k, key)
+
+
+def test_single_contact_matches_the_sphere_body_over_realisations(recomputed):
+    """The check: mean F_d over realisations within 3 % or 2 combined SE (over realisations) of the
+    sphere body's; the same rule on the paired loading ramps (dragcore.steady's one definition,
+    x <= 0.1 D, before the first slip: the sharp one; on the kept bed: single +0.2 +- 0.2 %).
+    Measured with an earlier x <= 0.2 D ramp: single +0.4 +- 0.5 %, twin +1.0 +- 0.6 %, raw facets
+    +5.3 +- 0.8 %, flagged; the window cannot see the facets, +1.8 % with 2 SE = 23 %
+    (docs/intruder-contact.md). In every realisation the same spheres removed and none missed by
+    the neighbour search."""
+    _, comp = recomputed
+    c = comp[("single", 1.0)]
     assert c["realisations"] == 8
     assert c["same_removed"] and c["missed"] == 0
     assert c["ramp_within"], (c["ramp_mean"], c["ramp_se"], c["ramp_rel"])
     assert c["within"], (c["rel_diff"], c["tolerance"], c["paired_rel"])
 
 
-def test_every_realisation_is_the_same_bed_and_start_for_every_variant(comparison):
-    """The study's grid, known before it ran: 3 variants x the 8 bed shifts at 1 m/s, one run each;
-    in each realisation every variant lost the same number of spheres to the intruder (the same
-    bed, start and sphere of diameter D: the single contact's mesh and the sphere body remove what
-    overlaps it) and kept the same number, and the twin (started 4 um further) within one sphere."""
-    import pandas as pd
-    df = pd.read_csv(os.path.join(CI, "inbed", "inbed.csv"))
+def test_every_realisation_is_the_same_bed_and_start_for_every_variant(recomputed):
+    """The check's grid: 3 variants x the 8 bed shifts at 1 m/s, one run each; in each realisation
+    every variant lost the same number of spheres to the intruder (the same bed, start and sphere
+    of diameter D: the single contact's mesh and the sphere body remove what overlaps it) and kept
+    the same number, and the twin (started 4 um further) within one sphere."""
+    df, _ = recomputed
     assert sorted(df.variant.unique()) == ["single", "sphere", "twin"] and set(df.velocity) == {1.0}
     assert len(df) == 24 and len(df.drop_duplicates(["variant", "shift_x_dp", "shift_y_dp"])) == 24
     for _, g in df.groupby(["shift_x_dp", "shift_y_dp"]):
@@ -52,6 +89,43 @@ def test_every_realisation_is_the_same_bed_and_start_for_every_variant(compariso
         assert by.removed["single"] == by.removed["sphere"], g
         assert by.particles["single"] == by.particles["sphere"], g
         assert abs(by.removed["twin"] - by.removed["sphere"]) <= 1, g
+
+
+@pytest.mark.yade
+@pytest.mark.parametrize("var", inbed.CORE)
+def test_the_kept_runs_reproduce_from_the_kept_bed(var, tmp_path):
+    """Each variant's run of the first realisation, cut after the loading ramp, through the check's
+    own command on the kept bed with a sphere meshed now: its rows are the kept run's first ones."""
+    cfg = kept_config()
+    D = cfg["derived"]["D"]
+    cfg_p = tmp_path / "config.json"
+    cfg_p.write_text(json.dumps(cfg))
+    subprocess.run([sys.executable, "-m", "shapegen", "--config", str(cfg_p), "--name", "sphere", "--out",
+                    str(tmp_path / "shapes")], cwd=ROOT, check=True, capture_output=True)
+    r = (var, 1.0) + inbed.realisations(cfg)[0]
+    old_dir = inbed.run_dir(os.path.join(KEPT, "runs"), *r)
+    m = json.load(open(os.path.join(old_dir, "meta.json")))
+    shape = json.load(open(tmp_path / "shapes" / "sphere.json"))
+    assert shape["faces"] == m["shape"]["faces"] and shape["volume"] == pytest.approx(m["shape"]["volume"], rel=1e-12)
+    short = json.loads(json.dumps(cfg))    # the same run cut at the ramp's end (test_drag: rows do not depend on the travel)
+    short["drag"].update(travel_D=LOADING_D, window_D=[0.5 * LOADING_D, LOADING_D])
+    short["derived"].update(travel=LOADING_D * D, window=[0.5 * LOADING_D * D, LOADING_D * D])
+    short_p = tmp_path / "short.json"
+    short_p.write_text(json.dumps(short))
+    cmd = inbed.command(short, str(short_p), os.path.join(KEPT, "bed", "bed.txt"), str(tmp_path / "shapes" / "sphere.stl"),
+                        str(tmp_path), *r, str(tmp_path / "run"))
+    assert "-j1" in cmd     # as the kept runs: one thread, bit for bit
+    p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=900)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    new = pd.read_csv(tmp_path / "run" / "force.csv")
+    old = pd.read_csv(os.path.join(old_dir, "force.csv")).iloc[:len(new)]
+    assert len(new) == round(LOADING_D / cfg["drag"]["record_interval_D"]) and new.steps.tolist() == old.steps.tolist()
+    assert json.load(open(tmp_path / "run" / "meta.json"))["removed"] == m["removed"]
+    # force.csv holds 9 significant digits; another CPU of the same kind may round differently in
+    # the last bits, which a few hundred steps do not grow to 1e-6
+    for col in ("F_d", "Fx", "Fy", "Fz", "contacts", "KE_bed"):
+        scale = float(np.abs(old[col]).max())
+        np.testing.assert_allclose(new[col], old[col], rtol=1e-6, atol=1e-6 * scale, err_msg=col)
 
 
 @pytest.mark.parametrize("args, words", [
