@@ -204,7 +204,7 @@ travel: config
 	@$(SUB) -j$(JOBS) $(RUN_METAS)
 	$(PY) -m studies.travel --config $(CONFIG) --runs reference --jobs $(JOBS) $(TRAVEL_ARGS)
 
-## reference: the sphere in the paper's scene, LIGGGHTS on 2 MPI ranks, hours (configs/studies/reference.yaml; REF_ARGS=--keep stores it in reference/) -> results/paper/reference/report.md
+## reference: the sphere in the paper's scene, LIGGGHTS on 2 MPI ranks, hours (configs/studies/reference.yaml; REF_ARGS="--study configs/studies/reference-yade-matched.yaml" for YADE on the same bed; REF_ARGS=--keep stores it in reference/) -> results/paper/reference/<name>/report.md
 reference: setup-liggghts
 	$(PY) -m studies.reference $(REF_ARGS)
 

@@ -1,12 +1,14 @@
-"""The reference: the sphere (or another shape, the study's `shape`) in the paper's scene, computed by LIGGGHTS.
+"""The reference: the sphere (or another shape, the study's `shape`) in the paper's scene, computed by
+LIGGGHTS (the paper's solver), or by YADE on the same bed for the tie between the two (`solver: yade`).
 
     python -m studies.reference [--study configs/studies/reference.yaml] [--report-only] [--keep]
 
 Steps, each a file that is skipped when it exists (a killed study resumes, a finished run is never
 redone): the study's config (the profile with the study's overrides, validated as a profile);
 the base bed (yade_scripts/bed.py under that config); the base tiled to the paper's footprint
-(bedfile.tile_file); the sphere meshed at the profile's mesh; one LIGGGHTS run per velocity and
-realisation (the bed shifted in x), `ranks` MPI processes each. Written under
+(bedfile.tile_file); the sphere meshed at the profile's mesh; one run per velocity and
+realisation (the bed shifted in x): LIGGGHTS on `ranks` MPI processes, or YADE's drag.py with the
+single contact on `threads` threads (it checkpoints every drag.checkpoint_s and resumes). Written under
 results/<profile>/reference/<name>/: runs.csv (one row per run, window trend included), summary.csv
 (per velocity: mean over realisations and its standard error), report.md, reference.png.
 
@@ -44,19 +46,23 @@ from dragcore import bedfile
 
 STUDY = os.path.join(ROOT, "configs", "studies", "reference.yaml")
 KEPT = os.path.join(ROOT, "reference")
-LAWS = ("matched", "matched_damped", "hertz", "hooke")
+LAWS = ("matched", "matched_damped", "hertz", "hooke")     # liggghts.deck's
+YADE_LAWS = ("matched", "cohfrict", "mindlin")             # drag.py's --law: matched is LIGGGHTS' matched term by term
+RUN_FILES = {"liggghts": ("force.csv", "in.drag", "meta.json"), "yade": ("force.csv", "meta.json")}
 
 
 SCHEMA = {"profile": ("name", None, None, "the profile the study's scene starts from"),
-          "tiles": studyfile.TILES, "law": ("str:" + "|".join(LAWS), None, None, "the LIGGGHTS law (docs/validation.md)"),
+          "tiles": studyfile.TILES, "solver": ("str:liggghts|yade", None, None, "the solver of the runs"),
+          "law": ("str:" + "|".join(dict.fromkeys(LAWS + YADE_LAWS)), None, None, "the solver's law (docs/validation.md)"),
           "velocities": studyfile.VELOCITIES, "realisations.shifts_x_dp": studyfile.SHIFTS,
-          "ranks": ("int", 1, 1024, "MPI processes per LIGGGHTS run"), "bed_threads": ("int", 1, 1024, "YADE threads of the base bed's build"),
+          "ranks": ("int", 1, 1024, "MPI processes per LIGGGHTS run"),
+          "threads": ("int", 1, 1024, "YADE threads per run (solver yade)"), "bed_threads": ("int", 1, 1024, "YADE threads of the base bed's build"),
           "restart_every_D": ("float", 0.0, 100.0, "LIGGGHTS restart files every this travel in D (0: none)")}
 
 
 def load_study(path):
     s = studyfile.load(path, SCHEMA, free=("name", "shape", "overrides"),
-                       required=("name", "profile", "tiles", "law", "velocities", "realisations.shifts_x_dp", "ranks", "bed_threads"))
+                       required=("name", "profile", "tiles", "law", "velocities", "realisations.shifts_x_dp", "bed_threads"))
     if not (isinstance(s["name"], str) and s["name"] and "/" not in s["name"]):
         studyfile.refuse(path, f"name = {s['name']!r} (allowed: a folder name, without '/')")
     # the intruder: the sphere unless the study names another shape of the grid's convention
@@ -65,7 +71,18 @@ def load_study(path):
     except ShapeNameError as e:
         studyfile.refuse(path, str(e))
     s.setdefault("restart_every_D", 0.0)
+    solver_name = s.setdefault("solver", "liggghts")
+    laws, each = (LAWS, "ranks") if solver_name == "liggghts" else (YADE_LAWS, "threads")
+    if s["law"] not in laws:
+        studyfile.refuse(path, f"law = {s['law']!r} is not a {solver_name} law (allowed with solver {solver_name}: {', '.join(laws)})")
+    if each not in s:
+        studyfile.refuse(path, f"missing key {each!r} (solver {solver_name}: its {'MPI processes' if each == 'ranks' else 'YADE threads'} per run)")
     return s
+
+
+def run_solver(m):
+    """The solver a finished run's meta.json is of (LIGGGHTS' runs name its version)."""
+    return "liggghts" if (m.get("provenance") or {}).get("liggghts") else "yade"
 
 
 def paths(study, base, cfg, beds_root):
@@ -102,10 +119,10 @@ def seed_from_kept(study, cfg, p, kept=KEPT):
                 continue
             with open(os.path.join(k, "meta.json")) as fh:
                 m = json.load(fh)
-            if not same_run_config(m.get("config") or {}, cfg) or m.get("law") != study["law"]:
-                print(f"[reference] kept run {os.path.relpath(k, ROOT)} is of another config or law: rerun")
+            if not same_run_config(m.get("config") or {}, cfg) or m.get("law") != study["law"] or run_solver(m) != study["solver"]:
+                print(f"[reference] kept run {os.path.relpath(k, ROOT)} is of another config, law or solver: rerun")
                 continue
-            folder.copy_run(k, d, ("force.csv", "in.drag", "meta.json"))
+            folder.copy_run(k, d, RUN_FILES[study["solver"]])
             print(f"[reference] run {os.path.basename(d)} from {os.path.relpath(k, ROOT)} (kept, not rerun)")
 
 
@@ -132,11 +149,15 @@ def tasks(study, cfg, p, stl):
     for sx in study["realisations"]["shifts_x_dp"]:      # realisation-major: a stopped study has every v once
         for v in study["velocities"]:
             d = run_dir(p, v, sx)
-            # restart files every restart_every_D of travel: a run longer than a session resumes
-            every = int(math.ceil(study.get("restart_every_D", 0.0) * cfg["derived"]["D"] / (v * cfg["derived"]["dt"])))
-            cmd = solver.liggghts_run([p["config"], p["bed"], stl, repr(float(v)), d, "--law", study["law"],
-                                       "--shift-dp", repr(float(sx)), "--ranks", study["ranks"],
-                                       "--restart-every", every])
+            if study["solver"] == "yade":    # the facet intruder as the YADE runs have it (the validation's command)
+                cmd = solver.yade("yade_scripts/drag.py", [p["config"], p["bed"], stl, repr(float(v)), d, "--contact", "single",
+                                                           "--law", study["law"], "--shift-dp", repr(float(sx))], study["threads"])
+            else:
+                # restart files every restart_every_D of travel: a run longer than a session resumes
+                every = int(math.ceil(study.get("restart_every_D", 0.0) * cfg["derived"]["D"] / (v * cfg["derived"]["dt"])))
+                cmd = solver.liggghts_run([p["config"], p["bed"], stl, repr(float(v)), d, "--law", study["law"],
+                                           "--shift-dp", repr(float(sx)), "--ranks", study["ranks"],
+                                           "--restart-every", every])
             out.append((f"reference v={v:g} shift {sx:g} d_p", cmd, d))
     return out
 
@@ -154,9 +175,10 @@ def collect(study, p):
             rows.append({"shape": study.get("shape", "sphere"), "velocity": float(v), "shift_x_dp": float(sx), "F_d": m["F_d_mean"], "F_d_block_se": m["F_d_stderr"],
                          "trend_rel": rel, "trend_t": t, "steady": is_steady(rel, t), "law": m["law"],
                          "particles": m["particles"], "removed": m["removed"], "dt": m["dt"], "steps": steps,
-                         "ranks": m.get("ranks", 1), "wall_time_s": m["wall_time_s"],
-                         "us_per_particle_step": m["us_per_particle_step"],
-                         "liggghts": m["provenance"]["liggghts"], "git_commit": m["provenance"]["git_commit"],
+                         "ranks": m.get("ranks", 1), "threads": m["provenance"].get("threads", 1), "wall_time_s": m["wall_time_s"],
+                         "us_per_particle_step": m["us_per_particle_step"], "solver": run_solver(m),
+                         "liggghts": m["provenance"].get("liggghts", ""), "yade": m["provenance"].get("yade", ""),
+                         "git_commit": m["provenance"]["git_commit"],
                          "run": os.path.relpath(run_dir(p, v, sx), p["runs"]), **box_means(m)})
     return pd.DataFrame(rows)
 
@@ -207,7 +229,8 @@ def plot(path, study, p, df):
 def report(path, study, study_path, cfg, summ_bed, df, s, mach):
     Lx, Ly = cfg["derived"]["cell"][0] * study["tiles"][0], cfg["derived"]["cell"][1] * study["tiles"][1]
     d_p = cfg["bed"]["d_p"]
-    lines = [f"# Reference study `{study['name']}`: {study.get('shape', 'sphere')}, LIGGGHTS, profile `{study['profile']}` with the study's overrides", "",
+    who = "LIGGGHTS" if study["solver"] == "liggghts" else "YADE (single contact)"
+    lines = [f"# Reference study `{study['name']}`: {study.get('shape', 'sphere')}, {who}, profile `{study['profile']}` with the study's overrides", "",
              f"Study: `{os.path.relpath(study_path, ROOT)}`. Machine: {mach}. Law `{study['law']}` "
              f"(E = {cfg['material']['young']:g} Pa, e = {cfg['material']['restitution']:g}, "
              f"mu_s = {cfg['material']['friction']:g}, mu_r = {cfg['material']['rolling_friction']:g}), "
@@ -220,19 +243,20 @@ def report(path, study, study_path, cfg, summ_bed, df, s, mach):
              f"{Lx / d_p:g} x {Ly / d_p:g} d_p footprint.", "",
              "Per velocity: the mean over realisations (the bed shifted in x) and its SE. A run is `not steady` "
              f"when its F_d changes by more than {CLIMB:.0%} over the window at more than {CLIMB_T:g} SE of the trend.", "",
-             "| v (m/s) | n | F_d (N) | SE (N) | SE from | not steady | spheres | wall per run (s) | µs / particle-step (wall, all ranks) |",
+             "| v (m/s) | n | F_d (N) | SE (N) | SE from | not steady | spheres | wall per run (s) | µs / particle-step (wall, all ranks or threads) |",
              "|---|---|---|---|---|---|---|---|---|"]
     for _, r in s.iterrows():
         lines.append(f"| {r.velocity:g} | {r.n} | {r.F_d:.4g} | {r.F_d_se:.2g} | {r.se_kind} | {r.not_steady} | "
                      f"{r.particles} | {r.wall_time_s:.0f} | {r.us_per_particle_step:.3g} |")
     lines += ["", "Runs (the box: the window means of the z force the bed exerts on the top and the bottom fixed layer, "
               "over the load p Lx Ly the bed was built at; blank for runs recorded before the box was):", "",
-              "| v (m/s) | shift (d_p) | F_d (N) | block SE (N) | trend over window | steady | ranks | wall (s) | F_top / pA | F_bottom / pA |",
+              "| v (m/s) | shift (d_p) | F_d (N) | block SE (N) | trend over window | steady | ranks / threads | wall (s) | F_top / pA | F_bottom / pA |",
               "|---|---|---|---|---|---|---|---|---|---|"]
     for _, r in df.iterrows():
         box = " | ".join("" if math.isnan(x) else f"{x:.3g}" for x in (r.F_top_over_pA, r.F_bottom_over_pA))
         lines.append(f"| {r.velocity:g} | {r.shift_x_dp:g} | {r.F_d:.4g} | {r.F_d_block_se:.2g} | {r.trend_rel:+.1%} "
-                     f"(t = {r.trend_t:.1f}) | {'yes' if r.steady else 'no'} | {r.ranks} | {r.wall_time_s:.0f} | {box} |")
+                     f"(t = {r.trend_t:.1f}) | {'yes' if r.steady else 'no'} | {r.ranks if r.solver == 'liggghts' else r.threads} | "
+                     f"{r.wall_time_s:.0f} | {box} |")
     lines += ["", "Figure: reference.png (F_d against displacement, window shaded; below, the layers' forces over p Lx Ly)."]
     write_if_changed(path, "\n".join(lines) + "\n")
 
@@ -255,7 +279,7 @@ def keep(study, study_path, cfg, p, base, kept=KEPT):
             fh.write(key + "\n")
         shutil.copy(study_path, os.path.join(tmp, "study.yaml"))
         for run in pd.read_csv(os.path.join(base, "runs.csv")).run:
-            folder.copy_run(os.path.join(p["runs"], run), os.path.join(tmp, "runs", run), ("force.csv", "meta.json", "in.drag"))
+            folder.copy_run(os.path.join(p["runs"], run), os.path.join(tmp, "runs", run), RUN_FILES[study["solver"]])
     print(f"[reference] kept in {os.path.relpath(dest, ROOT)}")
 
 

@@ -32,7 +32,11 @@ def ref(tmp_path, *extra, study=STUDY):
 
 
 @pytest.mark.parametrize("old,new,msg", [("tiles: [2, 1]", "tiles: [0, 1]", "tiles[0] = 0 is out of range: allowed >= 1"),
-                                         ("law: matched_damped", "law: soft", "law = 'soft': allowed values are matched, matched_damped, hertz, hooke"),
+                                         ("law: matched_damped", "law: soft", "law = 'soft': allowed values are matched, matched_damped, hertz, hooke, cohfrict, mindlin"),
+                                         ("law: matched_damped", "law: cohfrict", "law = 'cohfrict' is not a liggghts law (allowed with solver liggghts: matched, matched_damped, hertz, hooke)"),
+                                         ("law: matched_damped", "law: matched_damped\nsolver: yade\nthreads: 1", "law = 'matched_damped' is not a yade law (allowed with solver yade: matched, cohfrict, mindlin)"),
+                                         ("law: matched_damped", "law: matched\nsolver: yade", "missing key 'threads'"),
+                                         ("law: matched_damped", "law: matched\nsolver: lammps", "solver = 'lammps'"),
                                          ("ranks: 1", "ranks: 0", "ranks = 0"),
                                          ("drag.travel_D: 0.3", "drag.travel_D: -1", "drag.travel_D"),
                                          ("restart_every_D: 0.1", "restart_every_D: -0.1", "restart_every_D = -0.1"),
@@ -53,6 +57,23 @@ def test_every_reference_study_file_is_valid():
     for f in files:
         s = load_study(f)
         assert s["shape"] in ("sphere", "df2.6_rr0.2_s1"), f
+
+
+def test_a_yade_study_runs_drag_py_on_the_same_bed_with_the_single_contact(tmp_path):
+    """solver: yade: one drag.py run per velocity and realisation on the study's tiled bed, the facet
+    intruder through the single contact, the study's law and threads (the validation's command);
+    a kept run is copied in only when it is of the study's solver (LIGGGHTS' runs name their version)."""
+    from studies import reference as r
+    (tmp_path / "y.yaml").write_text(STUDY.replace("law: matched_damped", "law: matched\nsolver: yade\nthreads: 2"))
+    study = r.load_study(str(tmp_path / "y.yaml"))
+    cfg, p = r.prepare(study, str(tmp_path / "ref"), str(tmp_path / "beds"))
+    tasks = r.tasks(study, cfg, p, "sphere.stl")
+    assert len(tasks) == 2 and [t[2] for t in tasks] == [r.run_dir(p, 1.0, 0.0), r.run_dir(p, 1.0, 3.0)]
+    cmd = tasks[1][1]
+    i = cmd.index("yade_scripts/drag.py")
+    assert cmd[i - 1] == "-j2" and cmd[i + 1:i + 6] == [p["config"], p["bed"], "sphere.stl", "1.0", r.run_dir(p, 1.0, 3.0)]
+    assert cmd[i + 6:] == ["--contact", "single", "--law", "matched", "--shift-dp", "3.0"]
+    assert r.run_solver({"provenance": {"liggghts": "3.8.0"}}) == "liggghts" and r.run_solver({"provenance": {"yade": "2023.02a"}}) == "yade"
 
 
 def test_report_without_runs_is_an_error(tmp_path):
@@ -101,7 +122,7 @@ def test_reference_runs_resumes_and_keeps(ci_inputs, tmp_path):
     other.write_text(json.dumps(meta))
     p = ref(tmp_path)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
-    assert p.stdout.count("(kept, not rerun)") == 1 and "of another config or law: rerun" in p.stdout
+    assert p.stdout.count("(kept, not rerun)") == 1 and "of another config, law or solver: rerun" in p.stdout
     assert "1 to run" in p.stdout
     again = pd.read_csv(tmp_path / "ref" / "runs.csv")
     assert again.F_d.iloc[0] == pytest.approx(runs.F_d.iloc[0], rel=1e-12)
