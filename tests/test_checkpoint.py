@@ -19,7 +19,9 @@ pytestmark = pytest.mark.yade
 def _cfg(tmp_path, checkpoint_s):
     from analysis.config import resolve
     p = tmp_path / f"cfg{checkpoint_s:g}.json"
-    p.write_text(json.dumps(resolve("ci", overrides={"drag.checkpoint_s": checkpoint_s, "drag.threads": 1})))
+    # half of ci's travel: 15 rows, the first checkpoint a second into the drive (rows 1-3 of them)
+    p.write_text(json.dumps(resolve("ci", overrides={"drag.checkpoint_s": checkpoint_s, "drag.threads": 1,
+                                                     "drag.travel_D": 0.3, "drag.window_D": [0.15, 0.3]})))
     return str(p)
 
 
