@@ -161,9 +161,9 @@ def test_force_on_spheres_balances_force_on_intruder(ci_inputs, free_cfg, tmp_pa
 def test_straddling_the_periodic_boundary_matches_unwrapped(ci_inputs, tmp_path):
     cfg_path, bed, shapes = ci_inputs
     cfg = json.load(open(cfg_path))
-    cfg["drag"]["travel_D"] = 0.2
-    cfg["drag"]["window_D"] = [0.05, 0.2]
-    cfg["drag"]["settle_steps"] = 0
+    D = cfg["derived"]["D"]
+    cfg["drag"].update(travel_D=0.2, window_D=[0.05, 0.2], settle_steps=0)
+    cfg["derived"].update(travel=0.2 * D, window=[0.05 * D, 0.2 * D])   # what drag.py reads
     cp = tmp_path / "cfg.json"; cp.write_text(json.dumps(cfg))
     Lx_dp = cfg["bed"]["size_dp"][0]
     stl = os.path.join(shapes, "sphere.stl")
@@ -175,7 +175,7 @@ def test_straddling_the_periodic_boundary_matches_unwrapped(ci_inputs, tmp_path)
     assert ma["removed"] == mb["removed"] > 0
     # The same scene up to the round-off of the shifted coordinates. The intruder straddles x = Lx from
     # the first row (centred 1 d_p from it, radius 2.5 d_p), so the rows before the round-off has grown
-    # are the test: measured, the first 10 of 30 rows within 1e-6 of the peak force, 1e-3 after 14.
+    # are the test: measured over 0.6 D, the first 10 of 30 rows within 1e-6 of the peak force, 1e-3 after 14.
     scale = a["F_d"].abs().max()
     assert np.abs(a["F_d"].values[:8] - b["F_d"].values[:8]).max() < 1e-6 * scale
     # After that the round-off grows chaotically, as between any two realisations, and the window
@@ -271,6 +271,11 @@ def test_bed_file_round_trips_exactly(ci_inputs, tmp_path):
 
 def test_killed_run_leaves_nothing_finished_and_reruns(ci_inputs, tmp_path):
     cfg_path, bed, shapes = ci_inputs
+    cfg = json.load(open(cfg_path))     # half of ci's travel: what is left behind is the test, not the length
+    cfg["drag"].update(travel_D=0.3, window_D=[0.15, 0.3])
+    cfg["derived"].update(travel=0.3 * cfg["derived"]["D"], window=[0.15 * cfg["derived"]["D"], 0.3 * cfg["derived"]["D"]])
+    cfg_path = tmp_path / "cfg.json"
+    cfg_path.write_text(json.dumps(cfg))
     out = tmp_path / "killed"
     cmd = solver.yade("yade_scripts/drag.py", [cfg_path, bed, os.path.join(shapes, "sphere.stl"), "1.0", str(out)], 1)
     p = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True)
