@@ -8,6 +8,10 @@
 profile: quick-held
 inherits: quick
 
+intruder:
+  grid:                    # quick's two roughnesses at a second D_f (Table 1's 2.2): does D_f matter at R_r 0.2?
+    df: [2.2, 2.6]
+
 drag:
   boundary: lid
   lid_mass: 0.1
