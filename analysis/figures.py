@@ -208,6 +208,7 @@ def summary(cfg, table, ftab, cdt, missing, path):
                 slopes.append(np.polyfit(x, y, 1)[0])
         ok = None if not slopes else bool(all(s > 0 for s in slopes))
         L.append(f"| {key} rises with R_r | slopes d{key}/dR_r per D_f: {', '.join(f'{s:.3g}' for s in slopes) or 'n/a'} | {yn(ok)} |")
+    L.append(rr_over_df_row(ftab, yn))
     lo = cdt[cdt["Fr"] < 10].sort_values("Fr")
     hi = cdt[cdt["Fr"] >= 10]
     fall = None
@@ -232,6 +233,46 @@ def summary(cfg, table, ftab, cdt, missing, path):
     L.append(ftab[["shape", "F0", "v_split", "alpha1", "alpha1_sigma", "R2_lin", "alpha2", "alpha2_sigma", "R2_quad"]]
              .to_markdown(index=False) if hasattr(ftab, "to_markdown") and _has_tabulate() else ftab.to_string(index=False))
     write_text_atomic(path, "\n".join(L) + "\n")
+
+
+def span_effects(ftab, key="alpha2"):
+    """The grid's R_r effect and D_f effect on a fitted prefactor, each over the grid's own span:
+    (ΔR_r, its σ, ΔD_f, its σ, R_r span, D_f span). ΔR_r is the mean over the grid's D_f of
+    key(R_r max) - key(R_r min) at that D_f, ΔD_f the mean over its R_r of key(D_f max) - key(D_f min);
+    σ from the fits' own uncertainties. None without two D_f and two R_r among the rough shapes."""
+    g = ftab[ftab["R_r"] > 0].dropna(subset=[key, key + "_sigma"])
+    if g["D_f"].nunique() < 2 or g["R_r"].nunique() < 2:
+        return None
+    val = g.groupby(["D_f", "R_r"])[key].mean()
+    var = g.groupby(["D_f", "R_r"])[key + "_sigma"].apply(lambda x: float((x ** 2).mean()))
+    dfs, rrs = sorted(g["D_f"].unique()), sorted(g["R_r"].unique())
+
+    def mean_diff(pairs):
+        pairs = [(a, b) for a, b in pairs if a in val.index and b in val.index]
+        if not pairs:
+            return math.nan, math.nan
+        d = np.mean([val[b] - val[a] for a, b in pairs])
+        return float(d), math.sqrt(sum(var[a] + var[b] for a, b in pairs)) / len(pairs)
+    d_rr, s_rr = mean_diff([((df, rrs[0]), (df, rrs[-1])) for df in dfs])
+    d_df, s_df = mean_diff([((dfs[0], rr), (dfs[-1], rr)) for rr in rrs])
+    return d_rr, s_rr, d_df, s_df, (rrs[0], rrs[-1]), (dfs[0], dfs[-1])
+
+
+def rr_over_df_row(ftab, yn):
+    """The abstract's claim: the inertial prefactor is more strongly influenced by R_r than by D_f
+    (over the grid's spans). yes when |ΔR_r| - |ΔD_f| exceeds 2 combined σ, no when the reverse
+    does, else unresolved."""
+    claim = "| alpha2 depends more on R_r than on D_f (over the grid's spans) |"
+    e = span_effects(ftab)
+    if e is None:
+        return f"{claim} needs two D_f and two R_r among the rough shapes | n/a |"
+    d_rr, s_rr, d_df, s_df, (r0, r1), (f0, f1) = e
+    if not (math.isfinite(d_rr) and math.isfinite(d_df)):
+        return f"{claim} the grid lacks a corner | n/a |"
+    gap, sig = abs(d_rr) - abs(d_df), math.hypot(s_rr, s_df)
+    verdict = yn(True) if gap > 2 * sig else (yn(False) if -gap > 2 * sig else "unresolved")
+    return (f"{claim} R_r {r0:g} -> {r1:g}: {d_rr:+.3g} ± {s_rr:.2g}; D_f {f0:g} -> {f1:g}: {d_df:+.3g} ± {s_df:.2g} "
+            f"(|ΔR_r| - |ΔD_f| = {gap:+.3g} ± {sig:.2g}) | {verdict} |")
 
 
 def spread_line(table):
