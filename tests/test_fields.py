@@ -3,12 +3,13 @@ solid fraction, a lattice under known contact forces, a gas of known temperature
 uniform pressure), and the disturbance's decay length of a known exponential."""
 import json
 import math
+import os
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import run_yade
+from conftest import ROOT, run_yade
 
 from analysis import fields as F
 
@@ -178,15 +179,20 @@ def test_a_packing_held_at_its_pressure_carries_it(ci_inputs, tmp_path):
     """The ci bed held at 1 kPa by a lid (0.1 of the bed's mass), at rest (one snapshot at the
     drive's first step, after the settle): the coarse-grained sigma_zz averaged over horizontal
     planes between the intruder and the lid is the confining pressure plus the weight above the
-    plane over the cell's area (measured 2.6-4.3 % below it: the 2,000-step settle is not a full
-    equilibrium; 4-5 % with a lid of the bed's mass), and the force the contacts crossing each plane
-    transmit (the method of planes, no kernel: measured within 0.4-3.1 %)."""
+    plane over the cell's area (below it: the 2,000-step settle is not a full equilibrium), and the
+    force the contacts crossing each plane transmit (the method of planes, no kernel). Run on the
+    kept ci bed (reference/inbed_ci), one build whose numbers are known: 0.5-3.2 % below p + W / A
+    and 0.02-3.6 % from the planes' force, the most at the plane nearest the lid, where the kernel
+    reaches the lid's spheres. The ci bed a test session builds differs build to build (seen on
+    others: 2.6-4.3 % below p + W / A, 4-5 % with a lid of the bed's mass; one read 4.0 % from the
+    planes' force)."""
     from analysis.config import resolve
     cfg = resolve("ci", overrides={"drag.boundary": "lid", "drag.lid_mass": 0.1, "drag.travel_D": 0.02,
                                    "drag.window_D": [0.0, 0.02], "drag.record_interval_D": 0.02})
     p = tmp_path / "cfg.json"
     p.write_text(json.dumps(cfg))
-    _, bed, shapes = ci_inputs
+    _, _, shapes = ci_inputs
+    bed = os.path.join(ROOT, "reference", "inbed_ci", "bed", "bed.txt")
     out = tmp_path / "rest"
     run_yade(["yade_scripts/drag.py", p, bed, f"{shapes}/sphere.stl", "0.1", out, "--contact", "sphere",
               "--fields-every-D", "1"])
