@@ -53,6 +53,16 @@ def ci_config(tmp_path_factory):
     return cfg, str(path)
 
 
+def cut_travel(cfg, travel_D, window_D):
+    """A copy of an effective config whose run stops at travel_D (window window_D, both in D): the
+    drag keys and the derived lengths drag.py reads, set together."""
+    c = json.loads(json.dumps(cfg))
+    D = c["derived"]["D"]
+    c["drag"].update(travel_D=travel_D, window_D=list(window_D))
+    c["derived"].update(travel=travel_D * D, window=[window_D[0] * D, window_D[1] * D])
+    return c
+
+
 def run_yade(args, timeout=1800, threads=1, check=True):
     """Run a headless YADE script as the pipeline does (analysis.solver: the batch launcher);
     returns CompletedProcess (stdout+stderr text)."""

@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import CI, ROOT, make, run_yade
+from conftest import CI, ROOT, cut_travel, make, run_yade
 
 from analysis import solver
 from dragcore import bedfile
@@ -160,10 +160,8 @@ def test_force_on_spheres_balances_force_on_intruder(ci_inputs, free_cfg, tmp_pa
 
 def test_straddling_the_periodic_boundary_matches_unwrapped(ci_inputs, tmp_path):
     cfg_path, bed, shapes = ci_inputs
-    cfg = json.load(open(cfg_path))
-    D = cfg["derived"]["D"]
-    cfg["drag"].update(travel_D=0.2, window_D=[0.05, 0.2], settle_steps=0)
-    cfg["derived"].update(travel=0.2 * D, window=[0.05 * D, 0.2 * D])   # what drag.py reads
+    cfg = cut_travel(json.load(open(cfg_path)), 0.2, [0.05, 0.2])
+    cfg["drag"]["settle_steps"] = 0
     cp = tmp_path / "cfg.json"; cp.write_text(json.dumps(cfg))
     Lx_dp = cfg["bed"]["size_dp"][0]
     stl = os.path.join(shapes, "sphere.stl")
@@ -271,9 +269,7 @@ def test_bed_file_round_trips_exactly(ci_inputs, tmp_path):
 
 def test_killed_run_leaves_nothing_finished_and_reruns(ci_inputs, tmp_path):
     cfg_path, bed, shapes = ci_inputs
-    cfg = json.load(open(cfg_path))     # half of ci's travel: what is left behind is the test, not the length
-    cfg["drag"].update(travel_D=0.3, window_D=[0.15, 0.3])
-    cfg["derived"].update(travel=0.3 * cfg["derived"]["D"], window=[0.15 * cfg["derived"]["D"], 0.3 * cfg["derived"]["D"]])
+    cfg = cut_travel(json.load(open(cfg_path)), 0.3, [0.15, 0.3])   # half of ci's: what is left behind is the test
     cfg_path = tmp_path / "cfg.json"
     cfg_path.write_text(json.dumps(cfg))
     out = tmp_path / "killed"
@@ -366,12 +362,9 @@ def test_a_shorter_travel_is_the_first_rows_of_a_longer_run(ci_inputs, tmp_path)
     is reproducible there), the single contact on the rough shape, 3 m/s, 0.2 D against 0.4 D."""
     cfg_p, bed, shapes = ci_inputs
     stl = os.path.join(shapes, "df2.6_rr0.2_s1.stl")
-    D = json.load(open(cfg_p))["derived"]["D"]
     out = {}
     for travel_D in (0.2, 0.4):   # whole numbers of ci's 0.02 D rows (the config requires it)
-        c = json.load(open(cfg_p))
-        c["drag"].update(travel_D=travel_D, window_D=[0.05, travel_D])
-        c["derived"].update(travel=travel_D * D, window=[0.05 * D, travel_D * D])
+        c = cut_travel(json.load(open(cfg_p)), travel_D, [0.05, travel_D])
         cp = tmp_path / f"t{travel_D}.json"; cp.write_text(json.dumps(c))
         run_yade(["yade_scripts/drag.py", cp, bed, stl, "3.0", tmp_path / f"t{travel_D}"], timeout=1200)
         out[travel_D] = pd.read_csv(tmp_path / f"t{travel_D}" / "force.csv")

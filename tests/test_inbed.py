@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, cut_travel
 from analysis.config import resolve, same_run_config
 from dragcore.steady import LOADING_D
 from studies import inbed
@@ -97,7 +97,6 @@ def test_the_kept_runs_reproduce_from_the_kept_bed(var, tmp_path):
     """Each variant's run of the first realisation, cut after the loading ramp, through the check's
     own command on the kept bed with a sphere meshed now: its rows are the kept run's first ones."""
     cfg = kept_config()
-    D = cfg["derived"]["D"]
     cfg_p = tmp_path / "config.json"
     cfg_p.write_text(json.dumps(cfg))
     subprocess.run([sys.executable, "-m", "shapegen", "--config", str(cfg_p), "--name", "sphere", "--out",
@@ -107,9 +106,7 @@ def test_the_kept_runs_reproduce_from_the_kept_bed(var, tmp_path):
     m = json.load(open(os.path.join(old_dir, "meta.json")))
     shape = json.load(open(tmp_path / "shapes" / "sphere.json"))
     assert shape["faces"] == m["shape"]["faces"] and shape["volume"] == pytest.approx(m["shape"]["volume"], rel=1e-12)
-    short = json.loads(json.dumps(cfg))    # the same run cut at the ramp's end (test_drag: rows do not depend on the travel)
-    short["drag"].update(travel_D=LOADING_D, window_D=[0.5 * LOADING_D, LOADING_D])
-    short["derived"].update(travel=LOADING_D * D, window=[0.5 * LOADING_D * D, LOADING_D * D])
+    short = cut_travel(cfg, LOADING_D, [0.5 * LOADING_D, LOADING_D])   # the same run cut at the ramp's end (test_drag)
     short_p = tmp_path / "short.json"
     short_p.write_text(json.dumps(short))
     cmd = inbed.command(short, str(short_p), os.path.join(KEPT, "bed", "bed.txt"), str(tmp_path / "shapes" / "sphere.stl"),

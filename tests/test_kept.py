@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import ROOT, run_yade
+from conftest import ROOT, cut_travel, run_yade
 from analysis.config import bed_key, resolve, same_run_config
 from kept.seed import same_bed
 
@@ -45,10 +45,7 @@ def test_the_kept_sweep_reproduces_from_the_kept_bed(tmp_path):
     shape = json.load(open(tmp_path / "shapes" / (m["shape"]["name"] + ".json")))
     assert shape["faces"] == m["shape"]["faces"] and shape["volume"] == pytest.approx(m["shape"]["volume"], rel=1e-12)
     # the same run cut at TRAVEL_D: its rows up to there do not depend on the travel (test_drag)
-    D = cfg["derived"]["D"]
-    short = json.loads(json.dumps(cfg))
-    short["drag"].update(travel_D=TRAVEL_D, window_D=[0.01, TRAVEL_D])
-    short["derived"].update(travel=TRAVEL_D * D, window=[0.01 * D, TRAVEL_D * D])
+    short = cut_travel(cfg, TRAVEL_D, [0.01, TRAVEL_D])
     short_p = tmp_path / "short.json"
     short_p.write_text(json.dumps(short))
     run_yade(["yade_scripts/drag.py", short_p, bed, tmp_path / "shapes" / (m["shape"]["name"] + ".stl"),

@@ -9,7 +9,7 @@ import sys
 import pandas as pd
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, cut_travel
 from liggghts import deck
 
 pytestmark = pytest.mark.liggghts
@@ -162,10 +162,8 @@ def test_a_killed_run_resumes_from_its_restart_file(ci_inputs, tmp_path):
     run's and the first rows after it match closely: LIGGGHTS' granular restarts are not bitwise
     (its docs: the first force of a resumed run uses full-step velocities)."""
     cfg_path, bed, shapes = ci_inputs
-    cfg = json.load(open(cfg_path))
-    D = cfg["derived"]["D"]
-    cfg["drag"].update(settle_damping=0.0, settle_steps=200, travel_D=0.3, window_D=[0.1, 0.3])
-    cfg["derived"].update(travel=0.3 * D, window=[0.1 * D, 0.3 * D])
+    cfg = cut_travel(json.load(open(cfg_path)), 0.3, [0.1, 0.3])
+    cfg["drag"].update(settle_damping=0.0, settle_steps=200)
     cp = tmp_path / "cfg.json"
     cp.write_text(json.dumps(cfg))
     stl = os.path.join(shapes, "sphere.stl")
