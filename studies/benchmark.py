@@ -17,6 +17,10 @@ Writes results/<p>/benchmark/: benchmark.csv (every repeat), table.csv and table
 overhead against the bed alone), engines.csv (YADE's per-engine breakdown), profile_*.txt (a
 Python profile of the intruder step), benchmark.png, machine.json. Speed is measured here,
 never asserted in a test; `--tiny` (CI) runs one repeat of a few cases to keep it working.
+
+`--verlet` (the neighbour distances against the speed) and `--interactions PROFILE[=BED] ...` (the
+InteractionLoop's time against the bound and the real interactions, bed by bed: why a step costs
+more on one bed or at one speed than another) write their own folders instead of the table.
 """
 import argparse
 import json
@@ -41,6 +45,9 @@ VERLET = (0.025, 0.1, 0.2375)   # besides the profile's own drag.verlet_dist_dp
 # --verlet: the collider's Verlet distance and the contact's skin (d_p, set together) at each speed
 VERLET_VELOCITIES = (0.1, 1.0, 5.0)
 VERLET_DISTANCES = (0.0125, 0.025, 0.05, 0.1, 0.2)
+# --interactions: where the InteractionLoop's time goes, bed by bed: the bed alone at 1 m/s and the
+# sphere body at these speeds, one thread
+INTERACTION_VELOCITIES = (0.1, 1.0, 5.0)
 
 
 def machine():
@@ -142,22 +149,104 @@ def plan(profile, d, steps, tiles, tiny, verlet=False):
     return cfg, cases
 
 
+def plan_interactions(specs, d, steps):
+    """[(case, bed label, threads, command, out_dir, result file)] of --interactions: per spec
+    PROFILE or PROFILE=BEDFILE (default the profile's results/<p>/bed/bed.txt), one thread."""
+    cases = []
+    for spec in specs:
+        prof, _, bed = spec.partition("=")
+        bed = bed or os.path.join(results_root(), prof, "bed", "bed.txt")
+        if not os.path.isfile(bed):
+            sys.exit(f"error: --interactions {spec}: no bed file {bed} (run `make bed PROFILE={prof}` or give PROFILE=BEDFILE)")
+        cfg = resolve(prof)
+        cfgp = write_cfg(d, f"interactions_{prof}", cfg)
+        stl = sphere_stl(d, cfg["intruder"]["mesh_dp"], cfg)
+        for contact, v in [("none", 1.0)] + [("sphere", v) for v in INTERACTION_VELOCITIES]:
+            case = f"{'bed' if contact == 'none' else 'sphere'}_v{v:g}"
+            out = os.path.join(d, "runs", prof, case)
+            cmd = solver.yade("yade_scripts/drag.py", [cfgp, bed, stl, v, out, "--contact", contact,
+                                                       "--bench-steps", steps, "--settle-steps", "100"], 1)
+            cases.append((case, prof, 1, cmd, out, "bench.json"))
+    return cases
+
+
+def write_interactions(d, rows, mach, repeats):
+    """interactions.csv (every repeat), interactions.md and interactions.png: the InteractionLoop's
+    time per step against the interactions it visits, the collider's bound pairs and the real
+    (touching) ones apart, fitted as t = a N_pairs + b N_real over every bed and speed."""
+    import numpy as np
+    t = pd.DataFrame(rows)
+    t["pairs_only"] = t.interactions - t.interactions_real
+    t["il_ms_per_step"] = 1e3 * t.interaction_loop_s / t.steps
+    med = t.groupby(["bed", "case"], sort=False).agg(
+        particles=("particles", "first"), interactions=("interactions", "median"),
+        real=("interactions_real", "median"), pairs_only=("pairs_only", "median"), made_real=("made_real", "median"),
+        il_ms=("il_ms_per_step", "median"), us_per_particle_step=("us_per_particle_step", "median"),
+        repeats=("repeat", "count")).reset_index()
+    A = np.column_stack([med.pairs_only, med.real])
+    coef, *_ = np.linalg.lstsq(A, med.il_ms.to_numpy(), rcond=None)
+    a_us, b_us = 1e3 * coef   # µs per bound pair, µs per real interaction, per step
+    med["il_fit_ms"] = A @ coef
+    med["us_per_interaction"] = 1e3 * med.il_ms / med.interactions
+    r2 = 1 - ((med.il_ms - med.il_fit_ms) ** 2).sum() / ((med.il_ms - med.il_ms.mean()) ** 2).sum()
+    write_text_atomic(os.path.join(d, "interactions.csv"), t.to_csv(index=False))
+    write_text_atomic(os.path.join(d, "interactions_table.csv"), med.to_csv(index=False))
+    L = ["# Where the InteractionLoop's time goes, bed by bed", "",
+         f"Machine: {mach['cpu']}, {mach['cores']} cores; YADE {mach['yade']}. One thread, the first driven "
+         f"steps after a 100-step settle, median of {repeats} repeat(s). `bound pairs` are interactions the "
+         "collider lists whose spheres do not touch (geometry tested, nothing else); `real` ones touch "
+         "(geometry, CohFrictPhys and the moment law); `formed` are the real ones that began touching during "
+         "the driven steps and still touch at their end. Fit over every row: "
+         f"t = {a_us:.3f} µs x bound pairs + {b_us:.3f} µs x real, R^2 = {r2:.3f}.", "",
+         "| bed | case | spheres | interactions | real | bound pairs | real share | formed in the steps | InteractionLoop ms / step | fit | µs per interaction |",
+         "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in med.itertuples():
+        L.append(f"| {r.bed} | {r.case} | {r.particles} | {r.interactions:.0f} | {r.real:.0f} | {r.pairs_only:.0f} | "
+                 f"{r.real / r.interactions:.0%} | {r.made_real:.0f} | {r.il_ms:.3g} | {r.il_fit_ms:.3g} | {r.us_per_interaction:.3f} |")
+    write_text_atomic(os.path.join(d, "interactions.md"), "\n".join(L) + "\n")
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for bedl, g in med.groupby("bed", sort=False):
+        axes[0].plot(g.real / g.interactions, g.us_per_interaction, "o", label=bedl)
+        axes[1].plot(g.il_fit_ms, g.il_ms, "o", label=bedl)
+    axes[0].set_xlabel("real share of the interactions"); axes[0].set_ylabel("µs per interaction-step")
+    lim = [0, 1.05 * med.il_ms.max()]
+    axes[1].plot(lim, lim, "k:", lw=1)
+    axes[1].set_xlabel(f"fit: {a_us:.3f} µs x bound + {b_us:.3f} µs x real (ms)"); axes[1].set_ylabel("InteractionLoop ms per step")
+    for ax in axes:
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    save_figure(fig, os.path.join(d, "interactions.png"))
+    print(open(os.path.join(d, "interactions.md")).read())
+    return 0
+
+
 def run_case(cmd, out, result):
     """One benchmark process, or ("pair", cmd): the same process twice at once (out, out + "_b")."""
     pair = isinstance(cmd, tuple)
     outs = [out, out + "_b"] if pair else [out]
-    if all(os.path.isfile(os.path.join(o, result)) for o in outs):
+    cmds = [[c if c != out else o for c in cmd[1]] for o in outs] if pair else [cmd]
+    # a finished case is reused only if it ran this very command (other steps or config: rerun)
+    said = [" ".join(map(str, c)) for c in cmds]
+    if all(os.path.isfile(os.path.join(o, result)) and os.path.isfile(o + ".cmd") and open(o + ".cmd").read() == t
+           for o, t in zip(outs, said)):
         return True
     os.makedirs(os.path.dirname(out), exist_ok=True)
-    cmds = [[c if c != out else o for c in cmd[1]] for o in outs] if pair else [cmd]
+    for o in outs:
+        if os.path.isfile(os.path.join(o, result)):
+            os.remove(os.path.join(o, result))   # a stale result must not be read if this run fails
     logs = [open(o + ".log", "w") for o in outs]
     procs = [subprocess.Popen(c, cwd=ROOT, stdout=lg, stderr=subprocess.STDOUT) for c, lg in zip(cmds, logs)]
     codes = [p.wait() for p in procs]
     for lg in logs:
         lg.close()
-    for c, o, code in zip(cmds, outs, codes):
+    for c, o, code, t in zip(cmds, outs, codes, said):
         if code:
-            print(f"[benchmark] FAILED: {' '.join(c)} (log {o}.log)", file=sys.stderr)
+            print(f"[benchmark] FAILED: {' '.join(map(str, c))} (log {o}.log)", file=sys.stderr)
+        else:
+            write_text_atomic(o + ".cmd", t)
     return not any(codes)
 
 
@@ -178,7 +267,9 @@ def read_case(case, bedl, threads, out, result, rep):
             "maxrss_MiB": m.get("peak_rss_MiB") or float("nan"), "intruder_s": eng["intruder"]["s"],
             "interaction_loop_s": eng["InteractionLoop"]["s"], "collider_s": eng["collider"]["s"],
             "collider_runs": eng["collider"]["count"], "pairs": m["pairs"],
-            "rebuilds": m.get("rebuilds"), "interactions": m.get("interactions")}
+            "rebuilds": m.get("rebuilds"), "interactions": m.get("interactions"),
+            "interactions_real": m.get("interactions_real", float("nan")),
+            "made_real": m.get("interactions_made_real", float("nan"))}
 
 
 def table(rows):
@@ -288,6 +379,9 @@ def main(argv=None):
     ap.add_argument("--tiny", action="store_true", help="CI: one repeat of a few cases on the profile's bed")
     ap.add_argument("--verlet", action="store_true",
                     help="instead of the table: the neighbour distances (Verlet, skin) against the speed -> <out>/verlet/")
+    ap.add_argument("--interactions", nargs="+", metavar="PROFILE[=BED]",
+                    help="instead of the table: the InteractionLoop's cost against bound and real interactions on "
+                         "these profiles' beds -> <out>/interactions/")
     ap.add_argument("--out")
     a = ap.parse_args(argv)
     for k in ("repeats", "steps", "big_steps"):
@@ -296,12 +390,15 @@ def main(argv=None):
     if min(a.tiles) < 1 or a.tiles[0] * a.tiles[1] < 2:
         sys.exit(f"error: --tiles {a.tiles} out of range (allowed: integers >= 1, at least 2 tiles)")
     d = a.out or os.path.join(results_root(), a.profile, "benchmark")
-    if a.verlet:
-        d = os.path.join(d, "verlet")
+    if a.verlet or a.interactions:
+        d = os.path.join(d, "verlet" if a.verlet else "interactions")
     os.makedirs(d, exist_ok=True)
     repeats = 1 if a.tiny else a.repeats
     steps = {"default": a.steps, f"x{a.tiles[0]}x{a.tiles[1]}": a.big_steps}
-    cfg, cases = plan(a.profile, d, steps, a.tiles, a.tiny, a.verlet)
+    if a.interactions:
+        cfg, cases = None, plan_interactions(a.interactions, d, a.steps)
+    else:
+        cfg, cases = plan(a.profile, d, steps, a.tiles, a.tiny, a.verlet)
     rows, failed = [], 0
     total = len(cases) * repeats
     for rep in range(repeats):   # repeats outermost: a slow spell of the machine spreads over cases
@@ -327,6 +424,8 @@ def main(argv=None):
         sys.exit(f"error: {failed} benchmark runs failed (logs beside their folders under {d}/runs); "
                  "the table is not written")
     mach = machine()
+    if a.interactions:
+        return write_interactions(d, rows, mach, repeats)
     if a.verlet:
         return write_verlet(d, pd.DataFrame(rows), mach, a.profile, cfg["drag"]["verlet_dist_dp"], repeats)
     t, med = table(rows)

@@ -82,7 +82,7 @@ ENERGY_WATCHDOG = 10.0
 
 # the Python side of a driven run that a checkpoint carries (YADE's scene carries the rest)
 PY_STATE = ("phase", "t_drive", "acc", "acc_n", "acc_s", "acc_c", "acc_ke", "acc_box", "rows", "next_record", "vtk_at", "fields_at",
-            "work", "ke0", "iter0", "end_iter", "wall_before", "drive_wall_before", "resumed")
+            "work", "ke0", "iter0", "end_iter", "wall_before", "drive_wall_before", "resumed", "row_cost")
 
 
 def parse(argv):
@@ -286,6 +286,8 @@ class DragRun:
         self.acc = np.zeros(9); self.acc_n = 0; self.acc_s = 0; self.acc_c = 0; self.acc_ke = 0.0
         self.acc_box = np.zeros(4)   # BOX_COLUMNS but the momentum, which is the row end's
         self.rows = []
+        self.row_cost = []   # per row: wall s of its steps, of them in step(), interactions, real ones
+        self.step_s = 0.0
         self.next_record = self.interval
         self.vtk_at = sorted(x * self.D for x in cfg["drag"]["vtk_at_D"])  # snapshots for ParaView
         # field snapshots (--fields-every-D): evenly through the steady window, its ends included
@@ -392,7 +394,15 @@ class DragRun:
             O.bodies[i].state.vel = Vector3(v, 0, 0)
 
     def step(self):
-        """Called by the PyRunner after the InteractionLoop: intruder forces, bookkeeping."""
+        """Called by the PyRunner after the InteractionLoop: intruder forces, bookkeeping (timed: the
+        row's share of the step that is this Python, not YADE's C++)."""
+        t0 = time.perf_counter()
+        try:
+            self._step()
+        finally:
+            self.step_s += time.perf_counter() - t0
+
+    def _step(self):
         xi = self.intruder_x()
         u = self.drive_speed() if self.phase == "drive" else 0.0
         if self.phase == "drive" and self.ramp_t and O.time - self.t_drive < self.ramp_t + 2 * O.dt:
@@ -447,6 +457,9 @@ class DragRun:
                               self.acc_box[0] / ns, self.acc_box[1] / n, self.acc_box[2] / n, self.acc_box[3] / ns,
                               self.bed_momentum_z()])
             self.csv.write(",".join("%.9g" % v for v in self.rows[-1]) + "\n"); self.csv.flush()
+            now = time.time()
+            self.row_cost.append([now - self.row_wall, self.step_s, len(O.interactions), O.interactions.countReal()])
+            self.row_wall, self.step_s = now, 0.0
             self.acc[:] = 0; self.acc_n = 0; self.acc_s = 0; self.acc_c = 0; self.acc_ke = 0.0; self.acc_box[:] = 0
             self.next_record += self.interval
             self.progress(min(x / self.travel, 1.0), f"x {x / self.D:5.2f} D  F_d {-Fm[0]:9.4g} N  contacts {self.rows[-1][9]:5.1f}")
@@ -491,7 +504,8 @@ class DragRun:
         self.csv = open(os.path.join(self.out, "force.csv.part"), "w")
         self.csv.write(",".join(FORCE_COLUMNS + BOX_COLUMNS) + "\n")
         self.progress = Progress(f"drag v={self.v:g}")
-        self.wall0 = self.last_checkpoint = time.time()
+        self.wall0 = self.last_checkpoint = self.row_wall = time.time()
+        self.step_s = 0.0
         self.iter0 = O.iter
         self.end_iter = O.iter + int(math.ceil((self.travel + 0.5 * self.v * self.ramp_t) / (self.v * O.dt))) + 10
         self.work, self.ke0 = 0.0, utils.kineticEnergy()
@@ -574,7 +588,8 @@ class DragRun:
             self.csv.write(",".join("%.9g" % v for v in r) + "\n")
         self.csv.flush()
         self.progress = Progress(f"drag v={self.v:g}")
-        self.wall0 = self.last_checkpoint = time.time()
+        self.wall0 = self.last_checkpoint = self.row_wall = time.time()
+        self.step_s = 0.0
         x = self.travelled()
         print(f"[drag] resumed from {d} at x = {x / self.D:.3f} D ({len(self.rows)} rows; resume {self.resumed})", flush=True)
 
@@ -635,6 +650,7 @@ class DragRun:
             O.engines[3].command = "_drag_run.profiled_step()"
         O.timingEnabled = True
         timing.reset()
+        it0 = O.iter
         t0 = time.time()
         O.run(n, True)
         wall = time.time() - t0
@@ -661,6 +677,9 @@ class DragRun:
                "us_per_particle_step": 1e6 * wall / (n * len(self.sphere_ids)),
                "peak_rss_MiB": peak_rss_mib(),
                "engines": engines, "timing_stats": buf.getvalue(), "interactions": len(O.interactions),
+               "interactions_real": O.interactions.countReal(),   # in contact; the rest are the collider's bound pairs
+               # of those, made real during the driven steps (and still touching): the contacts that formed
+               "interactions_made_real": sum(1 for i in O.interactions if i.isReal and i.iterMadeReal >= it0),
                "verlet_dist_dp": self.cfg["drag"]["verlet_dist_dp"], "dt": O.dt,
                "lid_rise_dp": self.lid_rise_dp(),
                # the box's state after the last step, and the intruder's force then
@@ -699,6 +718,10 @@ class DragRun:
             "proxy_travel": float(O.bodies[self.proxy].state.pos[0] - self.x0[0]),
             "start_m": [float(c) for c in self.x0], "proxy_end_m": [float(c) for c in O.bodies[self.proxy].state.pos],
             "intruder_contact": self.mode.meta(),
+            # per row: the wall time of its steps (a resumed leg's first row counts from the resume), the
+            # part of it in the intruder's Python step, the interactions and the real ones after it:
+            # where the cost goes along the travel
+            "row_cost": {"columns": ["wall_s", "python_s", "interactions", "real"], "rows": self.row_cost},
         }
         os.replace(os.path.join(self.out, "force.csv.part"), os.path.join(self.out, "force.csv"))
         write_json_atomic(os.path.join(self.out, "meta.json"), meta)
