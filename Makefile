@@ -47,9 +47,11 @@ if [ -n "$$missing" ]; then echo "installing Debian's $(2) with apt-get (not on 
   for c in $(1); do command -v $$c >/dev/null || { echo "error: $$c is not on PATH after apt-get install $(2); install it by hand" >&2; exit 1; }; done; fi
 endef
 
-## setup: what the pipeline needs: yade (apt, when missing) and the pinned .venv
+## setup: what the pipeline needs: yade and a C compiler for the single contact's kernel (apt, when missing) and the pinned .venv
 setup: $(VENV)/.installed
 	$(call need,$(YADE),yade)
+	$(call need,cc,gcc libc6-dev)
+	@$(PY) -c "from dragcore import surface_kernel as k; k.build()"
 
 ## setup-liggghts: LIGGGHTS and Open MPI (apt, when missing), for validate, benchmark and reference
 setup-liggghts: setup
@@ -127,7 +129,8 @@ _inputs: $(BED) $(STLS)
 # each run depends on its own shape's STL (the stem's first component), through secondary expansion
 .SECONDEXPANSION:
 $(R)/runs/%/meta.json: $(BED) $(R)/config.runs.json dragcore/steady.py yade_scripts/drag.py yade_scripts/common.py \
-                       dragcore/intruder_contact.py $$(R)/shapes/$$(firstword $$(subst /, ,$$*)).stl
+                       yade_scripts/contacts.py dragcore/intruder_contact.py dragcore/surface_kernel.c dragcore/surface_kernel.py \
+                       $$(R)/shapes/$$(firstword $$(subst /, ,$$*)).stl
 	$(RUN_PREFIX) $(YADE_BATCH) -j$(THREADS) yade_scripts/drag.py $(CONFIG) $(BED) $(R)/shapes/$(word 1,$(subst /, ,$*)).stl \
 	  $(patsubst v%,%,$(word 2,$(subst /, ,$*))) $(R)/runs/$* \
 	  --shift-dp $(patsubst x%,%,$(word 1,$(subst _, ,$(word 3,$(subst /, ,$*))))) \

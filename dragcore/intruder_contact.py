@@ -142,6 +142,11 @@ class SurfaceContact:
 
     calls = 0     # forces() calls, and the call at which each touching sphere's contact began:
     born = {}     # class defaults, so that a checkpoint pickled before they existed still loads
+    # "c": the step in compiled C (surface_kernel.c, the same arithmetic); "numpy": this file's, the
+    # reference. The C step keeps the springs as arrays (hist), numpy as a dict (state): either
+    # converts the other's on its first step, so a run may resume under the other kernel
+    kernel = "numpy"
+    hist = None
 
     def __init__(self, tris, radii, law, cell, skin, reach_limit=None):
         self.verts, self.faces = index_mesh(np.asarray(tris, float))
@@ -310,6 +315,11 @@ class SurfaceContact:
         self.dropped_pairs += int(np.count_nonzero(~assigned))  # candidates beyond MAX_PATCHES: must stay 0
         return ps[sd], pd[sd], pq[sd], nrm[sd], slot
 
+    def __getstate__(self):
+        d = dict(self.__dict__)
+        d.pop("_kernel_tables", None)   # the C step's per-rebuild copies: rebuilt on demand
+        return d
+
     def forces(self, rel, vel, angvel, v_int, dt):
         """Forces on the listed spheres. rel, vel, angvel: (n,3) for self.near (same order).
 
@@ -317,6 +327,13 @@ class SurfaceContact:
         total force and torque on each (N, N m; the sum of its patch contacts), total
         force and torque on the intruder (torque about its centroid).
         """
+        if self.kernel == "c":
+            return self._forces_c(rel, vel, angvel, v_int, dt)
+        if self.hist is not None:   # the springs of a C step, as this step's dict
+            self.state = {}
+            for i, n0, f0, t0 in zip(self.hist[0].tolist(), *self.hist[1:]):
+                self.state.setdefault(i, []).append((n0.copy(), f0.copy(), t0.copy()))
+            self.hist = None
         L = self.law
         self.calls += 1
         k, d, qc, n, slot = self.patches(rel)
@@ -357,7 +374,7 @@ class SurfaceContact:
         vt = vc - vn[:, None] * n
         fn = fn_el
         beta = L.get("beta", 0.0)
-        m = L["density"] * 4.0 / 3.0 * math.pi * rr ** 3   # intruder mass is infinite: m* = m
+        m = L["density"] * 4.0 / 3.0 * math.pi * (rr * rr * rr)   # m* = m (the intruder's mass is infinite); not rr ** 3, whose rounding is numpy's own
         if beta > 0:
             fn = fn - 2 * beta * np.sqrt(kn * m) * vn
             fn = np.maximum(fn, 0.0)                        # no attraction from the dashpot
@@ -402,6 +419,38 @@ class SurfaceContact:
         np.add.at(F, inv, Fc); np.add.at(T, inv, Tc)
         self.contacts_last = len(k)
         return idx, F, T, Fint, Tint
+
+    def _forces_c(self, rel, vel, angvel, v_int, dt):
+        """forces() with the step in C (surface_kernel.c): the same contacts, springs and sums."""
+        from dragcore import surface_kernel
+        self.calls += 1
+        if self.hist is None:       # the springs of a numpy step (or none yet), as arrays
+            ent = [(i, n0, f0, t0) for i, prev in self.state.items() for n0, f0, t0 in prev]
+            self.hist = (np.array([e[0] for e in ent], np.int64), np.array([e[1] for e in ent], float).reshape(-1, 3),
+                         np.array([e[2] for e in ent], float).reshape(-1, 3), np.array([e[3] for e in ent], float).reshape(-1, 3))
+            self.state = {}
+        if self.pair_tri.size == 0:
+            k = np.zeros(0, int)
+        else:
+            (k, slot, n, Fs, M, Fc, Tc, cpt, delta, over_s, sF, sT, Fint, Tint, cnt) = surface_kernel.step(
+                self, rel, vel, angvel, v_int, dt, math.cos(math.radians(PATCH_ANGLE)), MAX_PATCHES, self.hist)
+            self.multi_patch += int(cnt[0]); self.dropped_pairs += int(cnt[1])
+        if k.size == 0:
+            self.hist = (np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)))
+            self.born = {}
+            self.contacts_last = 0
+            self.last_contacts = None
+            return k, np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(3), np.zeros(3)
+        self.max_overlap = max(self.max_overlap, float(delta.max()))
+        ids = self.near[k]
+        self.hist = (ids, n, Fs, M)
+        idl = ids.tolist()
+        born = self.born
+        self.born = {i: born.get(i, self.calls) for i in idl}
+        self.last_contacts = (cpt, n, -Fc, idl, over_s, dt)
+        idx = np.unique(k)
+        self.contacts_last = len(k)
+        return idx, sF[idx], sT[idx], Fint, Tint
 
     def contacts_now(self):
         """The last forces() call's contacts: (points in the intruder frame, outward normals, forces on

@@ -145,7 +145,7 @@ def test_benchmark_machinery_on_ci(ci_inputs, tmp_path):
     assert (t.loc[t.case != "bed", "intruder_ms_per_step"] > 0).all()
     eng = pd.read_csv(out / "engines.csv")
     assert {"InteractionLoop", "collider", "newton", "intruder"} <= set(eng.engine)
-    assert "closest_point_table" in (out / "profile_single_m0.2.txt").read_text()
+    assert "surface_kernel.py" in (out / "profile_single_m0.2.txt").read_text()   # the contact's step, profiled
     assert (out / "table.md").read_text().count("\n| default |") == 3
     for case in ("bed", "sphere"):   # a benchmark writes no result files
         run = out / "runs" / "default" / f"{case}_t1_r0"

@@ -27,7 +27,7 @@ if check == "rebound":
         O.step()
         vx = O.bodies[sid].state.vel[0]
         # separated and moving away faster than the intruder: the collision is over
-        touching = (run.surface.state != {}) if run.surface is not None else \
+        touching = (run.surface.contacts_last > 0) if run.surface is not None else \
             any(i.isReal and i.phys.normalForce.norm() > 0 for i in O.bodies[sid].intrs())
         if vx > args.velocity and not touching:
             break

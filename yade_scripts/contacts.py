@@ -92,7 +92,15 @@ class SingleSurface(IntruderContact):
         # every sphere, fixed ones too (a large shape may reach a fixed layer; YADE's own contacts would)
         self.surface = SurfaceContact(tris, dict(run.radius), law, run.cell, run.skin,
                                       reach_limit=0.5 * (cfg["derived"]["r_max"] + run.skin))
+        self.surface.kernel = run.a.contact_kernel
+        if self.surface.kernel == "c":
+            from dragcore import surface_kernel
+            try:
+                surface_kernel.library()   # compiled now, so that a missing compiler stops the run before it starts
+            except RuntimeError as e:
+                raise SystemExit(f"error: {e}") from None
         self._near = None   # the listed sphere ids, set at each rebuild
+        self._state_of = {}  # body id -> its State
 
     def _near_ids(self):
         proxy = self.run.proxy
@@ -107,10 +115,13 @@ class SingleSurface(IntruderContact):
         sc.advance((math.sqrt(O.engines[-1].maxVelocitySq) + abs(vi[0])) * O.dt)
         if self._near is None or sc.stale(self._rel):
             ids = self._near_ids()
-            pos = np.array([tuple(O.bodies[i].state.pos) for i in ids]).reshape(-1, 3)
+            # a body's State is looked up once per run (O.bodies[i].state costs ~20 us): live views
+            cache = self._state_of
+            sts = [cache[i] if i in cache else cache.setdefault(i, O.bodies[i].state) for i in ids]
+            pos = np.array([(p[0], p[1], p[2]) for p in (st.pos for st in sts)]).reshape(-1, 3)
             sc.watch(ids, pos, xi, self.run.proxy_r)
             self._near = sc.near.tolist()
-            self._states = [O.bodies[i].state for i in self._near]  # looked up once per rebuild
+            self._states = [cache[i] for i in self._near]
             self._active = [(k, self._states[k]) for k in np.nonzero(sc.pair_count > 0)[0]]
         # minieigen's Vector3: indexing is ~7x cheaper than tuple(); addF takes a plain list
         pos = np.array([(p[0], p[1], p[2]) for p in (st.pos for st in self._states)]).reshape(-1, 3)
@@ -133,7 +144,9 @@ class SingleSurface(IntruderContact):
 
     def restore(self, state):
         self.surface = state
+        self.surface.kernel = self.run.a.contact_kernel   # this leg's kernel (the springs convert)
         self._near = None     # rebuilt at the next step from the loaded positions
+        self._state_of = {}   # the loaded scene's bodies
 
     def meta(self):
         s = self.surface

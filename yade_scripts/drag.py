@@ -21,6 +21,8 @@ Options:   --contact single|facets|sphere|none   override drag.intruder_contact 
            --bench-profile                  with --bench-steps: also a Python profile of the intruder
                                             step (OUT_DIR/bench_profile.txt; slows the run)
            --settle-steps N                 override drag.settle_steps
+           --contact-kernel c|numpy         the single contact's step compiled (c, the default) or in
+                                            numpy (the reference: the same numbers, slower)
 
 The intruder's contact is one strategy per mode (yade_scripts/contacts.py); the default is
 dragcore/intruder_contact.py's single contact per sphere against the true surface, with a
@@ -98,6 +100,7 @@ def parse(argv):
     ap.add_argument("--settle-steps", type=int)
     ap.add_argument("--bench-profile", action="store_true")
     ap.add_argument("--fields-every-D", type=float, default=0.0)
+    ap.add_argument("--contact-kernel", choices=["c", "numpy"], default="c")
     a = ap.parse_args(argv)
     if not (math.isfinite(a.fields_every_D) and 0 <= a.fields_every_D <= 10):
         sys.exit(f"error: --fields-every-D {a.fields_every_D!r} is out of range (allowed: 0 < x <= 10 D; 0 = no field snapshots)")
