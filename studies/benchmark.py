@@ -9,6 +9,7 @@ YADE's timing on; no result files):
   bed_vd<x>      the bed alone at other collider Verlet distances (drag.verlet_dist_dp = x)
   sphere         the intruder as one YADE sphere body
   single_m<h>    the single-surface contact on a sphere meshed at h d_p (0.2 / 0.1 / 0.05)
+  single_m0.1_numpy  the same at 0.1 d_p with the contact's numpy step instead of the compiled one
   facets         raw YADE facets at the profile's mesh (the over-counting control)
   liggghts       LIGGGHTS 3.8.0, same bed, the cross-check's matched law, one process
                  (its own "Loop time" lines over settle + drive: reading the bed excluded)
@@ -18,7 +19,8 @@ overhead against the bed alone), engines.csv (YADE's per-engine breakdown), prof
 Python profile of the intruder step), benchmark.png, machine.json. Speed is measured here,
 never asserted in a test; `--tiny` (CI) runs one repeat of a few cases to keep it working.
 
-`--verlet` (the neighbour distances against the speed) and `--interactions PROFILE[=BED] ...` (the
+`--verlet` (the neighbour distances against the speed), `--kernels` (the single contact's compiled
+step against its numpy reference, 0.1/1/5 m/s) and `--interactions PROFILE[=BED] ...` (the
 InteractionLoop's time against the bound and the real interactions, bed by bed: why a step costs
 more on one bed or at one speed than another) write their own folders instead of the table.
 """
@@ -84,11 +86,11 @@ def write_cfg(d, name, cfg):
     return path
 
 
-def plan(profile, d, steps, tiles, tiny, verlet=False):
+def plan(profile, d, steps, tiles, tiny, verlet=False, kernels=False):
     """[(case, bed label, threads, command, out_dir, result file)] for one repeat."""
     cfg = resolve(profile)
     bed = os.path.join(results_root(), profile, "bed", "bed.txt")
-    beds = {"default": bed} if tiny or verlet else {"default": bed, f"x{tiles[0]}x{tiles[1]}": tiled_bed(d, bed, *tiles)}
+    beds = {"default": bed} if tiny or verlet or kernels else {"default": bed, f"x{tiles[0]}x{tiles[1]}": tiled_bed(d, bed, *tiles)}
     base = write_cfg(d, "base", cfg)
     settle = "50" if tiny else "100"   # the cavity's first relaxation; the cost is measured after it
     cases = []
@@ -104,6 +106,13 @@ def plan(profile, d, steps, tiles, tiny, verlet=False):
         cases.append((case, bedl, threads, cmd, out, "bench.json"))
 
     prof_mesh = cfg["intruder"]["mesh_dp"]
+    if kernels:
+        # the single contact's step compiled against numpy, at the profile's mesh, one thread
+        for v in VERLET_VELOCITIES:
+            for k in ("c", "numpy"):
+                yade_case(f"single_v{v:g}_{k}", "default", 1, base, sphere_stl(d, prof_mesh, cfg), "single", v=v)
+                cases[-1][3].extend(["--contact-kernel", k])
+        return cfg, cases
     if verlet:
         # the neighbour distances against the speed: the collider's Verlet distance and the single
         # contact's skin together (both cost only, not physics), single contact at the profile's mesh
@@ -122,6 +131,9 @@ def plan(profile, d, steps, tiles, tiny, verlet=False):
             for h in (meshes if threads == 1 and not big else (0.1,) if not tiny else meshes):
                 yade_case(f"single_m{h:g}", bedl, threads, base, sphere_stl(d, h, cfg), "single")
             if not big and not tiny and threads == 1:
+                # the single contact's numpy step, the compiled one's reference (the same numbers)
+                yade_case("single_m0.1_numpy", bedl, threads, base, sphere_stl(d, 0.1, cfg), "single")
+                cases[-1][3].extend(["--contact-kernel", "numpy"])
                 yade_case("facets", bedl, threads, base, sphere_stl(d, prof_mesh, cfg), "facets")
                 yade_case("bed_2procs", bedl, threads, base, sphere_stl(d, prof_mesh, cfg), "none", pair=True)
         if not big and not tiny:
@@ -369,6 +381,29 @@ def write_verlet(d, t, mach, profile, own, repeats):
     return 0
 
 
+def write_kernels(d, t, mach, profile, repeats):
+    """kernels.csv (every repeat), kernels.md: the single contact's compiled step against numpy's."""
+    t["v"] = [float(c.split("_v")[1].split("_")[0]) for c in t.case]
+    t["kernel"] = [c.rsplit("_", 1)[1] for c in t.case]
+    t["intruder_ms"] = 1e3 * t.intruder_s / t.steps
+    med = t.groupby(["v", "kernel"]).agg(us=("us_per_particle_step", "median"), us_min=("us_per_particle_step", "min"),
+                                          us_max=("us_per_particle_step", "max"), intruder_ms=("intruder_ms", "median"),
+                                          steps=("steps", "first")).reset_index()
+    write_text_atomic(os.path.join(d, "kernels.csv"), t.to_csv(index=False))
+    L = [f"# The single contact's step: compiled against numpy, profile `{profile}`", "",
+         f"Machine: {mach['cpu']}, {mach['cores']} cores; YADE {mach['yade']}. Sphere intruder at the profile's mesh, "
+         f"one thread, {int(med.steps.iloc[0])} driven steps after a short settle, median of {repeats} repeat(s) (min-max); "
+         "`intruder` is YADE's timing of the intruder's PyRunner (the contact and the run's bookkeeping).", "",
+         "| v (m/s) | µs / particle-step, c | numpy | change | intruder ms / step, c | numpy | change |", "|---|---|---|---|---|---|---|"]
+    for v, g in med.groupby("v"):
+        c, n = g.set_index("kernel").loc["c"], g.set_index("kernel").loc["numpy"]
+        L.append(f"| {v:g} | {c.us:.3g} [{c.us_min:.3g}-{c.us_max:.3g}] | {n.us:.3g} [{n.us_min:.3g}-{n.us_max:.3g}] | "
+                 f"{c.us / n.us - 1:+.0%} | {c.intruder_ms:.3g} | {n.intruder_ms:.3g} | {c.intruder_ms / n.intruder_ms - 1:+.0%} |")
+    write_text_atomic(os.path.join(d, "kernels.md"), "\n".join(L) + "\n")
+    print(open(os.path.join(d, "kernels.md")).read())
+    return 0
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description="the project's performance table")
     ap.add_argument("--profile", required=True)
@@ -379,6 +414,8 @@ def main(argv=None):
     ap.add_argument("--tiny", action="store_true", help="CI: one repeat of a few cases on the profile's bed")
     ap.add_argument("--verlet", action="store_true",
                     help="instead of the table: the neighbour distances (Verlet, skin) against the speed -> <out>/verlet/")
+    ap.add_argument("--kernels", action="store_true",
+                    help="instead of the table: the single contact's compiled step against numpy's -> <out>/kernels/")
     ap.add_argument("--interactions", nargs="+", metavar="PROFILE[=BED]",
                     help="instead of the table: the InteractionLoop's cost against bound and real interactions on "
                          "these profiles' beds -> <out>/interactions/")
@@ -390,15 +427,15 @@ def main(argv=None):
     if min(a.tiles) < 1 or a.tiles[0] * a.tiles[1] < 2:
         sys.exit(f"error: --tiles {a.tiles} out of range (allowed: integers >= 1, at least 2 tiles)")
     d = a.out or os.path.join(results_root(), a.profile, "benchmark")
-    if a.verlet or a.interactions:
-        d = os.path.join(d, "verlet" if a.verlet else "interactions")
+    if a.verlet or a.interactions or a.kernels:
+        d = os.path.join(d, "verlet" if a.verlet else "interactions" if a.interactions else "kernels")
     os.makedirs(d, exist_ok=True)
     repeats = 1 if a.tiny else a.repeats
     steps = {"default": a.steps, f"x{a.tiles[0]}x{a.tiles[1]}": a.big_steps}
     if a.interactions:
         cfg, cases = None, plan_interactions(a.interactions, d, a.steps)
     else:
-        cfg, cases = plan(a.profile, d, steps, a.tiles, a.tiny, a.verlet)
+        cfg, cases = plan(a.profile, d, steps, a.tiles, a.tiny, a.verlet, a.kernels)
     rows, failed = [], 0
     total = len(cases) * repeats
     for rep in range(repeats):   # repeats outermost: a slow spell of the machine spreads over cases
@@ -426,6 +463,8 @@ def main(argv=None):
     mach = machine()
     if a.interactions:
         return write_interactions(d, rows, mach, repeats)
+    if a.kernels:
+        return write_kernels(d, pd.DataFrame(rows), mach, a.profile, repeats)
     if a.verlet:
         return write_verlet(d, pd.DataFrame(rows), mach, a.profile, cfg["drag"]["verlet_dist_dp"], repeats)
     t, med = table(rows)
