@@ -244,6 +244,9 @@ class SurfaceContact:
     def _near_triangles(self, rel, reach):
         """(sphere index, triangle index) pairs, sphere-major and ascending, of the triangles
         whose centroid lies within reach + circumradius of each point rel (n,3)."""
+        if self.kernel == "c":
+            from dragcore import surface_kernel
+            return surface_kernel.near_pairs(self, rel, reach)
         S, T = [], []
         keys = np.floor(rel / self.cell_h).astype(int).tolist()
         for k, (i, j, l) in enumerate(keys):
@@ -317,7 +320,8 @@ class SurfaceContact:
 
     def __getstate__(self):
         d = dict(self.__dict__)
-        d.pop("_kernel_tables", None)   # the C step's per-rebuild copies: rebuilt on demand
+        d.pop("_kernel_tables", None)   # the C step's per-rebuild copies and grid: rebuilt on demand
+        d.pop("_kernel_grid", None)
         return d
 
     def forces(self, rel, vel, angvel, v_int, dt):

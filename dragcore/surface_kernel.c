@@ -246,3 +246,51 @@ done:
     free(qq); free(dd); free(inside); free(cand); free(nrm); free(assigned); free(cstart); free(seed); free(nseed);
     return nc;
 }
+
+/* SurfaceContact._near_triangles, compiled: for each point rel[k] the triangles whose centroid
+ * lies within reach[k] + circ, from the 27 grid cells around its own (cells of size cell_h over
+ * the dense box kmin .. kmin + dims - 1; cell_start/cell_tris: each cell's triangles, ascending).
+ * Writes (sphere, triangle) pairs sphere-major with triangles ascending, as the numpy code; the
+ * squared distance is summed in numpy's order. Returns the pair count, or minus the count needed
+ * when it exceeds cap (nothing beyond cap written; call again with a larger buffer). */
+static int cmp_i64(const void *x, const void *y) {
+    i64 a = *(const i64 *)x, b = *(const i64 *)y;
+    return (a > b) - (a < b);
+}
+
+i64 near_pairs(i64 n, const double *rel, const double *reach, double circ, double cell_h, const i64 *kmin,
+               const i64 *dims, const i64 *cell_start, const i64 *cell_tris, const double *centroid,
+               i64 cap, i64 *out_s, i64 *out_t) {
+    i64 count = 0;
+    for (i64 k = 0; k < n; k++) {
+        const double *p = rel + 3 * k;
+        i64 key[3];
+        for (int c = 0; c < 3; c++) key[c] = (i64)floor(p[c] / cell_h);
+        double lim = reach[k] + circ, lim2 = lim * lim;
+        i64 first = count;
+        for (int a = -1; a <= 1; a++) {
+            i64 i = key[0] + a - kmin[0];
+            if (i < 0 || i >= dims[0]) continue;
+            for (int b = -1; b <= 1; b++) {
+                i64 j = key[1] + b - kmin[1];
+                if (j < 0 || j >= dims[1]) continue;
+                for (int e = -1; e <= 1; e++) {
+                    i64 l = key[2] + e - kmin[2];
+                    if (l < 0 || l >= dims[2]) continue;
+                    i64 cell = (i * dims[1] + j) * dims[2] + l;
+                    for (i64 q = cell_start[cell]; q < cell_start[cell + 1]; q++) {
+                        i64 t = cell_tris[q];
+                        const double *cc = centroid + 3 * t;
+                        double dx = cc[0] - p[0], dy = cc[1] - p[1], dz = cc[2] - p[2];
+                        if ((dx * dx + dy * dy) + dz * dz < lim2) {
+                            if (count < cap) { out_s[count] = k; out_t[count] = t; }
+                            count++;
+                        }
+                    }
+                }
+            }
+        }
+        if (count <= cap) qsort(out_t + first, count - first, sizeof(i64), cmp_i64);
+    }
+    return count <= cap ? count : -count;
+}

@@ -110,6 +110,49 @@ def _setup(lib):
     lib.surface_step.argtypes = ([i64, ptr, ptr, ptr, ptr, ptr, i64, ptr, ptr, ptr, ptr, ptr, ptr, ptr,
                                   ctypes.POINTER(Law), ptr, dbl, dbl, i64, i64, ptr, ptr, ptr, ptr, i64] + [ptr] * 15)
     lib.surface_step.restype = i64
+    lib.near_pairs.argtypes = [i64, ptr, ptr, dbl, dbl, ptr, ptr, ptr, ptr, ptr, i64, ptr, ptr]
+    lib.near_pairs.restype = i64
+
+
+class _Grid:
+    """SurfaceContact's grid of triangle centroids as a dense box of cells (CSR), for near_pairs."""
+
+    def __init__(self, sc):
+        keys = np.array(list(sc.bins.keys()), np.int64).reshape(-1, 3)
+        self.kmin = keys.min(0) if len(keys) else np.zeros(3, np.int64)
+        self.dims = (keys.max(0) - self.kmin + 1) if len(keys) else np.zeros(3, np.int64)
+        self.kmin = np.ascontiguousarray(self.kmin, np.int64); self.dims = np.ascontiguousarray(self.dims, np.int64)
+        ncell = int(np.prod(self.dims))
+        counts = np.zeros(ncell, np.int64)
+        flat = {}
+        for k, tris in sc.bins.items():
+            c = int(((k[0] - self.kmin[0]) * self.dims[1] + (k[1] - self.kmin[1])) * self.dims[2] + (k[2] - self.kmin[2]))
+            flat[c] = tris
+            counts[c] = len(tris)
+        self.start = np.zeros(ncell + 1, np.int64)
+        np.cumsum(counts, out=self.start[1:])
+        self.tris = np.zeros(int(self.start[-1]), np.int64)
+        for c, tris in flat.items():
+            self.tris[self.start[c]:self.start[c + 1]] = tris
+        self.centroid = np.ascontiguousarray(sc.centroid, float)
+        self.cap = 4096
+
+
+def near_pairs(sc, rel, reach):
+    """SurfaceContact._near_triangles in C: (sphere index, triangle index) pairs, sphere-major and
+    ascending, of the triangles whose centroid lies within reach + circumradius of each point."""
+    lib = library()
+    g = getattr(sc, "_kernel_grid", None)
+    if g is None:
+        g = sc._kernel_grid = _Grid(sc)
+    rel = np.ascontiguousarray(rel, float); reach = np.ascontiguousarray(reach, float)
+    while True:
+        S = np.empty(g.cap, np.int64); T = np.empty(g.cap, np.int64)
+        nc = lib.near_pairs(len(rel), _p(rel), _p(reach), sc.circ, sc.cell_h, _p(g.kmin), _p(g.dims),
+                            _p(g.start), _p(g.tris), _p(g.centroid), g.cap, _p(S), _p(T))
+        if nc >= 0:
+            return S[:nc], T[:nc]
+        g.cap = 2 * -nc   # too few: again with room to spare
 
 
 def step(sc, rel, vel, angvel, v_int, dt, patch_cos, max_patches, prev):

@@ -78,3 +78,22 @@ def test_the_library_is_rebuilt_for_another_source(tmp_path, monkeypatch):
     second = surface_kernel.build()
     assert first != second
     assert ctypes.CDLL(second).surface_step   # a loadable library with the step in it
+
+
+@pytest.mark.parametrize("mesh", ["sphere", "rough"])
+def test_compiled_grid_search_finds_the_numpy_pairs(meshes, mesh):
+    """The rebuild's candidate search in C: the same pairs in the same order, for points inside,
+    on and beyond the surface and far outside the grid."""
+    from dragcore.intruder_contact import SurfaceContact, read_ascii_stl
+    from tests.kernel_compare import spheres
+    tris = read_ascii_stl(meshes[mesh])
+    r, rel, _, _ = spheres(tris, 300, seed=5)
+    rel[:10] *= 4.0   # beyond the grid
+    sc = SurfaceContact(tris, {i: float(r[i]) for i in range(len(r))}, LAWS["cohfrict"], (1.0, 1.0), 0.0002)
+    want = sc._near_triangles(rel, r + 0.0002)
+    got = surface_kernel.near_pairs(sc, rel, r + 0.0002)
+    assert len(want[0]) > 1000
+    assert np.array_equal(want[0], got[0]) and np.array_equal(want[1], got[1])
+    sc._kernel_grid.cap = 16   # a buffer too small is grown, not cut
+    got = surface_kernel.near_pairs(sc, rel, r + 0.0002)
+    assert np.array_equal(want[1], got[1])
