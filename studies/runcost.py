@@ -37,7 +37,10 @@ def read_run(meta_path):
     w0, w1 = (c / m["config"]["derived"]["D"] for c in m["window"])
     first = slice(0, max(1, n_rows // 10))
     win = (x > w0) & (x <= w1 + 1e-9)
-    return {"v": m["velocity"],
+    eng = {c.split(":", 1)[1]: rows[:, i] for i, c in enumerate(cols) if c.startswith("engine_s:")}
+    engines = {name: (1e3 * t[first].sum() / (steps_per_row * len(t[first])), 1e3 * t[win].sum() / (steps_per_row * win.sum()))
+               for name, t in eng.items()}   # ms per step: first tenth, window (drag.py --engine-timing)
+    return {"v": m["velocity"], "engines": engines,
             "x_D": x, "us_row": us, "python_share_row": py / wall,
             "us_first": float(us[first].mean()), "us_window": float(us[win].mean()),
             "python_first": float(py[first].sum() / wall[first].sum()), "python_window": float(py[win].sum() / wall[win].sum()),
@@ -89,6 +92,12 @@ def main(argv=None):
           f"real interactions {np.median(t.real_window / t.real_first):.2f}x; the Python step's share "
           f"{t.python_first.median():.0%} -> {t.python_window.median():.0%} (medians); settle and set-up "
           f"{t.settle_setup_s.sum() / tot_wall:.0%} of the runs' wall time ({t.settle_setup_s.sum():.0f} of {tot_wall:.0f} s)."]
+    timed = [r for r in got if r["engines"]]
+    if timed:
+        L += ["", "YADE's per-engine timing (runs made with `drag.py --engine-timing`), ms per step, first tenth -> window:", "",
+              "| run | " + " | ".join(timed[0]["engines"]) + " |", "|---|" + "---|" * len(timed[0]["engines"])]
+        for r in timed:
+            L.append(f"| {r['run']} | " + " | ".join(f"{a:.3g} -> {b:.3g}" for a, b in r["engines"].values()) + " |")
     if skipped:
         L += ["", f"Skipped (no row_cost record, older code): {', '.join(skipped)}."]
     write_text_atomic(os.path.join(out, "runcost.md"), "\n".join(L) + "\n")

@@ -23,6 +23,8 @@ Options:   --contact single|facets|sphere|none   override drag.intruder_contact 
            --settle-steps N                 override drag.settle_steps
            --contact-kernel c|numpy         the single contact's step compiled (c, the default) or in
                                             numpy (the reference: the same numbers, slower)
+           --engine-timing                  YADE's per-engine timing on while driven: meta.json's
+                                            row_cost gains each engine's seconds per row (diagnosis)
 
 The intruder's contact is one strategy per mode (yade_scripts/contacts.py); the default is
 dragcore/intruder_contact.py's single contact per sphere against the true surface, with a
@@ -101,6 +103,7 @@ def parse(argv):
     ap.add_argument("--bench-profile", action="store_true")
     ap.add_argument("--fields-every-D", type=float, default=0.0)
     ap.add_argument("--contact-kernel", choices=["c", "numpy"], default="c")
+    ap.add_argument("--engine-timing", action="store_true")
     a = ap.parse_args(argv)
     if not (math.isfinite(a.fields_every_D) and 0 <= a.fields_every_D <= 10):
         sys.exit(f"error: --fields-every-D {a.fields_every_D!r} is out of range (allowed: 0 < x <= 10 D; 0 = no field snapshots)")
@@ -462,6 +465,10 @@ class DragRun:
             self.csv.write(",".join("%.9g" % v for v in self.rows[-1]) + "\n"); self.csv.flush()
             now = time.time()
             self.row_cost.append([now - self.row_wall, self.step_s, len(O.interactions), O.interactions.countReal()])
+            if self.a.engine_timing:   # each engine's seconds in this row (YADE's timing, ns)
+                t_now = [e.execTime for e in O.engines]
+                self.row_cost[-1] += [1e-9 * (b - a) for a, b in zip(self.engine_s, t_now)]
+                self.engine_s = t_now
             self.row_wall, self.step_s = now, 0.0
             self.acc[:] = 0; self.acc_n = 0; self.acc_s = 0; self.acc_c = 0; self.acc_ke = 0.0; self.acc_box[:] = 0
             self.next_record += self.interval
@@ -509,6 +516,9 @@ class DragRun:
         self.progress = Progress(f"drag v={self.v:g}")
         self.wall0 = self.last_checkpoint = self.row_wall = time.time()
         self.step_s = 0.0
+        if self.a.engine_timing:
+            O.timingEnabled = True
+            self.engine_s = [e.execTime for e in O.engines]
         self.iter0 = O.iter
         self.end_iter = O.iter + int(math.ceil((self.travel + 0.5 * self.v * self.ramp_t) / (self.v * O.dt))) + 10
         self.work, self.ke0 = 0.0, utils.kineticEnergy()
@@ -593,6 +603,9 @@ class DragRun:
         self.progress = Progress(f"drag v={self.v:g}")
         self.wall0 = self.last_checkpoint = self.row_wall = time.time()
         self.step_s = 0.0
+        if self.a.engine_timing:
+            O.timingEnabled = True
+            self.engine_s = [e.execTime for e in O.engines]
         x = self.travelled()
         print(f"[drag] resumed from {d} at x = {x / self.D:.3f} D ({len(self.rows)} rows; resume {self.resumed})", flush=True)
 
@@ -724,7 +737,9 @@ class DragRun:
             # per row: the wall time of its steps (a resumed leg's first row counts from the resume), the
             # part of it in the intruder's Python step, the interactions and the real ones after it:
             # where the cost goes along the travel
-            "row_cost": {"columns": ["wall_s", "python_s", "interactions", "real"], "rows": self.row_cost},
+            "row_cost": {"columns": ["wall_s", "python_s", "interactions", "real"]
+                         + ([f"engine_s:{e.label or type(e).__name__}" for e in O.engines] if self.a.engine_timing else []),
+                         "rows": self.row_cost},
         }
         os.replace(os.path.join(self.out, "force.csv.part"), os.path.join(self.out, "force.csv"))
         write_json_atomic(os.path.join(self.out, "meta.json"), meta)
