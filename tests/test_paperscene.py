@@ -71,3 +71,16 @@ def test_a_folder_that_is_no_kept_study_is_refused(tmp_path):
     with pytest.raises(SystemExit) as e:
         paperscene.main(["--study", str(tmp_path)])
     assert "not a kept reference study" in str(e.value)
+
+
+def test_a_shape_effect_on_fewer_velocities_says_so(tmp_path, monkeypatch):
+    """The rough shape run at one of the sphere's velocities: its verdict names the ones not yet run,
+    it does not stand for "every velocity"."""
+    monkeypatch.setenv("INTRUDER_RESULTS", str(tmp_path / "results"))
+    side = tmp_path / "results" / "paper" / "shapes"
+    side.mkdir(parents=True)
+    (side / "df2.6_rr0.2_s1.json").write_text(json.dumps({"A_p": 4e-4}))
+    cfg, ts = paperscene.load_study(_study(tmp_path, "s", {1.0: 100.0, 3.0: 300.0, 10.0: 1000.0}))
+    _, tr = paperscene.load_study(_study(tmp_path, "r", {10.0: 2000.0}, shape="df2.6_rr0.2_s1"))
+    text, _ = paperscene.summary(cfg, pd.concat([ts, tr]), ["s", "r"])
+    assert "10 m/s: +1e+03 N (+44.7 SE) | yes at 1 of 3 velocities (not yet run: 1, 3 m/s) |" in text
