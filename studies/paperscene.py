@@ -139,10 +139,12 @@ def summary(cfg, t, studies):
     vs = sorted(set(ex.index) & set(sp.index))
     if vs:
         z = [(ex.F_d[v] - sp.F_d[v]) / math.hypot(ex.F_d_se[v], sp.F_d_se[v]) for v in vs]
+        # "every velocity": a miss anywhere says no; all resolved where run says yes only if nothing is missing
         missing = sorted(set(sp.index) - set(ex.index))   # the sphere's velocities the rough shape lacks
         verdict = yn(all(zz > 3 for zz in z))
-        if missing:
-            verdict += f" at {len(vs)} of {len(sp.index)} velocities (not yet run: {', '.join(f'{v:g}' for v in missing)} m/s)"
+        if missing and all(zz > 3 for zz in z):
+            verdict = (f"not judged yet: resolved at the {len(vs)} of {len(sp.index)} velocities run "
+                       f"(not yet run: {', '.join(f'{v:g}' for v in missing)} m/s)")
         L.append("| the rough shape drags more than the sphere, resolved (> 3 combined SE) at every velocity | " + ", ".join(
             f"{v:g} m/s: {ex.F_d[v] - sp.F_d[v]:+.3g} N ({zz:+.1f} SE)" for v, zz in zip(vs, z)) + f" | {verdict} |")
     else:

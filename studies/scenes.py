@@ -10,6 +10,7 @@ that hold in every scene, in none, or in some only.
 """
 import argparse
 import os
+import re
 import sys
 
 from dragcore.files import write_text_atomic
@@ -43,8 +44,9 @@ def read_claims(folder):
 
 
 def holds(verdict):
+    """True for a yes, False for a no, None otherwise ("not judged yet: ..." is no no)."""
     v = verdict.replace("*", "").strip().lower()
-    return True if v.startswith("yes") else False if v.startswith("no") else None
+    return True if re.match(r"yes\b", v) else False if re.match(r"no\b", v) else None
 
 
 def table(scenes):

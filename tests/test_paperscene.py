@@ -74,8 +74,9 @@ def test_a_folder_that_is_no_kept_study_is_refused(tmp_path):
 
 
 def test_a_shape_effect_on_fewer_velocities_says_so(tmp_path, monkeypatch):
-    """The rough shape run at one of the sphere's velocities: its verdict names the ones not yet run,
-    it does not stand for "every velocity"."""
+    """The rough shape run at one of the sphere's velocities: resolved there is not "every velocity"
+    (not judged yet, naming the ones not run; studies.scenes then counts it as unjudged); a miss
+    where it was run is a no."""
     monkeypatch.setenv("INTRUDER_RESULTS", str(tmp_path / "results"))
     side = tmp_path / "results" / "paper" / "shapes"
     side.mkdir(parents=True)
@@ -83,4 +84,8 @@ def test_a_shape_effect_on_fewer_velocities_says_so(tmp_path, monkeypatch):
     cfg, ts = paperscene.load_study(_study(tmp_path, "s", {1.0: 100.0, 3.0: 300.0, 10.0: 1000.0}))
     _, tr = paperscene.load_study(_study(tmp_path, "r", {10.0: 2000.0}, shape="df2.6_rr0.2_s1"))
     text, _ = paperscene.summary(cfg, pd.concat([ts, tr]), ["s", "r"])
-    assert "10 m/s: +1e+03 N (+44.7 SE) | yes at 1 of 3 velocities (not yet run: 1, 3 m/s) |" in text
+    assert ("10 m/s: +1e+03 N (+44.7 SE) | not judged yet: resolved at the 1 of 3 velocities run "
+            "(not yet run: 1, 3 m/s) |") in text
+    _, tr = paperscene.load_study(_study(tmp_path, "r2", {10.0: 1001.0}, shape="df2.6_rr0.2_s1"))
+    text, _ = paperscene.summary(cfg, pd.concat([ts, tr]), ["s", "r2"])
+    assert "10 m/s: +1 N (+0.1 SE) | **no** |" in text

@@ -45,3 +45,10 @@ def test_a_summary_without_claims_is_refused(tmp_path):
     d = _folder(tmp_path, "c", "# Summary\n\nno table\n")
     with pytest.raises(SystemExit, match="no claims table"):
         scenes.main(["--scene", f"x={d}", "--out", str(tmp_path / "o.md")])
+
+
+@pytest.mark.parametrize("verdict,want", [("yes", True), ("**no**", False), ("**no** (0.5-2 m/s)", False),
+                                          ("yes at 3 m/s", True), ("not judged yet: resolved at 1 of 4", None),
+                                          ("n/a", None), ("see Figure 5", None), ("unresolved", None)])
+def test_a_verdict_is_yes_no_or_unjudged(verdict, want):
+    assert scenes.holds(verdict) is want   # "not judged" is no "no"
