@@ -7,6 +7,7 @@ dragcore imports none of them (tests/test_boundary.py).
 
   bedfile           the bed file (positions, radii, fixed flag) and its tiling
   intruder_contact  STL reading, sphere removal, the single-surface contact kernel
+  surface_kernel    that contact's step and grid search compiled (surface_kernel.c, ctypes)
   steady            force.csv columns, the steady-window mean and its errors
   names             shape, velocity and realisation names, run ids
   files             atomic and write-if-changed files
