@@ -52,6 +52,7 @@ def test_compiled_step_equals_the_numpy_step(meshes, law, mesh):
         assert res["multi_patch"] > 0   # creases with a second patch were stepped
 
 
+@pytest.mark.yade   # YADE's interpreter and Debian's numpy: where YADE is installed
 def test_compiled_step_equals_the_numpy_step_of_yade_python(meshes):
     """The same under YADE's interpreter and Debian's numpy, the ones the runs use."""
     root = os.path.dirname(surface_kernel.HERE)
