@@ -343,10 +343,7 @@ class SurfaceContact:
         k, d, qc, n, slot = self.patches(rel)
         if k.size == 0:
             self.state = {}
-            self.born = {}
-            self.contacts_last = 0
-            self.last_contacts = None
-            return k, np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(3), np.zeros(3)
+            return self._no_contacts(k)
         r = self.r_near
         rr = r[k]; p = rel[k]
         delta = rr - d
@@ -424,6 +421,13 @@ class SurfaceContact:
         self.contacts_last = len(k)
         return idx, F, T, Fint, Tint
 
+    def _no_contacts(self, k):
+        """forces()' answer for a step with no contact (either kernel; the springs are cleared by it)."""
+        self.born = {}
+        self.contacts_last = 0
+        self.last_contacts = None
+        return k, np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(3), np.zeros(3)
+
     def _forces_c(self, rel, vel, angvel, v_int, dt):
         """forces() with the step in C (surface_kernel.c): the same contacts, springs and sums."""
         from dragcore import surface_kernel
@@ -441,10 +445,7 @@ class SurfaceContact:
             self.multi_patch += int(cnt[0]); self.dropped_pairs += int(cnt[1])
         if k.size == 0:
             self.hist = (np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)))
-            self.born = {}
-            self.contacts_last = 0
-            self.last_contacts = None
-            return k, np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(3), np.zeros(3)
+            return self._no_contacts(k)
         self.max_overlap = max(self.max_overlap, float(delta.max()))
         ids = self.near[k]
         self.hist = (ids, n, Fs, M)

@@ -505,6 +505,15 @@ class DragRun:
         print(f"[drag] VTK snapshot at x = {x_at / self.D:.3g} D in {d}", flush=True)
 
     # ------------------------------------------------------------------------- phases
+    def start_leg(self):
+        """The clocks of a driven leg (the drive's start, or a resume): wall, the row's cost record
+        and, with --engine-timing, YADE's per-engine timing."""
+        self.wall0 = self.last_checkpoint = self.row_wall = time.time()
+        self.step_s = 0.0
+        if self.a.engine_timing:
+            O.timingEnabled = True
+            self.engine_s = [e.execTime for e in O.engines]
+
     def start_drive(self):
         O.engines[-1].damping = 0.0  # no numerical damping while the intruder is driven
         self.phase = "drive"
@@ -514,11 +523,7 @@ class DragRun:
         self.csv = open(os.path.join(self.out, "force.csv.part"), "w")
         self.csv.write(",".join(FORCE_COLUMNS + BOX_COLUMNS) + "\n")
         self.progress = Progress(f"drag v={self.v:g}")
-        self.wall0 = self.last_checkpoint = self.row_wall = time.time()
-        self.step_s = 0.0
-        if self.a.engine_timing:
-            O.timingEnabled = True
-            self.engine_s = [e.execTime for e in O.engines]
+        self.start_leg()
         self.iter0 = O.iter
         self.end_iter = O.iter + int(math.ceil((self.travel + 0.5 * self.v * self.ramp_t) / (self.v * O.dt))) + 10
         self.work, self.ke0 = 0.0, utils.kineticEnergy()
@@ -601,11 +606,7 @@ class DragRun:
             self.csv.write(",".join("%.9g" % v for v in r) + "\n")
         self.csv.flush()
         self.progress = Progress(f"drag v={self.v:g}")
-        self.wall0 = self.last_checkpoint = self.row_wall = time.time()
-        self.step_s = 0.0
-        if self.a.engine_timing:
-            O.timingEnabled = True
-            self.engine_s = [e.execTime for e in O.engines]
+        self.start_leg()
         x = self.travelled()
         print(f"[drag] resumed from {d} at x = {x / self.D:.3f} D ({len(self.rows)} rows; resume {self.resumed})", flush=True)
 
