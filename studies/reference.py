@@ -55,6 +55,8 @@ SCHEMA = {"profile": ("name", None, None, "the profile the study's scene starts 
           "tiles": studyfile.TILES, "solver": ("str:liggghts|yade", None, None, "the solver of the runs"),
           "law": ("str:" + "|".join(dict.fromkeys(LAWS + YADE_LAWS)), None, None, "the solver's law (docs/validation.md)"),
           "velocities": studyfile.VELOCITIES, "realisations.shifts_x_dp": studyfile.SHIFTS,
+          "realisations.velocities": ("floats", studyfile.VELOCITIES[1], studyfile.VELOCITIES[2],
+                                      "the velocities the shifts after the first run at (default: every velocity)"),
           "ranks": ("int", 1, 1024, "MPI processes per LIGGGHTS run"),
           "threads": ("int", 1, 1024, "YADE threads per run (solver yade)"), "bed_threads": ("int", 1, 1024, "YADE threads of the base bed's build"),
           "restart_every_D": ("float", 0.0, 100.0, "LIGGGHTS restart files every this travel in D (0: none)")}
@@ -71,6 +73,12 @@ def load_study(path):
     except ShapeNameError as e:
         studyfile.refuse(path, str(e))
     s.setdefault("restart_every_D", 0.0)
+    extra = s["realisations"].get("velocities")
+    if extra is not None:
+        for i, v in enumerate(extra):
+            if v not in s["velocities"]:
+                studyfile.refuse(path, f"realisations.velocities[{i}] = {v!r} m/s is not one of the study's "
+                                       f"velocities (allowed: {', '.join(f'{u:g}' for u in s['velocities'])})")
     solver_name = s.setdefault("solver", "liggghts")
     laws, each = (LAWS, "ranks") if solver_name == "liggghts" else (YADE_LAWS, "threads")
     if s["law"] not in laws:
@@ -112,18 +120,17 @@ def seed_from_kept(study, cfg, p, kept=KEPT):
         if src:
             print(f"[reference] base bed {bed_key(cfg)} from {os.path.relpath(src, ROOT)} (kept, not rebuilt)")
     runs = os.path.join(kept, study["name"], "runs")
-    for sx in study["realisations"]["shifts_x_dp"]:
-        for v in study["velocities"]:
-            d, k = run_dir(p, v, sx), os.path.join(runs, os.path.basename(run_dir(p, v, sx)))
-            if os.path.isfile(os.path.join(d, "meta.json")) or not os.path.isfile(os.path.join(k, "meta.json")):
-                continue
-            with open(os.path.join(k, "meta.json")) as fh:
-                m = json.load(fh)
-            if not same_run_config(m.get("config") or {}, cfg) or m.get("law") != study["law"] or run_solver(m) != study["solver"]:
-                print(f"[reference] kept run {os.path.relpath(k, ROOT)} is of another config, law or solver: rerun")
-                continue
-            folder.copy_run(k, d, RUN_FILES[study["solver"]])
-            print(f"[reference] run {os.path.basename(d)} from {os.path.relpath(k, ROOT)} (kept, not rerun)")
+    for sx, v in points(study):
+        d, k = run_dir(p, v, sx), os.path.join(runs, os.path.basename(run_dir(p, v, sx)))
+        if os.path.isfile(os.path.join(d, "meta.json")) or not os.path.isfile(os.path.join(k, "meta.json")):
+            continue
+        with open(os.path.join(k, "meta.json")) as fh:
+            m = json.load(fh)
+        if not same_run_config(m.get("config") or {}, cfg) or m.get("law") != study["law"] or run_solver(m) != study["solver"]:
+            print(f"[reference] kept run {os.path.relpath(k, ROOT)} is of another config, law or solver: rerun")
+            continue
+        folder.copy_run(k, d, RUN_FILES[study["solver"]])
+        print(f"[reference] run {os.path.basename(d)} from {os.path.relpath(k, ROOT)} (kept, not rerun)")
 
 
 def build_bed(study, p):
@@ -140,46 +147,52 @@ def build_bed(study, p):
     return summ
 
 
+def points(study):
+    """(shift, velocity) of every run, realisation-major (a stopped study has every velocity once):
+    the first shift at every velocity, the later ones at realisations.velocities when it is given."""
+    shifts = study["realisations"]["shifts_x_dp"]
+    later = study["realisations"].get("velocities") or study["velocities"]
+    return [(sx, v) for i, sx in enumerate(shifts) for v in study["velocities"] if i == 0 or v in later]
+
+
 def run_dir(p, v, sx):
     return os.path.join(p["runs"], f"v{v:g}_x{sx:g}")
 
 
 def tasks(study, cfg, p, stl):
     out = []
-    for sx in study["realisations"]["shifts_x_dp"]:      # realisation-major: a stopped study has every v once
-        for v in study["velocities"]:
-            d = run_dir(p, v, sx)
-            if study["solver"] == "yade":    # the facet intruder as the YADE runs have it (the validation's command)
-                cmd = solver.yade("yade_scripts/drag.py", [p["config"], p["bed"], stl, repr(float(v)), d, "--contact", "single",
-                                                           "--law", study["law"], "--shift-dp", repr(float(sx))], study["threads"])
-            else:
-                # restart files every restart_every_D of travel: a run longer than a session resumes
-                every = int(math.ceil(study.get("restart_every_D", 0.0) * cfg["derived"]["D"] / (v * cfg["derived"]["dt"])))
-                cmd = solver.liggghts_run([p["config"], p["bed"], stl, repr(float(v)), d, "--law", study["law"],
-                                           "--shift-dp", repr(float(sx)), "--ranks", study["ranks"],
-                                           "--restart-every", every])
-            out.append((f"reference v={v:g} shift {sx:g} d_p", cmd, d))
+    for sx, v in points(study):
+        d = run_dir(p, v, sx)
+        if study["solver"] == "yade":    # the facet intruder as the YADE runs have it (the validation's command)
+            cmd = solver.yade("yade_scripts/drag.py", [p["config"], p["bed"], stl, repr(float(v)), d, "--contact", "single",
+                                                       "--law", study["law"], "--shift-dp", repr(float(sx))], study["threads"])
+        else:
+            # restart files every restart_every_D of travel: a run longer than a session resumes
+            every = int(math.ceil(study.get("restart_every_D", 0.0) * cfg["derived"]["D"] / (v * cfg["derived"]["dt"])))
+            cmd = solver.liggghts_run([p["config"], p["bed"], stl, repr(float(v)), d, "--law", study["law"],
+                                       "--shift-dp", repr(float(sx)), "--ranks", study["ranks"],
+                                       "--restart-every", every])
+        out.append((f"reference v={v:g} shift {sx:g} d_p", cmd, d))
     return out
 
 
 def collect(study, p):
     rows = []
-    for sx in study["realisations"]["shifts_x_dp"]:
-        for v in study["velocities"]:
-            done = read_run(run_dir(p, v, sx))
-            if done is None:
-                continue
-            m, h = done
-            rel, t = window_trend(h.x, h.F_d, h.steps, m["window"])
-            steps = m["steps_driven"] + m["config"]["drag"]["settle_steps"]
-            rows.append({"shape": study.get("shape", "sphere"), "velocity": float(v), "shift_x_dp": float(sx), "F_d": m["F_d_mean"], "F_d_block_se": m["F_d_stderr"],
-                         "trend_rel": rel, "trend_t": t, "steady": is_steady(rel, t), "law": m["law"],
-                         "particles": m["particles"], "removed": m["removed"], "dt": m["dt"], "steps": steps,
-                         "ranks": m.get("ranks", 1), "threads": m["provenance"].get("threads", 1), "wall_time_s": m["wall_time_s"],
-                         "us_per_particle_step": m["us_per_particle_step"], "solver": run_solver(m),
-                         "liggghts": m["provenance"].get("liggghts", ""), "yade": m["provenance"].get("yade", ""),
-                         "git_commit": m["provenance"]["git_commit"],
-                         "run": os.path.relpath(run_dir(p, v, sx), p["runs"]), **box_means(m)})
+    for sx, v in points(study):
+        done = read_run(run_dir(p, v, sx))
+        if done is None:
+            continue
+        m, h = done
+        rel, t = window_trend(h.x, h.F_d, h.steps, m["window"])
+        steps = m["steps_driven"] + m["config"]["drag"]["settle_steps"]
+        rows.append({"shape": study.get("shape", "sphere"), "velocity": float(v), "shift_x_dp": float(sx), "F_d": m["F_d_mean"], "F_d_block_se": m["F_d_stderr"],
+                     "trend_rel": rel, "trend_t": t, "steady": is_steady(rel, t), "law": m["law"],
+                     "particles": m["particles"], "removed": m["removed"], "dt": m["dt"], "steps": steps,
+                     "ranks": m.get("ranks", 1), "threads": m["provenance"].get("threads", 1), "wall_time_s": m["wall_time_s"],
+                     "us_per_particle_step": m["us_per_particle_step"], "solver": run_solver(m),
+                     "liggghts": m["provenance"].get("liggghts", ""), "yade": m["provenance"].get("yade", ""),
+                     "git_commit": m["provenance"]["git_commit"],
+                     "run": os.path.relpath(run_dir(p, v, sx), p["runs"]), **box_means(m)})
     return pd.DataFrame(rows)
 
 

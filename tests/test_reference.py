@@ -40,7 +40,9 @@ def ref(tmp_path, *extra, study=STUDY):
                                          ("ranks: 1", "ranks: 0", "ranks = 0"),
                                          ("drag.travel_D: 0.3", "drag.travel_D: -1", "drag.travel_D"),
                                          ("restart_every_D: 0.1", "restart_every_D: -0.1", "restart_every_D = -0.1"),
-                                         ("law: matched_damped", "law: matched_damped\nshape: df2.6_xx", "shape name 'df2.6_xx'")])
+                                         ("law: matched_damped", "law: matched_damped\nshape: df2.6_xx", "shape name 'df2.6_xx'"),
+                                         ("shifts_x_dp: [0.0, 3.0]}", "shifts_x_dp: [0.0, 3.0], velocities: [3.0]}",
+                                          "realisations.velocities[0] = 3.0 m/s is not one of the study's velocities (allowed: 1)")])
 def test_bad_study_is_refused_before_any_work(tmp_path, old, new, msg):
     p = ref(tmp_path, "--keep", study=STUDY.replace(old, new))
     assert p.returncode != 0 and msg in p.stdout + p.stderr
@@ -74,6 +76,21 @@ def test_a_yade_study_runs_drag_py_on_the_same_bed_with_the_single_contact(tmp_p
     assert cmd[i - 1] == "-j2" and cmd[i + 1:i + 6] == [p["config"], p["bed"], "sphere.stl", "1.0", r.run_dir(p, 1.0, 3.0)]
     assert cmd[i + 6:] == ["--contact", "single", "--law", "matched", "--shift-dp", "3.0"]
     assert r.run_solver({"provenance": {"liggghts": "3.8.0"}}) == "liggghts" and r.run_solver({"provenance": {"yade": "2023.02a"}}) == "yade"
+
+
+def test_later_realisations_run_only_at_their_velocities(tmp_path):
+    """realisations.velocities: the first shift runs every velocity, the later shifts only those
+    listed (a second realisation where it is affordable), realisation-major; without it every shift
+    runs every velocity."""
+    from studies import reference as r
+    (tmp_path / "s.yaml").write_text(STUDY.replace("velocities: [1.0]", "velocities: [5.0, 3.0, 1.0]")
+                                     .replace("shifts_x_dp: [0.0, 3.0]}", "shifts_x_dp: [0.0, 3.0, 4.5], velocities: [3.0]}"))
+    study = r.load_study(str(tmp_path / "s.yaml"))
+    assert r.points(study) == [(0.0, 5.0), (0.0, 3.0), (0.0, 1.0), (3.0, 3.0), (4.5, 3.0)]
+    cfg, p = r.prepare(study, str(tmp_path / "ref"), str(tmp_path / "beds"))
+    assert [t[2] for t in r.tasks(study, cfg, p, "sphere.stl")] == [r.run_dir(p, v, sx) for sx, v in r.points(study)]
+    del study["realisations"]["velocities"]
+    assert len(r.points(study)) == 9 and r.points(study)[3:6] == [(3.0, 5.0), (3.0, 3.0), (3.0, 1.0)]
 
 
 def test_report_without_runs_is_an_error(tmp_path):
