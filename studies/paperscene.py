@@ -62,17 +62,20 @@ def load_study(d):
     A_p = projected_area(shape, cfg, study["name"])
     rows = []
     for r in t.itertuples():
-        box = {}
-        for run in sorted(os.listdir(os.path.join(d, "runs"))):
-            if run.startswith(f"v{r.velocity:g}_"):
-                m = json.load(open(os.path.join(d, "runs", run, "meta.json")))
-                if m.get("box_window_means"):
-                    box = box_means(m)
+        runs = [json.load(open(os.path.join(d, "runs", run, "meta.json")))
+                for run in sorted(os.listdir(os.path.join(d, "runs"))) if run.startswith(f"v{r.velocity:g}_")]
+        # the box over the realisations that recorded it; the spread of F_d between realisations
+        # against one run's block SE (how much a lone run's error bar understates)
+        box = pd.DataFrame([box_means(m) for m in runs])
+        F = [m["F_d_mean"] for m in runs]
+        spread = float(np.std(F, ddof=1) / np.mean([m["F_d_stderr"] for m in runs])) if len(F) > 1 else math.nan
         rows.append({"shape": shape, "D_f": parse_shape_name(shape)[0], "R_r": parse_shape_name(shape)[1] or 0.0,
                      "v": float(r.velocity), "n": int(r.n), "F_d": float(r.F_d), "F_d_se": float(r.F_d_se),
                      "se_kind": r.se_kind, "steady": int(r.not_steady) == 0, "A_p": A_p,
                      "wall_time_s": float(r.wall_time_s), "study": study["name"],
-                     "F_top_over_pA": box.get("F_top_over_pA", math.nan), "F_bottom_over_pA": box.get("F_bottom_over_pA", math.nan)})
+                     "sd_over_block_se": spread,
+                     **{k: float(box[k].mean()) if len(box) and box[k].notna().any() else math.nan
+                        for k in ("F_top_over_pA", "F_bottom_over_pA")}})
     return cfg, pd.DataFrame(rows).sort_values("v")
 
 
@@ -117,6 +120,10 @@ def summary(cfg, t, studies):
     one = t[t.n < 2]
     L.append(f"{len(one)} of {len(t)} points have one realisation: their error bar is that run's block SE, which "
              "understates the spread between realisations (several times on the small beds, docs/convergence.md).")
+    many = t[t.n >= 2]
+    if len(many):
+        L.append("Where two or more realisations were run, their SD over one run's block SE (mean of theirs): " + ", ".join(
+            f"{r.shape} {r.v:g} m/s {r.sd_over_block_se:.2g} (n = {r.n})" for r in many.itertuples()) + ".")
     L += ["", "| claim (paper) | this profile | agrees? |", "|---|---|---|",
           "| linear then quadratic, transition near 1 m/s | no point below 1 m/s in this scene | n/a |"]
     fitted, r2s, expo = [], [], []

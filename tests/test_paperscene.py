@@ -89,3 +89,28 @@ def test_a_shape_effect_on_fewer_velocities_says_so(tmp_path, monkeypatch):
     _, tr = paperscene.load_study(_study(tmp_path, "r2", {10.0: 1001.0}, shape="df2.6_rr0.2_s1"))
     text, _ = paperscene.summary(cfg, pd.concat([ts, tr]), ["s", "r2"])
     assert "10 m/s: +1 N (+0.1 SE) | **no** |" in text
+
+
+def test_two_realisations_give_their_spread_and_the_box_over_both(tmp_path):
+    """A point with two realisations: the summary states their SD over one run's block SE, and the
+    box's layer load is the mean over the runs that recorded it (a run from before the box was
+    recorded is left out, not read as zero)."""
+    d = tmp_path / "two"
+    _study(tmp_path, "two", {1.0: 100.0, 3.0: 300.0})
+    rows = (d / "summary.csv").read_text().replace("3.0,1,300.0,3.0,one run's block SE (understates the spread)",
+                                                   "3.0,3,300.0,10.0,realisations")
+    (d / "summary.csv").write_text(rows)
+    box = {"config": {"bed": {"pressure": 1000.0}}, "cell": [0.2, 0.1, 0.1]}   # p Lx Ly = 20 N
+    metas = {"v3_x0": {"F_d_mean": 290.0, "F_d_stderr": 4.0, **box, "box_window_means": {"F_top": 40.0, "F_bottom": 60.0}},
+             "v3_x7.5": {"F_d_mean": 310.0, "F_d_stderr": 6.0, **box, "box_window_means": {"F_top": 80.0, "F_bottom": 100.0}},
+             "v3_x3": {"F_d_mean": 300.0, "F_d_stderr": 5.0}}
+    for run, m in metas.items():
+        (d / "runs" / run).mkdir(exist_ok=True)
+        (d / "runs" / run / "meta.json").write_text(json.dumps(m))
+    cfg, t = paperscene.load_study(str(d))
+    r = t.set_index("v").loc[3.0]
+    assert r.sd_over_block_se == pytest.approx(10.0 / 5.0)       # SD of 290, 300, 310 over the mean block SE
+    assert r.F_top_over_pA == pytest.approx(3.0) and r.F_bottom_over_pA == pytest.approx(4.0)
+    assert math.isnan(t.set_index("v").loc[1.0].sd_over_block_se)
+    text, _ = paperscene.summary(cfg, t, ["two"])
+    assert "their SD over one run's block SE (mean of theirs): sphere 3 m/s 2 (n = 3)." in text
