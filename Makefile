@@ -182,10 +182,12 @@ fields: config
 	@$(SUB) $(BED) $(STLS)
 	$(PY) -m studies.fields --profile $(PROFILE) --jobs $(JOBS) $(FIELDS_ARGS)
 
-## paperscene: the paper's claims in its own box from the kept LIGGGHTS references (PAPER_STUDIES: kept study folders) -> reference/paperscene/summary.md
+## paperscene: the paper's claims in its own box from the kept LIGGGHTS references (PAPER_STUDIES: kept study folders), then beside the kept quick sweeps' -> reference/paperscene/summary.md, scenes.md
 PAPER_STUDIES ?= reference/paper_sphere_norolldamp $(wildcard reference/paper_df2.6_rr0.2_norolldamp)
 paperscene: setup
 	$(PY) -m studies.paperscene $(foreach s,$(PAPER_STUDIES),--study $(s)) --out reference/paperscene
+	$(PY) -m studies.scenes --scene "paper box (LIGGGHTS)=reference/paperscene" --scene "quick fixed layers=reference/quick-r2_figure3" \
+	  --scene "quick held=reference/quick-held_figure3" --out reference/paperscene/scenes.md
 
 ## benchmark: the performance table (bed alone, sphere body, single contact at 0.2/0.1/0.05 d_p, raw facets, LIGGGHTS; default and tiled bed; 1-2 threads) -> results/<p>/benchmark/table.md
 benchmark: config setup-liggghts
