@@ -60,6 +60,8 @@ def load_study(d):
     shape = study.get("shape", "sphere")
     t = pd.read_csv(os.path.join(d, "summary.csv"))
     A_p = projected_area(shape, cfg, study["name"])
+    path = os.path.join(d, "runs.csv")
+    runs_csv = pd.read_csv(path) if os.path.isfile(path) else pd.DataFrame()
     rows = []
     for r in t.itertuples():
         runs = [json.load(open(os.path.join(d, "runs", run, "meta.json")))
@@ -67,13 +69,15 @@ def load_study(d):
         # the box over the realisations that recorded it; the spread of F_d between realisations
         # against one run's block SE (how much a lone run's error bar understates)
         box = pd.DataFrame([box_means(m) for m in runs])
+        # each run's change over its window (runs.csv, studies.reference's window_trend)
+        trend = runs_csv[np.isclose(runs_csv.velocity, r.velocity)].trend_rel if len(runs_csv) else []
         F = [m["F_d_mean"] for m in runs]
         spread = float(np.std(F, ddof=1) / np.mean([m["F_d_stderr"] for m in runs])) if len(F) > 1 else math.nan
         rows.append({"shape": shape, "D_f": parse_shape_name(shape)[0], "R_r": parse_shape_name(shape)[1] or 0.0,
                      "v": float(r.velocity), "n": int(r.n), "F_d": float(r.F_d), "F_d_se": float(r.F_d_se),
-                     "se_kind": r.se_kind, "steady": int(r.not_steady) == 0, "A_p": A_p,
+                     "se_kind": r.se_kind, "steady": int(r.not_steady) == 0, "not_steady": int(r.not_steady), "A_p": A_p,
                      "wall_time_s": float(r.wall_time_s), "study": study["name"],
-                     "sd_over_block_se": spread,
+                     "sd_over_block_se": spread, "trends": ", ".join(f"{x:+.0%}" for x in trend),
                      **{k: float(box[k].mean()) if len(box) and box[k].notna().any() else math.nan
                         for k in ("F_top_over_pA", "F_bottom_over_pA")}})
     return cfg, pd.DataFrame(rows).sort_values("v")
@@ -160,10 +164,14 @@ def summary(cfg, t, studies):
     hi = t[t.Fr >= 10]
     L.append(f"| C_d levels above Fr ~ 10 | C_d range above Fr 10: {hi.C_d.min():.3g} to {hi.C_d.max():.3g} | see paperscene.png |"
              if len(hi) >= 2 else "| C_d levels above Fr ~ 10 | too few points above Fr = 10 | n/a |")
-    L += ["", "| shape | v (m/s) | n | F_d (N) | SE (N) | SE from | C_d | Fr | F_top / p Lx Ly | F_bottom / p Lx Ly |",
-          "|---|---|---|---|---|---|---|---|---|---|"]
+    L += ["", "The change over the window is each run's F_d trend across it (a line through its block means, as a "
+          "fraction of the mean; `not steady` past the reference's threshold): negative where the drag falls "
+          "from an early peak through the window.", "",
+          "| shape | v (m/s) | n | F_d (N) | SE (N) | SE from | change over the window (runs) | not steady | C_d | Fr | "
+          "F_top / p Lx Ly | F_bottom / p Lx Ly |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in t.itertuples():
-        L.append(f"| {r.shape} | {r.v:g} | {r.n} | {r.F_d:.4g} | {r.F_d_se:.2g} | {r.se_kind} | {r.C_d:.3g} | {r.Fr:.3g} | "
+        L.append(f"| {r.shape} | {r.v:g} | {r.n} | {r.F_d:.4g} | {r.F_d_se:.2g} | {r.se_kind} | {r.trends or '–'} | "
+                 f"{r.not_steady} | {r.C_d:.3g} | {r.Fr:.3g} | "
                  f"{r.F_top_over_pA:.3g} | {r.F_bottom_over_pA:.3g} |".replace("nan", "–"))
     for s, f in fitted:
         L.append("")

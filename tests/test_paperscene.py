@@ -107,10 +107,13 @@ def test_two_realisations_give_their_spread_and_the_box_over_both(tmp_path):
     for run, m in metas.items():
         (d / "runs" / run).mkdir(exist_ok=True)
         (d / "runs" / run / "meta.json").write_text(json.dumps(m))
+    (d / "runs.csv").write_text("velocity,shift_x_dp,trend_rel\n1.0,0.0,-1.12\n3.0,0.0,-0.5\n3.0,7.5,0.25\n3.0,3.0,0.0\n")
     cfg, t = paperscene.load_study(str(d))
     r = t.set_index("v").loc[3.0]
+    assert r.trends == "-50%, +25%, +0%" and t.set_index("v").loc[1.0].trends == "-112%"
     assert r.sd_over_block_se == pytest.approx(10.0 / 5.0)       # SD of 290, 300, 310 over the mean block SE
     assert r.F_top_over_pA == pytest.approx(3.0) and r.F_bottom_over_pA == pytest.approx(4.0)
     assert math.isnan(t.set_index("v").loc[1.0].sd_over_block_se)
     text, _ = paperscene.summary(cfg, t, ["two"])
     assert "their SD over one run's block SE (mean of theirs): sphere 3 m/s 2 (n = 3)." in text
+    assert "| sphere | 3 | 3 | 300 | 10 | realisations | -50%, +25%, +0% | 0 |" in text
