@@ -107,6 +107,13 @@ def exponents(g):
     return out
 
 
+def raw_exponents(g):
+    """[(v_lo, v_hi, d ln F_d / d ln v)] between neighbouring velocities, F_0 not taken off."""
+    g = g[g.F_d > 0].sort_values("v")
+    return [(v1, v2, math.log(f2 / f1) / math.log(v2 / v1))
+            for (v1, f1), (v2, f2) in zip(zip(g.v, g.F_d), list(zip(g.v, g.F_d))[1:])]
+
+
 def yn(b):
     return "n/a" if b is None else ("yes" if b else "**no**")
 
@@ -173,6 +180,11 @@ def summary(cfg, t, studies):
         L.append(f"| {r.shape} | {r.v:g} | {r.n} | {r.F_d:.4g} | {r.F_d_se:.2g} | {r.se_kind} | {r.trends or '–'} | "
                  f"{r.not_steady} | {r.C_d:.3g} | {r.Fr:.3g} | "
                  f"{r.F_top_over_pA:.3g} | {r.F_bottom_over_pA:.3g} |".replace("nan", "–"))
+    raw = [(s, raw_exponents(gg)) for s, gg in t.groupby("shape", sort=False)]
+    if any(e for _, e in raw):
+        L += ["", "The drag's own exponent d ln F_d / d ln v between neighbouring velocities (no F_0 taken off; "
+              "2 where the drag is all inertial): " + "; ".join(
+                  f"{s} " + ", ".join(f"{a:g}-{b:g} m/s {e:.2f}" for a, b, e in es) for s, es in raw if es) + "."]
     for s, f in fitted:
         L.append("")
         L.append(f"Eq. 3 for {s}: alpha_2 = {f[0]:.4g} ± {f[1]:.2g} N s^2/m^2 (F_0 = the {F0_AT:g} m/s point), R^2 = {f[2]:.4f}.")

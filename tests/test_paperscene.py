@@ -33,8 +33,12 @@ def test_an_exact_eq3_above_1_m_s_is_judged_quadratic(tmp_path):
     a, s, r2 = paperscene.eq3(t)
     assert a == pytest.approx(a2, rel=1e-9) and r2 == pytest.approx(1.0)
     assert [e[2] for e in paperscene.exponents(t)] == pytest.approx([2.0, 2.0])
+    # the drag's own exponent, F_0 left in: below 2 by F_0's share
+    want = [math.log(F[b] / F[a]) / math.log(b / a) for a, b in ((1.0, 3.0), (3.0, 5.0), (5.0, 10.0))]
+    assert [e[2] for e in paperscene.raw_exponents(t)] == pytest.approx(want)
     text, _ = paperscene.summary(cfg, t, ["quad"])
     assert "| yes (1.6-2.4) |" in text
+    assert "sphere " + ", ".join(f"{a:g}-{b:g} m/s {e:.2f}" for a, b, e in zip((1, 3, 5), (3, 5, 10), want)) + "." in text
     assert "no point below 1 m/s" in text and "is not run in this scene yet" in text
 
 
