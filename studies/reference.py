@@ -159,9 +159,12 @@ def run_dir(p, v, sx):
     return os.path.join(p["runs"], f"v{v:g}_x{sx:g}")
 
 
-def tasks(study, cfg, p, stl):
+def tasks(study, cfg, p, stl, only=None):
+    """The runs' commands, in points' order; with `only` those at these velocities."""
     out = []
     for sx, v in points(study):
+        if only and v not in only:
+            continue
         d = run_dir(p, v, sx)
         if study["solver"] == "yade":    # the facet intruder as the YADE runs have it (the validation's command)
             cmd = solver.yade("yade_scripts/drag.py", [p["config"], p["bed"], stl, repr(float(v)), d, "--contact", "single",
@@ -309,9 +312,16 @@ def main(argv=None):
     ap.add_argument("--keep", action="store_true", help="copy the results into reference/<name>/ (tracked)")
     ap.add_argument("--keep-dir", default=KEPT, help="where --keep writes and kept runs and beds are "
                     "read from (default: reference/)")
+    ap.add_argument("--velocities", type=float, nargs="+", metavar="V",
+                    help="run only the study's points at these velocities this time (the report and --keep "
+                         "still cover every finished run of the study)")
     ap.add_argument("--out")
     a = ap.parse_args(argv)
     study = load_study(a.study)
+    for v in a.velocities or ():
+        if v not in study["velocities"]:
+            sys.exit(f"error: --velocities {v:g} m/s is not one of the study's velocities "
+                     f"(allowed: {', '.join(f'{u:g}' for u in study['velocities'])})")
     base = a.out or os.path.join(results_root(), study["profile"], "reference", study["name"])
     beds_root = os.path.join(a.out, "beds") if a.out else os.path.join(results_root(), "beds")
     cfg, p = prepare(study, base, beds_root)
@@ -320,7 +330,7 @@ def main(argv=None):
         seed_from_kept(study, cfg, p, a.keep_dir)
         build_bed(study, p)
         stl = mesh_stl(cfg, base, cfg["intruder"]["mesh_dp"], study["shape"])
-        for task in tasks(study, cfg, p, stl):     # one run at a time: each has every core
+        for task in tasks(study, cfg, p, stl, a.velocities):     # one run at a time: each has every core
             ran = not os.path.isfile(os.path.join(task[2], "meta.json"))
             bad = run_all([task], 1, "reference")
             failed += bad

@@ -89,8 +89,15 @@ def test_later_realisations_run_only_at_their_velocities(tmp_path):
     assert r.points(study) == [(0.0, 5.0), (0.0, 3.0), (0.0, 1.0), (3.0, 3.0), (4.5, 3.0)]
     cfg, p = r.prepare(study, str(tmp_path / "ref"), str(tmp_path / "beds"))
     assert [t[2] for t in r.tasks(study, cfg, p, "sphere.stl")] == [r.run_dir(p, v, sx) for sx, v in r.points(study)]
+    assert [t[2] for t in r.tasks(study, cfg, p, "sphere.stl", only=[3.0])] == [r.run_dir(p, 3.0, sx) for sx in (0.0, 3.0, 4.5)]
     del study["realisations"]["velocities"]
     assert len(r.points(study)) == 9 and r.points(study)[3:6] == [(3.0, 5.0), (3.0, 3.0), (3.0, 1.0)]
+
+
+def test_velocities_outside_the_study_are_refused(tmp_path):
+    p = ref(tmp_path, "--velocities", "1.0", "2.0")
+    assert p.returncode != 0 and "--velocities 2 m/s is not one of the study's velocities (allowed: 1)" in p.stderr
+    assert not (tmp_path / "ref" / "runs").exists()
 
 
 def test_report_without_runs_is_an_error(tmp_path):
