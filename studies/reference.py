@@ -281,6 +281,14 @@ def keep(study, study_path, cfg, p, base, kept=KEPT):
     """Copy the comparable results, with their provenance, into reference/<name>/ (tracked), by the
     kept-result protocol (kept/folder.py)."""
     dest = os.path.join(kept, study["name"])
+    runs = list(pd.read_csv(os.path.join(base, "runs.csv")).run)
+    gone = sorted(set(os.listdir(os.path.join(dest, "runs"))) - set(runs)) if os.path.isdir(os.path.join(dest, "runs")) else []
+    if gone:
+        # a kept run this study did not redo (another config not rerun yet, a velocity dropped):
+        # rewriting the folder would lose it
+        print(f"[reference] not kept: {os.path.relpath(dest, ROOT)} holds runs this study has not finished "
+              f"({', '.join(gone)}); run them (or remove them from the kept folder) and keep again")
+        return False
     # the base bed itself, once for every kept study on it (reference/beds/<bed key>/): the reference
     # reruns without its build (copy it to results/beds/<key>/)
     key = bed_key(cfg)
@@ -294,9 +302,10 @@ def keep(study, study_path, cfg, p, base, kept=KEPT):
         with open(os.path.join(tmp, "bed_key"), "w") as fh:
             fh.write(key + "\n")
         shutil.copy(study_path, os.path.join(tmp, "study.yaml"))
-        for run in pd.read_csv(os.path.join(base, "runs.csv")).run:
+        for run in runs:
             folder.copy_run(os.path.join(p["runs"], run), os.path.join(tmp, "runs", run), RUN_FILES[study["solver"]])
     print(f"[reference] kept in {os.path.relpath(dest, ROOT)}")
+    return True
 
 
 def load_kept(name="paper_sphere", kept=KEPT):
@@ -340,7 +349,8 @@ def main(argv=None):
                 publish(study, a, cfg, p, base, keep_it=True)
     elif not os.path.isfile(os.path.join(p["base_bed"], "bed_summary.json")):
         sys.exit("error: no reference bed yet: nothing to report (run without --report-only)")
-    publish(study, a, cfg, p, base, keep_it=a.keep, show=True)
+    if not publish(study, a, cfg, p, base, keep_it=a.keep, show=True):
+        sys.exit("error: --keep kept nothing (above: why)")
     if failed:
         sys.exit(f"error: {failed} reference runs failed (logs beside their folders under {p['runs']})")
     return 0
@@ -361,8 +371,7 @@ def publish(study, a, cfg, p, base, keep_it=False, show=False):
     plot(os.path.join(base, "reference.png"), study, p, df)
     if show:
         print(open(os.path.join(base, "report.md")).read())
-    if keep_it:
-        keep(study, a.study, cfg, p, base, a.keep_dir)
+    return keep(study, a.study, cfg, p, base, a.keep_dir) if keep_it else True
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -100,6 +100,22 @@ def test_velocities_outside_the_study_are_refused(tmp_path):
     assert not (tmp_path / "ref" / "runs").exists()
 
 
+def test_keep_refuses_to_drop_a_kept_run_the_study_has_not_redone(tmp_path, capsys):
+    """A kept run missing from this study's finished runs (a kept run of another config not rerun
+    yet, or a point outside --velocities) is not lost by rewriting the kept folder: nothing is kept, and why is said."""
+    from studies import reference as r
+    base, kept = tmp_path / "ref", tmp_path / "kept"
+    base.mkdir()
+    (base / "runs.csv").write_text("run\nv3_x0\n")
+    for run in ("v3_x0", "v1_x0"):
+        (kept / "ci_sphere" / "runs" / run).mkdir(parents=True)
+        (kept / "ci_sphere" / "runs" / run / "meta.json").write_text("{}")
+    before = sorted(str(q.relative_to(kept)) for q in kept.rglob("*"))
+    assert r.keep({"name": "ci_sphere"}, "study.yaml", {}, {}, str(base), str(kept)) is False
+    assert "holds runs this study has not finished (v1_x0)" in capsys.readouterr().out
+    assert sorted(str(q.relative_to(kept)) for q in kept.rglob("*")) == before
+
+
 def test_report_without_runs_is_an_error(tmp_path):
     p = ref(tmp_path, "--report-only")
     assert p.returncode != 0 and "nothing to report" in p.stderr
