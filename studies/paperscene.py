@@ -2,7 +2,7 @@
 
     python -m studies.paperscene --study reference/paper_sphere_norolldamp [--study DIR ...] [--out DIR]
 
-Each DIR is a kept reference study (studies/reference.py --keep: study.yaml, summary.csv, runs/):
+Each DIR is a kept reference study (studies/reference.py --keep: study.yaml, summary.csv, runs.csv):
 the paper's box (60 x 50 x 30 d_p, fixed layers, Table 1, dt 1e-7 s) for one shape. From their
 points: F_d(v) with its error bars; the Eq. 3 fit above 1 m/s with F_0 the 1 m/s point (the
 scene has no point below it: stated as such), its R^2 and the local exponent d ln(F_d - F_0) / d ln v
@@ -27,7 +27,6 @@ from analysis.config import ConfigError, resolve, results_root
 from analysis.plotting import save_figure, shape_style
 from dragcore.files import write_text_atomic
 from dragcore.names import parse_shape_name
-from dragcore.steady import box_means
 
 F0_AT = 1.0      # m/s: the scene's slowest point, F_0 of Eq. 3
 
@@ -49,7 +48,7 @@ def projected_area(shape, cfg, study_name):
 
 
 def load_study(d):
-    for f in ("study.yaml", "summary.csv"):
+    for f in ("study.yaml", "summary.csv", "runs.csv"):
         if not os.path.isfile(os.path.join(d, f)):
             sys.exit(f"error: {d} is not a kept reference study (no {f}; studies.reference --keep writes it)")
     study = yaml.safe_load(open(os.path.join(d, "study.yaml")))
@@ -59,26 +58,20 @@ def load_study(d):
         sys.exit(f"error: {d}/study.yaml: {e}")
     shape = study.get("shape", "sphere")
     t = pd.read_csv(os.path.join(d, "summary.csv"))
+    runs = pd.read_csv(os.path.join(d, "runs.csv"))     # per run: studies.reference's collect (box, trend, block SE)
     A_p = projected_area(shape, cfg, study["name"])
-    path = os.path.join(d, "runs.csv")
-    runs_csv = pd.read_csv(path) if os.path.isfile(path) else pd.DataFrame()
     rows = []
     for r in t.itertuples():
-        runs = [json.load(open(os.path.join(d, "runs", run, "meta.json")))
-                for run in sorted(os.listdir(os.path.join(d, "runs"))) if run.startswith(f"v{r.velocity:g}_")]
-        # the box over the realisations that recorded it; the spread of F_d between realisations
-        # against one run's block SE (how much a lone run's error bar understates)
-        box = pd.DataFrame([box_means(m) for m in runs])
-        # each run's change over its window (runs.csv, studies.reference's window_trend)
-        trend = runs_csv[np.isclose(runs_csv.velocity, r.velocity)].trend_rel if len(runs_csv) else []
-        F = [m["F_d_mean"] for m in runs]
-        spread = float(np.std(F, ddof=1) / np.mean([m["F_d_stderr"] for m in runs])) if len(F) > 1 else math.nan
+        g = runs[np.isclose(runs.velocity, r.velocity)]
+        # the spread of F_d between realisations against one run's block SE (how much a lone run's
+        # error bar understates); the box over the realisations that recorded it (NaN before it was)
+        spread = float(g.F_d.std(ddof=1) / g.F_d_block_se.mean()) if len(g) > 1 else math.nan
         rows.append({"shape": shape, "D_f": parse_shape_name(shape)[0], "R_r": parse_shape_name(shape)[1] or 0.0,
                      "v": float(r.velocity), "n": int(r.n), "F_d": float(r.F_d), "F_d_se": float(r.F_d_se),
                      "se_kind": r.se_kind, "steady": int(r.not_steady) == 0, "not_steady": int(r.not_steady), "A_p": A_p,
                      "wall_time_s": float(r.wall_time_s), "study": study["name"],
-                     "sd_over_block_se": spread, "trends": ", ".join(f"{x:+.0%}" for x in trend),
-                     **{k: float(box[k].mean()) if len(box) and box[k].notna().any() else math.nan
+                     "sd_over_block_se": spread, "trends": ", ".join(f"{x:+.0%}" for x in g.trend_rel),
+                     **{k: float(g[k].mean()) if g[k].notna().any() else math.nan
                         for k in ("F_top_over_pA", "F_bottom_over_pA")}})
     return cfg, pd.DataFrame(rows).sort_values("v")
 

@@ -10,17 +10,21 @@ import yaml
 from studies import paperscene
 
 
+RUNS_HEAD = "velocity,shift_x_dp,F_d,F_d_block_se,trend_rel,F_top_over_pA,F_bottom_over_pA"   # studies.reference's runs.csv, in part
+
+
 def _study(tmp_path, name, F, shape="sphere"):
     d = tmp_path / name
     (d / "runs").mkdir(parents=True)
     (d / "study.yaml").write_text(yaml.safe_dump({"name": name, "profile": "paper", "shape": shape,
                                                   "overrides": {"drag.travel_D": 1.2, "drag.window_D": [0.4, 1.2]}}))
     rows = ["velocity,n,F_d,F_d_se,se_kind,not_steady,particles,wall_time_s,us_per_particle_step"]
+    runs = [RUNS_HEAD]
     for v, f in F.items():
         rows.append(f"{v},1,{f},{0.01 * f},one run's block SE (understates the spread),0,100,10.0,0.2")
-        (d / "runs" / f"v{v:g}_x0").mkdir()
-        (d / "runs" / f"v{v:g}_x0" / "meta.json").write_text(json.dumps({"F_d_mean": f}))
+        runs.append(f"{v},0.0,{f},{0.01 * f},0.0,,")
     (d / "summary.csv").write_text("\n".join(rows) + "\n")
+    (d / "runs.csv").write_text("\n".join(runs) + "\n")
     return str(d)
 
 
@@ -104,14 +108,9 @@ def test_two_realisations_give_their_spread_and_the_box_over_both(tmp_path):
     rows = (d / "summary.csv").read_text().replace("3.0,1,300.0,3.0,one run's block SE (understates the spread)",
                                                    "3.0,3,300.0,10.0,realisations")
     (d / "summary.csv").write_text(rows)
-    box = {"config": {"bed": {"pressure": 1000.0}}, "cell": [0.2, 0.1, 0.1]}   # p Lx Ly = 20 N
-    metas = {"v3_x0": {"F_d_mean": 290.0, "F_d_stderr": 4.0, **box, "box_window_means": {"F_top": 40.0, "F_bottom": 60.0}},
-             "v3_x7.5": {"F_d_mean": 310.0, "F_d_stderr": 6.0, **box, "box_window_means": {"F_top": 80.0, "F_bottom": 100.0}},
-             "v3_x3": {"F_d_mean": 300.0, "F_d_stderr": 5.0}}
-    for run, m in metas.items():
-        (d / "runs" / run).mkdir(exist_ok=True)
-        (d / "runs" / run / "meta.json").write_text(json.dumps(m))
-    (d / "runs.csv").write_text("velocity,shift_x_dp,trend_rel\n1.0,0.0,-1.12\n3.0,0.0,-0.5\n3.0,7.5,0.25\n3.0,3.0,0.0\n")
+    # runs.csv as studies.reference writes it: the box over p Lx Ly, blank for a run from before it was recorded
+    (d / "runs.csv").write_text(RUNS_HEAD + "\n1.0,0.0,100.0,1.0,-1.12,,\n3.0,0.0,290.0,4.0,-0.5,2.0,3.0\n"
+                                "3.0,7.5,310.0,6.0,0.25,4.0,5.0\n3.0,3.0,300.0,5.0,0.0,,\n")
     cfg, t = paperscene.load_study(str(d))
     r = t.set_index("v").loc[3.0]
     assert r.trends == "-50%, +25%, +0%" and t.set_index("v").loc[1.0].trends == "-112%"
