@@ -73,12 +73,9 @@ def load_study(path):
     except ShapeNameError as e:
         studyfile.refuse(path, str(e))
     s.setdefault("restart_every_D", 0.0)
-    extra = s["realisations"].get("velocities")
-    if extra is not None:
-        for i, v in enumerate(extra):
-            if v not in s["velocities"]:
-                studyfile.refuse(path, f"realisations.velocities[{i}] = {v!r} m/s is not one of the study's "
-                                       f"velocities (allowed: {', '.join(f'{u:g}' for u in s['velocities'])})")
+    bad = not_study_velocity(s, s["realisations"].get("velocities"), "realisations.velocities[{i}] = {v!r}")
+    if bad:
+        studyfile.refuse(path, bad)
     solver_name = s.setdefault("solver", "liggghts")
     laws, each = (LAWS, "ranks") if solver_name == "liggghts" else (YADE_LAWS, "threads")
     if s["law"] not in laws:
@@ -86,6 +83,16 @@ def load_study(path):
     if each not in s:
         studyfile.refuse(path, f"missing key {each!r} (solver {solver_name}: its {'MPI processes' if each == 'ranks' else 'YADE threads'} per run)")
     return s
+
+
+def not_study_velocity(study, vs, name):
+    """Why the first of vs that is none of the study's velocities is refused (name: how to call it,
+    formatted with i and v), or None."""
+    for i, v in enumerate(vs or ()):
+        if v not in study["velocities"]:
+            return (name.format(i=i, v=v) + " m/s is not one of the study's velocities "
+                    f"(allowed: {', '.join(f'{u:g}' for u in study['velocities'])})")
+    return None
 
 
 def run_solver(m):
@@ -327,10 +334,9 @@ def main(argv=None):
     ap.add_argument("--out")
     a = ap.parse_args(argv)
     study = load_study(a.study)
-    for v in a.velocities or ():
-        if v not in study["velocities"]:
-            sys.exit(f"error: --velocities {v:g} m/s is not one of the study's velocities "
-                     f"(allowed: {', '.join(f'{u:g}' for u in study['velocities'])})")
+    bad = not_study_velocity(study, a.velocities, "--velocities {v:g}")
+    if bad:
+        sys.exit("error: " + bad)
     base = a.out or os.path.join(results_root(), study["profile"], "reference", study["name"])
     beds_root = os.path.join(a.out, "beds") if a.out else os.path.join(results_root(), "beds")
     cfg, p = prepare(study, base, beds_root)
