@@ -15,7 +15,7 @@ RUNS_HEAD = "velocity,shift_x_dp,F_d,F_d_block_se,trend_rel,F_top_over_pA,F_bott
 
 def _study(tmp_path, name, F, shape="sphere"):
     d = tmp_path / name
-    (d / "runs").mkdir(parents=True)
+    d.mkdir(parents=True)
     (d / "study.yaml").write_text(yaml.safe_dump({"name": name, "profile": "paper", "shape": shape,
                                                   "overrides": {"drag.travel_D": 1.2, "drag.window_D": [0.4, 1.2]}}))
     rows = ["velocity,n,F_d,F_d_se,se_kind,not_steady,particles,wall_time_s,us_per_particle_step"]
