@@ -3,7 +3,8 @@
     python -m studies.compare A B --labels "0.2 d_p" "0.1 d_p" --out DIR [--paired]
 
 A and B are folders with a runs.csv as analysis.figures writes it (results/<p>/figures/ or a kept
-folder such as reference/quick_figure3/). Points are matched on (shape, v) and averaged over the
+folder such as reference/quick_figure3/), or as studies.reference writes it (a kept reference such as
+reference/paper_sphere_matched/: its columns are read under the sweep's names). Points are matched on (shape, v) and averaged over the
 realisations each sweep has there. Errors: the standard error over realisations where a point has
 two or more, else the run's block SE (which understates the realisation spread: docs/convergence.md);
 the change B/A - 1 carries both combined. The shape effect is each shape minus the sphere at the same
@@ -16,7 +17,9 @@ measured run by run: the change is that of the window means, its SE the block SE
 history (the window cut into the same 5 x-blocks in both runs; the two histories' common part, the
 bed's own fluctuation, cancels). Where the two histories part as two realisations do (quick below
 2 m/s, dt halved: docs/convergence.md) that SE understates the change's spread, as one run's block SE
-understates the realisation spread. Written beside: paired.csv, and paired.png.
+understates the realisation spread. Written beside: paired.csv, paired.png, and for each twin pair
+both histories (histories.png: F_d, and the top layer's force where both runs record it, against
+x/D) and their means in bands of 0.1 D over the whole travel (bands.csv): where the two part.
 """
 import argparse
 import json
@@ -33,6 +36,17 @@ from studies.pool import read_run
 from kept.seed import BED_FIELDS, same_bed
 from dragcore.names import run_id
 from dragcore.steady import BLOCKS, mean_se
+
+
+def read_runs(path):
+    """A runs.csv, the reference's (velocity, F_d_block_se, run: studies.reference) under the sweep's
+    names (v, F_d_se, run_dir) so both kinds compare."""
+    runs = pd.read_csv(path)
+    if "velocity" in runs and "v" not in runs:
+        runs = runs.rename(columns={"velocity": "v", "F_d_block_se": "F_d_se", "run": "run_dir"})
+        if "shift_y_dp" not in runs:
+            runs["shift_y_dp"] = 0.0
+    return runs
 
 
 def points(runs):
@@ -91,8 +105,17 @@ def block_means(x, F, w, window, blocks=BLOCKS):
     return np.array(out)
 
 
-def paired(dir_a, dir_b, runs_a, runs_b):
-    """Run-by-run change of B against A on the same bed build and starts (see the module doc)."""
+def _with_run_folder(runs):
+    """runs with `rid`, each run's folder under runs/: a reference's own name, else the sweep's layout."""
+    own = runs["run_dir"] if "run_dir" in runs else pd.Series([None] * len(runs), index=runs.index)
+    rid = [d if isinstance(d, str) else run_id(r.shape, r.v, r.shift_x_dp, r.shift_y_dp)
+           for d, r in zip(own, runs.itertuples())]
+    return runs.assign(rid=rid)
+
+
+def twins(dir_a, dir_b, runs_a, runs_b):
+    """The twin runs of two sweeps on the same bed build, each read once: a list of (merged row,
+    meta_a, history_a, meta_b, history_b). Raises ValueError on another bed build or no shared run."""
     (ra, bed_a), (rb, bed_b) = _sweep_paths(dir_a), _sweep_paths(dir_b)
     sa, sb = json.load(open(bed_a)), json.load(open(bed_b))
     if not same_bed(sa, sb):
@@ -100,19 +123,27 @@ def paired(dir_a, dir_b, runs_a, runs_b):
         raise ValueError(f"not the same bed build (bed summaries differ in {', '.join(diff)}): "
                          "a paired comparison needs both sweeps on one bed; compare them unpaired")
     key = ["shape", "v", "shift_x_dp", "shift_y_dp"]
+    runs_a, runs_b = (_with_run_folder(x) for x in (runs_a, runs_b))
     m = runs_a.merge(runs_b, on=key, suffixes=("_a", "_b"))
     if m.empty:
         raise ValueError("the two sweeps share no run")
-    rows = []
+    out = []
     for r in m.itertuples():
-        rid = run_id(r.shape, r.v, r.shift_x_dp, r.shift_y_dp)
-        bm = []
-        for base in (ra, rb):
+        got = []
+        for base, rid in ((ra, r.rid_a), (rb, r.rid_b)):
             done = read_run(os.path.join(base, rid))
             if done is None:
                 raise ValueError(f"{os.path.join(base, rid)}: runs.csv lists it, but it has no meta.json")
-            meta, h = done
-            bm.append(block_means(h["x"], h["F_d"], h["steps"], meta["window"]))
+            got += done
+        out.append((r, *got))
+    return out
+
+
+def paired_table(pairs):
+    """Run-by-run change of B against A over twins(): window means, the block SE of the difference."""
+    rows = []
+    for r, meta_a, h_a, meta_b, h_b in pairs:
+        bm = [block_means(h["x"], h["F_d"], h["steps"], meta["window"]) for meta, h in ((meta_a, h_a), (meta_b, h_b))]
         d = bm[1] - bm[0]
         diff, diff_se = mean_se(d)
         rows.append({"shape": r.shape, "v": float(r.v), "shift_x_dp": r.shift_x_dp, "shift_y_dp": r.shift_y_dp,
@@ -120,6 +151,67 @@ def paired(dir_a, dir_b, runs_a, runs_b):
                      "change": diff / float(bm[0].mean()), "change_se": diff_se / float(bm[0].mean()),
                      "wall_a": getattr(r, "wall_time_s_a", math.nan), "wall_b": getattr(r, "wall_time_s_b", math.nan)})
     return pd.DataFrame(rows)
+
+
+def paired(dir_a, dir_b, runs_a, runs_b):
+    """Run-by-run change of B against A on the same bed build and starts (see the module doc)."""
+    return paired_table(twins(dir_a, dir_b, runs_a, runs_b))
+
+
+def _diameter(meta):
+    """The intruder's diameter D from a run's meta.json (its effective config; its x in D), None if not recorded."""
+    return ((meta.get("config") or {}).get("derived") or {}).get("D")
+
+
+def _recorded(ha, hb):
+    """The history columns drawn and banded: F_d, and the top layer's force where both runs record it."""
+    return [c for c in ("F_d", "F_top") if c in ha and c in hb]
+
+
+def bands(pairs, width_D=0.1):
+    """Both twins' means in bands of width_D over the whole travel, per pair of twins() whose metas
+    give the same D (x in D); empty where none does."""
+    out = []
+    for r, ma, ha, mb, hb in pairs:
+        D = _diameter(ma)
+        if D is None or D != _diameter(mb):
+            continue
+        cols = _recorded(ha, hb)
+        n = int(np.ceil(max(ha["x"].max(), hb["x"].max()) / D / width_D - 1e-9))
+        for i in range(n):
+            x0, x1 = i * width_D, (i + 1) * width_D
+            row = {"shape": r.shape, "v": r.v, "shift_x_dp": r.shift_x_dp, "x0_D": round(x0, 6), "x1_D": round(x1, 6)}
+            for h, k in ((ha, "a"), (hb, "b")):
+                xd = h["x"] / D
+                sel = h[(xd >= x0 - 1e-9) & ((xd < x1 - 1e-9) | (i == n - 1))]   # the last band holds the end
+                row.update({f"{c}_{k}": float(sel[c].mean()) if len(sel) else math.nan for c in cols})
+            out.append(row)
+    return pd.DataFrame(out)
+
+
+def plot_histories(path, pairs, labels):
+    """One row per pair of twins(): F_d of both runs, and beside it the top layer's force where both record it."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    ncol = max(len(_recorded(ha, hb)) for _, _, ha, _, hb in pairs)
+    fig, axes = plt.subplots(len(pairs), ncol, figsize=(6 * ncol, 3.2 * len(pairs)), squeeze=False)
+    for ax_row, (r, ma, ha, mb, hb) in zip(axes, pairs):
+        D = _diameter(ma) if _diameter(ma) == _diameter(mb) else None
+        scale, unit = (D, "x / D") if D else (1.0, "x (m)")
+        cols = _recorded(ha, hb)
+        for ax, c in zip(ax_row, cols):
+            for h, lab, ls in ((ha, labels[0], "--"), (hb, labels[1], "-")):
+                ax.plot(h["x"] / scale, h[c], ls=ls, lw=1, label=lab)
+            ax.axvspan(*(np.asarray(ma["window"]) / scale), color="tab:green", alpha=0.12)
+            ax.set_xlabel(unit); ax.legend(fontsize=7)
+            ax.set_ylabel("F_d (N)" if c == "F_d" else "force on the top layer (N)")
+            ax.set_title(f"{r.shape}, {r.v:g} m/s, shift {r.shift_x_dp:g} d_p (same bed and start; window shaded)",
+                         fontsize=8)
+        for ax in ax_row[len(cols):]:
+            ax.axis("off")
+    fig.tight_layout()
+    save_figure(fig, path, dpi=120)
 
 
 def plot_paired(path, p, labels):
@@ -174,10 +266,10 @@ def main(argv=None):
         p = os.path.join(d, "runs.csv")
         if not os.path.isfile(p):
             sys.exit(f"error: {p} does not exist (a folder with analysis.figures' runs.csv: results/<p>/figures or a kept sweep)")
-        frames.append(pd.read_csv(p))
+        frames.append(read_runs(p))
     try:
         m = compare(*frames)
-        p = paired(a.a, a.b, *frames) if a.paired else None
+        pairs = twins(a.a, a.b, *frames) if a.paired else None
     except ValueError as e:
         sys.exit(f"error: {a.a} and {a.b}: {e}")
     os.makedirs(a.out, exist_ok=True)
@@ -185,9 +277,14 @@ def main(argv=None):
     plot(os.path.join(a.out, "compare.png"), m, a.labels)
     cols = ["shape", "v", "F_d_a", "se_a", "n_a", "F_d_b", "se_b", "n_b", "change", "change_se", "effect_a", "effect_b"]
     print(m[cols].to_string(index=False, float_format=lambda x: f"{x:.3g}"))
-    if p is not None:
+    if pairs is not None:
+        p = paired_table(pairs)
         write_text_atomic(os.path.join(a.out, "paired.csv"), p.to_csv(index=False))
         plot_paired(os.path.join(a.out, "paired.png"), p, a.labels)
+        b = bands(pairs)
+        if not b.empty:                 # no bands where the runs do not record D
+            write_text_atomic(os.path.join(a.out, "bands.csv"), b.to_csv(index=False))
+        plot_histories(os.path.join(a.out, "histories.png"), pairs, a.labels)
         print("\npaired, run by run:")
         print(p.to_string(index=False, float_format=lambda x: f"{x:.3g}"))
         w = p[["wall_a", "wall_b"]].sum()

@@ -49,7 +49,7 @@ def sweep(root, F_of_x, bed, rid="sphere/v1/x0_y0", wall=100.0):
     x = np.linspace(0.001, 0.02, 200)
     F = F_of_x(x)
     pd.DataFrame({"x": x, "F_d": F, "steps": 10}).to_csv(d / "force.csv", index=False)
-    json.dump({"window": [0.008, 0.02]}, open(d / "meta.json", "w"))
+    json.dump({"window": [0.008, 0.02], "config": {"derived": {"D": 0.004}}}, open(d / "meta.json", "w"))
     json.dump(bed, open(root.parent / "bed_summary.json", "w"))
     m = (x > 0.008)
     pd.DataFrame([{"shape": "sphere", "v": 1.0, "shift_x_dp": 0.0, "shift_y_dp": 0.0, "F_d": F[m].mean(),
@@ -68,9 +68,41 @@ def test_paired_change_cancels_the_common_history(tmp_path):
     b = sweep(tmp_path / "b" / "runs", lambda x: 1.05 * common(x) + noise, {"phi_interior": 0.596}, wall=50.0)
     p = paired(str(a), str(b), pd.read_csv(a / "runs.csv"), pd.read_csv(b / "runs.csv")).iloc[0]
     assert p.change == pytest.approx(0.05, abs=0.01) and p.change_se < 0.02 and p.wall_b == 50.0
+    # both histories drawn, and their means in 0.1 D bands over the whole travel (x up to 5 D here)
+    out = tmp_path / "twins"
+    proc = subprocess.run([sys.executable, "-m", "studies.compare", str(a), str(b), "--paired", "--out", str(out)],
+                          cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert (out / "histories.png").stat().st_size > 0
+    bands = pd.read_csv(out / "bands.csv")
+    x = np.linspace(0.001, 0.02, 200) / 0.004
+    band = bands[bands.x0_D.round(6) == 2.0].iloc[0]
+    sel = (x >= 2.0 - 1e-9) & (x < 2.1 - 1e-9)
+    assert band.F_d_a == pytest.approx(common(x[sel] * 0.004).mean(), rel=1e-9)
+    assert band.F_d_b == pytest.approx((1.05 * common(x[sel] * 0.004) + noise[sel]).mean(), rel=1e-9)
+    assert bands.x1_D.max() == pytest.approx(5.0) and bands.x0_D.min() == 0.0
     # a different bed build is refused: the pairing would then measure the build, not the knob
     c = sweep(tmp_path / "c" / "runs", common, {"phi_interior": 0.5955})
     proc = subprocess.run([sys.executable, "-m", "studies.compare", str(a), str(c), "--paired", "--out",
                            str(tmp_path / "out")], cwd=ROOT, capture_output=True, text=True)
     assert proc.returncode != 0 and "not the same bed build" in proc.stderr and "phi_interior" in proc.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_a_kept_reference_pairs_with_a_sweep(tmp_path):
+    """studies.reference's runs.csv (velocity, F_d_block_se, run: its folder) reads as a sweep's, and
+    its run is found in its own folder when paired with a sweep laid out by analysis.figures."""
+    import numpy as np
+    from studies.compare import paired, read_runs
+    common = lambda x: 200 + 80 * np.sin(900 * x)
+    a = sweep(tmp_path / "a" / "runs", common, {"phi_interior": 0.596})
+    ref = sweep(tmp_path / "ref" / "runs", lambda x: 0.9 * common(x), {"phi_interior": 0.596}, rid="v1_x0")
+    r = pd.read_csv(ref / "runs.csv").drop(columns=["shift_y_dp"])
+    r = r.rename(columns={"v": "velocity", "F_d_se": "F_d_block_se"}).assign(run="v1_x0")
+    r.to_csv(ref / "runs.csv", index=False)
+    got = read_runs(str(ref / "runs.csv"))
+    assert {"v", "F_d_se", "shift_y_dp", "run_dir"} <= set(got.columns) and got.v.iloc[0] == 1.0
+    p = paired(str(a), str(ref), pd.read_csv(a / "runs.csv"), got).iloc[0]
+    assert p.change == pytest.approx(-0.1, abs=1e-9)
+    m = compare(pd.read_csv(a / "runs.csv"), got).iloc[0]
+    assert m.se_b == 50.0 and m.change == pytest.approx(-0.1, rel=1e-6)
