@@ -2,6 +2,7 @@
 
     python -m studies.travel --config results/<p>/config.json [--runs DIR ...] [--study configs/studies/travel.yaml]
                               [--out results/<p>/travel] [--jobs N]
+    python -m studies.travel --runs DIR [--runs DIR ...] --study FILE --out DIR     (kept runs only, no profile)
 
 A run's rows up to x do not depend on how far it is driven afterwards (the drive is at constant
 velocity from the same start; tests/test_drag.py checks it bit for bit at one thread), so the
@@ -204,7 +205,7 @@ def report(df, s, missing, cfg, jobs):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--config", required=True, help="the profile's effective config (results/<p>/config.json)")
+    ap.add_argument("--config", help="the profile's effective config (results/<p>/config.json); without it only --runs is read")
     ap.add_argument("--runs", action="append", default=[], help="a further folder of finished runs (e.g. reference)")
     ap.add_argument("--study", default=STUDY)
     ap.add_argument("--out")
@@ -213,13 +214,15 @@ def main(argv=None):
     if a.jobs < 1:
         sys.exit(f"error: --jobs {a.jobs} (allowed: integers >= 1)")
     cands = load_study(a.study)
-    if not os.path.isfile(a.config):
+    if a.config is None and not (a.runs and a.out):
+        sys.exit("error: without --config (a profile's runs) give --runs DIR and --out DIR (kept runs only)")
+    if a.config is not None and not os.path.isfile(a.config):
         sys.exit(f"error: config {a.config!r} does not exist (make config PROFILE=...)")
-    cfg = json.load(open(a.config))
-    rdir = os.path.dirname(os.path.abspath(a.config))
+    cfg = json.load(open(a.config)) if a.config else {"profile": None}
+    rdir = os.path.dirname(os.path.abspath(a.config)) if a.config else None
     out = a.out or os.path.join(rdir, "travel")
     rows, missing = [], []
-    for _, _, _, _, rid in run_list(cfg):
+    for _, _, _, _, rid in (run_list(cfg) if a.config else []):
         got = read_run(os.path.join(rdir, "runs", rid))
         if got is None:
             missing.append(rid)
@@ -235,7 +238,7 @@ def main(argv=None):
             rows += [r for c in cands if (r := compare(*got, c, src, rel))]
     if not rows:
         sys.exit(f"error: no finished run long enough for any candidate (profile runs missing: {len(missing)}; "
-                 f"make runs PROFILE={cfg['profile']} first)")
+                 + (f"make runs PROFILE={cfg['profile']} first)" if a.config else f"--runs {a.runs})"))
     df = pd.DataFrame(rows)
     s = summarise(df)
     os.makedirs(out, exist_ok=True)

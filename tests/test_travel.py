@@ -78,3 +78,20 @@ def test_report_lists_unfinished_runs_and_reads_extra_folders(tmp_path):
     s = pd.read_csv(res / "travel" / "summary.csv")
     assert set(s.source) == {"profile", "kept/study"}
     assert (res / "travel" / "travel.png").stat().st_size > 0
+
+
+def test_kept_runs_alone_are_read_without_a_profile(tmp_path):
+    # a long run read window by window: 100 N to 1.2 D, 60 N after; no profile's config
+    fake_run(tmp_path / "kept" / "long" / "runs" / "v10_x0", v=10.0, travel_D=3.0, window_D=(0.4, 3.0),
+             F=lambda x: np.where(x <= 1.2 + 1e-9, 100.0, 60.0))
+    p = tmp_path / "s.yaml"
+    p.write_text(json.dumps({"candidates": [{"name": "early", "travel_D": 1.2, "window_D": [0.4, 1.2]},
+                                            {"name": "late", "travel_D": 3.0, "window_D": [1.2, 3.0]}]}))
+    base = [sys.executable, "-m", "studies.travel", "--study", str(p), "--runs", str(tmp_path / "kept")]
+    r = subprocess.run(base, cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode != 0 and "give --runs DIR and --out DIR" in r.stderr
+    r = subprocess.run(base + ["--out", str(tmp_path / "out")], cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    s = pd.read_csv(tmp_path / "out" / "travel.csv").set_index("candidate")
+    assert s.loc["early", "F_cand"] == pytest.approx(100.0) and s.loc["late", "F_cand"] == pytest.approx(60.0)
+    assert "profile's sweep" not in (tmp_path / "out" / "report.md").read_text()
