@@ -177,7 +177,7 @@ def tasks(study, cfg, p, stl, only=None):
             cmd = solver.yade("yade_scripts/drag.py", [p["config"], p["bed"], stl, repr(float(v)), d, "--contact", "single",
                                                        "--law", study["law"], "--shift-dp", repr(float(sx))], study["threads"])
         else:
-            # restart files every restart_every_D of travel: a run longer than a session resumes
+            # restart files every restart_every_D of travel: a run cut off part-way resumes
             every = int(math.ceil(study.get("restart_every_D", 0.0) * cfg["derived"]["D"] / (v * cfg["derived"]["dt"])))
             cmd = solver.liggghts_run([p["config"], p["bed"], stl, repr(float(v)), d, "--law", study["law"],
                                        "--shift-dp", repr(float(sx)), "--ranks", study["ranks"],
