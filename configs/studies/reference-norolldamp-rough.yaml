@@ -19,4 +19,4 @@ realisations:
   velocities: [3.0, 5.0, 10.0]  # ... at 3, 5 and 10 m/s only (a realisation's spread where it is affordable)
 ranks: 2                       # MPI processes per LIGGGHTS run (the whole machine)
 bed_threads: 2                 # YADE threads of the base bed's build
-restart_every_D: 0.1           # LIGGGHTS restart files every 0.1 D of travel: a run resumes across sessions
+restart_every_D: 0.1           # LIGGGHTS restart files every 0.1 D of travel: a run cut off part-way resumes

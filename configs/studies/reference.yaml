@@ -26,4 +26,4 @@ realisations:
   shifts_x_dp: [0.0, 7.5]      # within one base period (15 d_p): a shift of 15 is the same bed
 ranks: 2                       # MPI processes per LIGGGHTS run (the whole machine)
 bed_threads: 2                 # YADE threads of the base bed's build
-restart_every_D: 0.1           # LIGGGHTS restart files every 0.1 D of travel: a run resumes across sessions
+restart_every_D: 0.1           # LIGGGHTS restart files every 0.1 D of travel: a run cut off part-way resumes
