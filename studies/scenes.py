@@ -92,6 +92,7 @@ def main(argv=None):
     scenes = [(label, read_claims(folder)) for label, folder in named]
     lines = ["# The paper's claims, scene by scene", "",
              "From: " + ", ".join(f"{label} = `{folder}`" for label, folder in named) + ".", ""] + table(scenes)
+    os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)   # results/ on a fresh clone
     write_text_atomic(a.out, "\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0

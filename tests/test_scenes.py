@@ -30,7 +30,7 @@ def _folder(tmp_path, name, text):
 
 def test_claims_are_matched_by_text_and_sorted_by_where_they_hold(tmp_path):
     a, b = _folder(tmp_path, "a", A), _folder(tmp_path, "b", B)
-    out = tmp_path / "s.md"
+    out = tmp_path / "results" / "s.md"        # its folder made when missing (results/ on a fresh clone)
     scenes.main(["--scene", f"held={a}", "--scene", f"fixed={b}", "--out", str(out)])
     text = out.read_text()
     assert "| R^2 > 0.98 in all fits | min R^2 = 0.5 | **no** | min R^2 = 0.99 | yes |" in text
