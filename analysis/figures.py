@@ -216,10 +216,7 @@ def summary(cfg, table, ftab, cdt, missing, path):
         fall = bool(all(g.sort_values("Fr")["C_d"].is_monotonic_decreasing for _, g in lo.groupby("shape") if len(g) >= 2))
     L.append(shape_effect_row(table, yn))
     L.append(f"| C_d falls at low Fr | C_d decreasing below Fr = 10 for every shape: {fall} | {yn(fall)} |")
-    if len(hi) >= 2:
-        L.append(f"| C_d levels above Fr ~ 10 | C_d range above Fr 10: {hi['C_d'].min():.3g} to {hi['C_d'].max():.3g} | see Figure 5 |")
-    else:
-        L.append("| C_d levels above Fr ~ 10 | too few points above Fr = 10 | n/a |")
+    L.append(cd_levels_row(cdt, yn))
     if len(table["shape"].unique()) >= 2 and len(lo) and len(hi):
         rel_lo = lo.groupby("v")["C_d"].agg(lambda c: c.std() / c.mean()).mean()
         rel_hi = hi.groupby("v")["C_d"].agg(lambda c: c.std() / c.mean()).mean()
@@ -316,6 +313,17 @@ def shape_effect_cost(table):
         return None
     return ("Realisations a point would need to resolve the shape effect (> 3 combined SE) at the measured "
             "difference and spread, n (3 / z)^2: " + ", ".join(parts) + ".")
+
+
+def cd_levels_row(cdt, yn):
+    """The plateau test: d ln C_d / d ln Fr between neighbouring points above Fr 10, within the
+    quadratic claim's band (fits.cd_levels)."""
+    slopes, ok = fits.cd_levels(cdt)
+    if ok is None:
+        return f"| C_d levels above Fr ~ {fits.CD_LEVEL_FR:g} | fewer than two points of a shape above Fr = {fits.CD_LEVEL_FR:g} | n/a |"
+    txt = ", ".join(f"{s} Fr {a:.3g}-{b:.3g}: {x:+.2f}" for s, a, b, x in slopes)
+    return (f"| C_d levels above Fr ~ {fits.CD_LEVEL_FR:g} | d ln C_d / d ln Fr (0 level, -1 where F_d is linear in v): {txt} "
+            f"| {yn(ok)} (±{fits.CD_LEVEL_BAND:g}) |")
 
 
 def shape_effect_row(table, yn):

@@ -71,3 +71,28 @@ def drag_coefficient(F, v, A_p, rho, phi):
 def froude(v, g, R):
     """Fr = 2 v / sqrt(g R), R the equal-volume radius (paper Section 3.3)."""
     return 2.0 * np.asarray(v, float) / math.sqrt(g * R)
+
+
+# C_d levels where F_d grows as v^2; the band is the quadratic claim's, F ~ v^(2 +- 0.4)
+CD_LEVEL_FR = 10.0
+CD_LEVEL_BAND = 0.4
+
+
+def cd_slopes(cdt, fr_min=CD_LEVEL_FR):
+    """[(shape, Fr_lo, Fr_hi, d ln C_d / d ln Fr)] between neighbouring points of each shape at
+    Fr >= fr_min. C_d ~ F / v^2 and Fr ~ v, so the slope is F's own exponent minus 2: 0 where C_d
+    levels, -1 where F_d grows linearly."""
+    out = []
+    for shape, g in cdt[cdt["Fr"] >= fr_min].groupby("shape", sort=False):
+        g = g.sort_values("Fr")
+        for (f1, c1), (f2, c2) in zip(zip(g["Fr"], g["C_d"]), list(zip(g["Fr"], g["C_d"]))[1:]):
+            if c1 > 0 and c2 > 0 and f2 > f1:
+                out.append((shape, float(f1), float(f2), math.log(c2 / c1) / math.log(f2 / f1)))
+    return out
+
+
+def cd_levels(cdt, fr_min=CD_LEVEL_FR, band=CD_LEVEL_BAND):
+    """(slopes, verdict): C_d levels above fr_min when every neighbouring slope lies within +-band;
+    None when no shape has two points there."""
+    s = cd_slopes(cdt, fr_min)
+    return s, (None if not s else bool(all(abs(x[3]) <= band for x in s)))

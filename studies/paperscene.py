@@ -24,6 +24,7 @@ import yaml
 
 from analysis import fits
 from analysis.config import ConfigError, resolve, results_root
+from analysis.figures import cd_levels_row
 from analysis.plotting import save_figure, shape_style
 from dragcore.files import write_text_atomic
 from dragcore.names import parse_shape_name
@@ -161,9 +162,7 @@ def summary(cfg, t, studies):
     else:
         L.append("| the rough shape drags more than the sphere, resolved (> 3 combined SE) at every velocity | "
                  "the rough shape is not run in this scene yet | n/a |")
-    hi = t[t.Fr >= 10]
-    L.append(f"| C_d levels above Fr ~ 10 | C_d range above Fr 10: {hi.C_d.min():.3g} to {hi.C_d.max():.3g} | see paperscene.png |"
-             if len(hi) >= 2 else "| C_d levels above Fr ~ 10 | too few points above Fr = 10 | n/a |")
+    L.append(cd_levels_row(t, yn))
     L += ["", "The change over the window is each run's F_d trend across it (a line through its block means, as a "
           "fraction of the mean; `not steady` past the reference's threshold): negative where the drag falls "
           "from an early peak through the window.", "",

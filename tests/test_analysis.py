@@ -67,6 +67,31 @@ def test_cd_and_froude_hand_computed():
     assert float(fits.froude(2.0, 9.81, 0.01)) == pytest.approx(4 / math.sqrt(0.0981), rel=1e-12)
 
 
+def test_cd_levels_where_the_drag_is_quadratic_and_not_where_it_is_linear():
+    # C_d ~ F / v^2 against Fr ~ v: F = a v^2 gives slope 0 (levels), F = b v slope -1 (falls);
+    # the points below Fr 10 (0.1 and 1 m/s here) do not count
+    v = np.array([0.1, 1.0, 3.0, 5.0, 10.0])
+    A, R = math.pi * 1e-4, 0.01
+    Fr = fits.froude(v, 9.81, R)
+    assert Fr[1] < fits.CD_LEVEL_FR <= Fr[2]
+
+    def cdt(shape, F):
+        return pd.DataFrame({"shape": shape, "v": v, "Fr": Fr, "C_d": fits.drag_coefficient(F, v, A, 2460.0, 0.59)})
+    quad, lin = cdt("quad", 40.0 * v ** 2 + 1e-3), cdt("lin", 100.0 * v)
+    s, ok = fits.cd_levels(quad)
+    assert ok is True and len(s) == 2 and all(abs(x[3]) < 1e-4 for x in s)
+    s, ok = fits.cd_levels(lin)
+    assert ok is False and [round(x[3], 12) for x in s] == [-1.0] * 2
+    s, ok = fits.cd_levels(pd.concat([quad, lin]))          # one shape falling is a no
+    assert ok is False and {x[0] for x in s} == {"quad", "lin"}
+    assert fits.cd_levels(quad[quad.Fr < fits.CD_LEVEL_FR])[1] is None
+    # F ~ v^2.3: inside the quadratic claim's band (1.6-2.4), so C_d levels; v^1.5 does not
+    assert fits.cd_levels(cdt("a", 5.0 * v ** 2.3))[1] is True
+    assert fits.cd_levels(cdt("b", 5.0 * v ** 1.5))[1] is False
+    row = figures.cd_levels_row(lin, lambda b: "n/a" if b is None else ("yes" if b else "**no**"))
+    assert row.startswith("| C_d levels above Fr ~ 10 |") and row.count(" | ") == 2 and "**no**" in row
+
+
 def test_window_average_ignores_startup_peak():
     rng = np.random.default_rng(2)
     x = np.linspace(0.0005, 0.06, 150)
