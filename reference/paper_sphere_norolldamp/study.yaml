@@ -14,7 +14,7 @@ law: matched_damped
 velocities: [3.0, 1.0, 10.0, 5.0]   # 3 and 1 kept; then the cheaper first (steps go as 1/v)
 realisations:
   shifts_x_dp: [0.0, 7.5]       # the second: the bed shifted half a base period (15 d_p), other grains on the path
-  velocities: [3.0, 10.0, 5.0]  # ... at 3, 10 and 5 m/s only (a realisation's spread where it is affordable)
+  velocities: [3.0, 10.0, 5.0, 1.0]  # ... at 3, 10, 5 and 1 m/s only (a realisation's spread where it is affordable)
 ranks: 2                       # MPI processes per LIGGGHTS run (the whole machine)
 bed_threads: 2                 # YADE threads of the base bed's build
-restart_every_D: 0.1           # LIGGGHTS restart files every 0.1 D of travel: a run resumes across sessions
+restart_every_D: 0.1           # LIGGGHTS restart files every 0.1 D of travel: a run cut off part-way resumes
