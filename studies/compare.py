@@ -163,6 +163,12 @@ def _diameter(meta):
     return ((meta.get("config") or {}).get("derived") or {}).get("D")
 
 
+def _common_diameter(ma, mb):
+    """D where both twins record the same one, else None (their x then not comparable in D)."""
+    D = _diameter(ma)
+    return D if D is not None and D == _diameter(mb) else None
+
+
 def _recorded(ha, hb):
     """The history columns drawn and banded: F_d, and the top layer's force where both runs record it."""
     return [c for c in ("F_d", "F_top") if c in ha and c in hb]
@@ -173,8 +179,8 @@ def bands(pairs, width_D=0.1):
     give the same D (x in D); empty where none does."""
     out = []
     for r, ma, ha, mb, hb in pairs:
-        D = _diameter(ma)
-        if D is None or D != _diameter(mb):
+        D = _common_diameter(ma, mb)
+        if D is None:
             continue
         cols = _recorded(ha, hb)
         n = int(np.ceil(max(ha["x"].max(), hb["x"].max()) / D / width_D - 1e-9))
@@ -197,7 +203,7 @@ def plot_histories(path, pairs, labels):
     ncol = max(len(_recorded(ha, hb)) for _, _, ha, _, hb in pairs)
     fig, axes = plt.subplots(len(pairs), ncol, figsize=(6 * ncol, 3.2 * len(pairs)), squeeze=False)
     for ax_row, (r, ma, ha, mb, hb) in zip(axes, pairs):
-        D = _diameter(ma) if _diameter(ma) == _diameter(mb) else None
+        D = _common_diameter(ma, mb)
         scale, unit = (D, "x / D") if D else (1.0, "x (m)")
         cols = _recorded(ha, hb)
         for ax, c in zip(ax_row, cols):
