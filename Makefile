@@ -31,7 +31,7 @@ JOBS       ?= $(shell n=$$(( $$(nproc) / $(THREADS) )); [ $$n -ge 1 ] && echo $$
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:
 .SECONDARY:
-.PHONY: topinertia help setup setup-liggghts setup-slurm config shapes figure2 bed runs seed keep figure3 figures scenes noise fields paperscene test test-fast benchmark convergence mesh travel reference validate inbed clean
+.PHONY: claims numbers topinertia help setup setup-liggghts setup-slurm config shapes figure2 bed runs seed keep figure3 figures scenes noise fields paperscene test test-fast benchmark convergence mesh travel reference validate inbed clean
 
 ## help: list the targets (default)
 help:
@@ -181,6 +181,18 @@ noise: setup
 fields: config
 	@$(SUB) $(BED) $(STLS)
 	$(PY) -m studies.fields --profile $(PROFILE) --jobs $(JOBS) $(FIELDS_ARGS)
+
+## claims: every kept sweep's summary.md and Figures 3-5 rewritten from its kept runs under the current verdict rules (nothing rerun), then the paper box's and the scenes side by side
+CLAIMS_SWEEPS ?= reference/quick_figure3 reference/quick-held_figure3
+claims: setup
+	$(foreach s,$(CLAIMS_SWEEPS),$(PY) -m kept.claims $(s) &&) true
+	$(PY) -m kept.claims reference/quick-r2_figure3 --also reference/quick_figure3
+	@$(MAKE) --no-print-directory paperscene
+	$(PY) -m studies.scenes $(foreach s,$(SCENES),--scene $(s)) --out reference/quick-held_figure3/scenes.md
+
+## numbers: the README's numbers about kept results rewritten from the kept files (studies/numbers.py; make claims first when the rules changed)
+numbers: setup
+	$(PY) -m studies.numbers
 
 ## paperscene: the paper's claims in its own box from the kept LIGGGHTS references (PAPER_STUDIES: kept study folders), then beside the kept quick sweeps' -> reference/paperscene/summary.md, scenes.md
 PAPER_STUDIES ?= reference/paper_sphere_norolldamp $(wildcard reference/paper_df2.6_rr0.2_norolldamp)

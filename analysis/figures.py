@@ -18,9 +18,9 @@ from scipy import stats
 from dragcore.files import write_text_atomic
 from analysis.plotting import MARKERS, colour, label, save_figure
 
-from . import fits, results
+from . import claims, fits, results
 
-EXAMPLE = (2.6, 0.2)  # the paper's worked example shape
+EXAMPLE = claims.EXAMPLE
 
 
 def save(fig, out_base):
@@ -42,6 +42,29 @@ def fit_table(table):
                         **{k: v for k, v in f.items() if not isinstance(v, list)},
                         linear_range=f.get("linear_range"), quadratic_range=f.get("quadratic_range")))
     return pd.DataFrame(out)
+
+
+def common_fit_table(table):
+    """Every shape fitted over the same velocities, for the verdicts that compare their prefactors:
+    the velocities every shape has (among the points given: the steady ones), F_0 the lowest of
+    them, Eq. 2 and Eq. 3 split at one velocity for all (fits.common_split). Empty columns when the
+    shapes share fewer than three velocities."""
+    common = set.intersection(*[set(g["v"]) for _, g in table.groupby("shape")]) if len(table) else set()
+    sub = table[table["v"].isin(common)]
+    groups = list(sub.groupby("shape", sort=False))
+    split = fits.common_split([(g["v"].values, g["F_d"].values, g["F_d_se"].values) for _, g in groups]) if len(common) >= 3 else None
+    out = []
+    for shape, g in table.groupby("shape", sort=False):
+        gg = sub[sub["shape"] == shape]
+        f = fits.fit_at_split(gg["v"].values, gg["F_d"].values, gg["F_d_se"].values, split) if split is not None else {
+            "F0": None, "F0_se": None, "v0": None, "v_split": None, "alpha1": None, "alpha1_sigma": None, "R2_lin": None,
+            "alpha2": None, "alpha2_sigma": None, "R2_quad": None}
+        out.append(dict(shape=shape, D_f=g["D_f"].iloc[0], R_r=g["R_r"].iloc[0], n_velocities=len(gg),
+                        common_velocities=" ".join(f"{v:g}" for v in sorted(common)), **f))
+    t = pd.DataFrame(out)
+    for c in ("alpha1", "alpha1_sigma", "alpha2", "alpha2_sigma"):
+        t[c] = pd.to_numeric(t[c], errors="coerce")
+    return t
 
 
 def fit_lines(ax, ftab, shapes, v_range, lw):
@@ -107,26 +130,31 @@ def figure3(cfg, table, hist, missing, out_dir, ftab):
     write_text_atomic(os.path.join(out_dir, "figure3.csv"), table.to_csv(index=False))
 
 
-def figure4(cfg, ftab, missing, out_dir):
+def figure4(cfg, ctab, missing, out_dir):
+    """alpha1 and alpha2 against R_r per D_f (the sphere at R_r = 0), fitted over the velocities every
+    shape shares at one split (common_fit_table), with the weighted line the verdict tests."""
     fig, axs = plt.subplots(1, 2, figsize=(10, 4))
-    rough = ftab[ftab["R_r"] > 0]
-    sph = ftab[ftab["R_r"] == 0]
     for ax, key, lab in ((axs[0], "alpha1", "alpha_1 (N s/m)"), (axs[1], "alpha2", "alpha_2 (N s^2/m^2)")):
-        for df, g in rough.groupby("D_f"):
-            g = g.dropna(subset=[key]).sort_values("R_r")
-            x = np.concatenate([[0.0], g["R_r"].values]) if len(sph) else g["R_r"].values
-            y = np.concatenate([sph[key].values[:1], g[key].values]) if len(sph) else g[key].values
-            e = np.concatenate([sph[key + "_sigma"].values[:1], g[key + "_sigma"].values]) if len(sph) else g[key + "_sigma"].values
-            ax.errorbar(x, y, yerr=e, fmt=MARKERS.get(df, "o"), label=f"D_f = {df:g}", capsize=2)
-            if len(x) >= 2 and np.all(np.isfinite(y)):
-                p = np.polyfit(x, y, 1)
-                xx = np.linspace(0, max(x), 20)
-                ax.plot(xx, np.polyval(p, xx), "--", lw=0.8)
-        ax.set_xlabel("R_r"); ax.set_ylabel(lab); ax.legend(fontsize=7)
+        for df, b, sb, _ in claims.alpha_slopes(ctab, key):
+            sph = ctab[ctab["R_r"] == 0].dropna(subset=[key]).head(1)
+            g = pd.concat([sph, ctab[(ctab["D_f"] == df) & (ctab["R_r"] > 0)].dropna(subset=[key])]).sort_values("R_r")
+            ax.errorbar(g["R_r"], g[key], yerr=g[key + "_sigma"], fmt=MARKERS.get(df, "o"), capsize=2,
+                        label=f"D_f = {df:g}: slope {b:.3g} ± {sb:.2g}")
+            w = 1 / g[key + "_sigma"] ** 2
+            xm, ym = float((w * g["R_r"]).sum() / w.sum()), float((w * g[key]).sum() / w.sum())
+            xx = np.linspace(0, g["R_r"].max(), 20)
+            ax.plot(xx, ym + b * (xx - xm), "--", lw=0.8)
+        ax.set_xlabel("R_r"); ax.set_ylabel(lab)
+        if ax.get_legend_handles_labels()[0]:        # nothing fitted: no legend to draw
+            ax.legend(fontsize=7)
+    common = ctab["common_velocities"].iloc[0] if len(ctab) else ""
+    if not ctab["alpha1"].notna().any():
+        axs[0].text(0.5, 0.5, f"no common fit: the shapes share\nsteady points at {common or 'no'} m/s only",
+                    ha="center", va="center", transform=axs[0].transAxes, fontsize=8)
     missing_note(axs[0], missing)
-    fig.suptitle(f"Figure 4 - profile {cfg['profile']} (R_r = 0 is the sphere)", fontsize=9)
+    fig.suptitle(f"Figure 4 - profile {cfg['profile']} (R_r = 0 is the sphere; fits over {common or 'no common'} m/s)", fontsize=9)
     save(fig, os.path.join(out_dir, "figure4"))
-    write_text_atomic(os.path.join(out_dir, "figure4.csv"), ftab.to_csv(index=False))
+    write_text_atomic(os.path.join(out_dir, "figure4.csv"), ctab.to_csv(index=False))
 
 
 def cd_table(cfg, table):
@@ -145,7 +173,10 @@ def figure5(cfg, table, missing, out_dir):
     for shape, g in t.groupby("shape", sort=False):
         ax.loglog(g["Fr"], g["C_d"], MARKERS.get(g["D_f"].iloc[0], "o"), color=colour(g["R_r"].iloc[0], rrs),
                   label=label(g["D_f"].iloc[0], g["R_r"].iloc[0]))
+        ns = g[~g["steady"].astype(bool)]   # not steady: left out of the verdicts, hollow
+        ax.plot(ns["Fr"], ns["C_d"], MARKERS.get(g["D_f"].iloc[0], "o"), color="white", ms=2.5, zorder=5)
     ax.set_xlabel("Fr = 2 v / sqrt(g R)"); ax.set_ylabel("C_d = F_d / (0.5 rho phi v^2 A_p)")
+    ax.set_title("hollow: not steady in the window (left out of the verdicts)", fontsize=8)
     ins = ax.inset_axes([0.55, 0.55, 0.4, 0.4])
     sub = t[(t["Fr"] >= 10) & (t["Fr"] <= 100)]
     for shape, g in sub.groupby("shape", sort=False):
@@ -159,117 +190,62 @@ def figure5(cfg, table, missing, out_dir):
     return t
 
 
-def summary(cfg, table, ftab, cdt, missing, path):
-    """The paper's claims, each checked in numbers on this profile."""
+def summary(cfg, table, ftab, ctab, cdt, missing, path, include_transients=False):
+    """The paper's claims, each judged on this profile by a statistic ± SE under a stated rule
+    (analysis.claims). table, ftab, ctab and cdt hold the points the verdicts use (the steady ones
+    unless include_transients); the points left out are listed."""
+    full = table
+    used, left_out = claims.steady_points(table, include_transients)
     L = [f"# Summary - profile `{cfg['profile']}`", ""]
-    L.append(f"Runs: {int(table['n'].sum())} finished ({len(table)} points), {len(missing)} missing"
+    L.append(f"Runs: {int(full['n'].sum())} finished ({len(full)} points), {len(missing)} missing"
              + (f" ({', '.join(missing)})" if missing else "") + ".")
-    L.append(f"F_0 is taken at the profile's lowest velocity, {min(cfg['drag']['velocities']):g} m/s (the paper: 0.01 m/s).")
-    ns = table[~table["steady"].astype(bool)]
-    L.append(f"Steady window: {len(table) - len(ns)} of {len(table)} points steady (every realisation); not steady (a realisation's F_d changes by more than "
-             f"10 % over the window at more than 3 SE of its trend, hollow in Figure 3): "
-             + (", ".join(f"{r.shape} v={r.v:g} ({r.trend_rel:+.0%})" for r in ns.itertuples()) or "none") + ".")
-    nmin = int(table["n"].min())
+    L.append(f"F_0 is taken at the lowest velocity a fit uses (the profile's lowest is {min(cfg['drag']['velocities']):g} m/s; "
+             "the paper's 0.01 m/s).")
+    L.append(f"Steady window: {len(used) if not include_transients else len(full) - int((~full['steady'].astype(bool)).sum())} "
+             f"of {len(full)} points steady (every realisation).")
+    L.append("Points that failed it enter the fits and verdicts (--include-transients): "
+             + (", ".join(f"{r.shape} {r.v:g} m/s ({r.trend_rel:+.0%})" for r in full[~full['steady'].astype(bool)].itertuples()) or "none")
+             + "." if include_transients else claims.left_out_line(left_out))
+    nmin = int(full["n"].min())
     if nmin > 1:
-        L.append(f"Each point is the mean over {nmin}-{int(table['n'].max())} realisations (the bed shifted periodically); "
+        L.append(f"Each point is the mean over {nmin}-{int(full['n'].max())} realisations (the bed shifted periodically); "
                  "error bars and fit weights are the standard error over them (runs: figures/runs.csv)"
                  + (f", which has {nmin - 1} degree(s) of freedom: a 95 % interval is "
                     f"± {stats.t.ppf(0.975, nmin - 1):.1f} SE." if nmin < 6 else "."))
-        L.append(spread_line(table))
-    elif int(table["n"].max()) > 1:
-        many = table[table["n"] > 1]
-        L.append(f"{len(many)} of {len(table)} points are means over {int(many['n'].min())}-{int(many['n'].max())} "
+        L.append(spread_line(full))
+    elif int(full["n"].max()) > 1:
+        many = full[full["n"] > 1]
+        L.append(f"{len(many)} of {len(full)} points are means over {int(many['n'].min())}-{int(many['n'].max())} "
                  "realisations (the bed shifted periodically; error bar and fit weight: the SE over them, with "
-                 f"{int(many['n'].min()) - 1} degree(s) of freedom at the least); the other {len(table) - len(many)} have one "
+                 f"{int(many['n'].min()) - 1} degree(s) of freedom at the least); the other {len(full) - len(many)} have one "
                  "run, whose block SE understates the realisation spread (runs: figures/runs.csv).")
-        L.append(spread_line(table))
+        L.append(spread_line(full))
     else:
         L.append("Points with one realisation carry that run's block standard error, which understates the realisation "
                  "spread several times on the small beds (docs/convergence.md): set drag.shifts_x_dp for more.")
+    common = ctab["common_velocities"].iloc[0] if len(ctab) else ""
+    L.append(f"Prefactors are compared over the velocities every shape has among the points used ({common or 'none'} m/s), "
+             f"split at one velocity for all ({ctab['v_split'].dropna().iloc[0]:g} m/s)." if len(ctab) and ctab["v_split"].notna().any()
+             else f"Prefactors are not compared: the shapes share fewer than three velocities among the points used ({common or 'none'} m/s).")
+    L += ["", "| claim (paper) | this profile | agrees? (rule) |", "|---|---|---|",
+          claims.transition_row(ftab), claims.r2_row(ftab),
+          claims.alpha_rises_row(ctab, "alpha1"), claims.alpha_rises_row(ctab, "alpha2"),
+          claims.rr_over_df_row(ctab),
+          claims.shape_effect_row(used, None if include_transients else left_out),
+          claims.cd_falls_row(cdt), claims.cd_levels_row(cdt)]
+    if len(used["shape"].unique()) >= 2:
+        L.append(claims.inertial_row(cdt))
     L.append("")
-    L.append("| claim (paper) | this profile | agrees? |")
-    L.append("|---|---|---|")
-
-    def yn(b):
-        return "n/a" if b is None else ("yes" if b else "**no**")
-    splits = ftab["v_split"].dropna()
-    trans = None if splits.empty else bool(np.all((splits >= 0.5) & (splits <= 2.0)))
-    L.append(f"| linear then quadratic, transition near 1 m/s | automatic split at v = {', '.join(f'{s:g}' for s in splits)} m/s | {yn(trans)} (0.5-2 m/s) |")
-    r2 = pd.concat([ftab["R2_lin"], ftab["R2_quad"]]).dropna()
-    L.append(f"| R^2 > 0.98 in all fits | min R^2 = {r2.min():.3f} over {len(r2)} fits | {yn(None if r2.empty else bool(r2.min() > 0.98))} |" if not r2.empty else "| R^2 > 0.98 | no fits | n/a |")
-    rough = ftab[ftab["R_r"] > 0].dropna(subset=["alpha1", "alpha2"])
-    for key in ("alpha1", "alpha2"):
-        slopes = []
-        for df, g in rough.groupby("D_f"):
-            s = ftab[ftab["R_r"] == 0]
-            x = np.concatenate([[0.0], g["R_r"]]) if len(s) else g["R_r"].values
-            y = np.concatenate([s[key].values[:1], g[key]]) if len(s) else g[key].values
-            if len(x) >= 2:
-                slopes.append(np.polyfit(x, y, 1)[0])
-        ok = None if not slopes else bool(all(s > 0 for s in slopes))
-        L.append(f"| {key} rises with R_r | slopes d{key}/dR_r per D_f: {', '.join(f'{s:.3g}' for s in slopes) or 'n/a'} | {yn(ok)} |")
-    L.append(rr_over_df_row(ftab, yn))
-    lo = cdt[cdt["Fr"] < 10].sort_values("Fr")
-    hi = cdt[cdt["Fr"] >= 10]
-    fall = None
-    if len(lo) >= 2:
-        fall = bool(all(g.sort_values("Fr")["C_d"].is_monotonic_decreasing for _, g in lo.groupby("shape") if len(g) >= 2))
-    L.append(shape_effect_row(table, yn))
-    L.append(f"| C_d falls at low Fr | C_d decreasing below Fr = 10 for every shape: {fall} | {yn(fall)} |")
-    L.append(cd_levels_row(cdt, yn))
-    if len(table["shape"].unique()) >= 2 and len(lo) and len(hi):
-        rel_lo = lo.groupby("v")["C_d"].agg(lambda c: c.std() / c.mean()).mean()
-        rel_hi = hi.groupby("v")["C_d"].agg(lambda c: c.std() / c.mean()).mean()
-        L.append(f"| shape effect larger in the inertial regime | relative spread of C_d across shapes: {rel_lo:.3g} (Fr < 10) vs {rel_hi:.3g} (Fr >= 10) | {yn(bool(rel_hi > rel_lo))} |")
-    L.append("")
-    cost = shape_effect_cost(table)
+    cost = shape_effect_cost(used)
     if cost:
         L += [cost, ""]
-    L.append("Fits (Eq. 2 / Eq. 3, weighted, F_0 fixed):")
+    L.append("Fits (Eq. 2 / Eq. 3, weighted, F_0 fixed), each shape at its own automatic split:")
     L.append("")
-    L.append(ftab[["shape", "F0", "v_split", "alpha1", "alpha1_sigma", "R2_lin", "alpha2", "alpha2_sigma", "R2_quad"]]
-             .to_markdown(index=False) if hasattr(ftab, "to_markdown") and _has_tabulate() else ftab.to_string(index=False))
+    cols = ["shape", "F0", "v_split", "alpha1", "alpha1_sigma", "R2_lin", "alpha2", "alpha2_sigma", "R2_quad"]
+    L.append(ftab[cols].to_markdown(index=False) if _has_tabulate() else ftab[cols].to_string(index=False))
+    L += ["", "Fits over the common velocities at the common split (what the prefactor verdicts compare):", ""]
+    L.append(ctab[cols].to_markdown(index=False) if _has_tabulate() else ctab[cols].to_string(index=False))
     write_text_atomic(path, "\n".join(L) + "\n")
-
-
-def span_effects(ftab, key="alpha2"):
-    """The grid's R_r effect and D_f effect on a fitted prefactor, each over the grid's own span:
-    (ΔR_r, its σ, ΔD_f, its σ, R_r span, D_f span). ΔR_r is the mean over the grid's D_f of
-    key(R_r max) - key(R_r min) at that D_f, ΔD_f the mean over its R_r of key(D_f max) - key(D_f min);
-    σ from the fits' own uncertainties. None without two D_f and two R_r among the rough shapes."""
-    g = ftab[ftab["R_r"] > 0].dropna(subset=[key, key + "_sigma"])
-    if g["D_f"].nunique() < 2 or g["R_r"].nunique() < 2:
-        return None
-    val = g.groupby(["D_f", "R_r"])[key].mean()
-    var = g.groupby(["D_f", "R_r"])[key + "_sigma"].apply(lambda x: float((x ** 2).mean()))
-    dfs, rrs = sorted(g["D_f"].unique()), sorted(g["R_r"].unique())
-
-    def mean_diff(pairs):
-        pairs = [(a, b) for a, b in pairs if a in val.index and b in val.index]
-        if not pairs:
-            return math.nan, math.nan
-        d = np.mean([val[b] - val[a] for a, b in pairs])
-        return float(d), math.sqrt(sum(var[a] + var[b] for a, b in pairs)) / len(pairs)
-    d_rr, s_rr = mean_diff([((df, rrs[0]), (df, rrs[-1])) for df in dfs])
-    d_df, s_df = mean_diff([((dfs[0], rr), (dfs[-1], rr)) for rr in rrs])
-    return d_rr, s_rr, d_df, s_df, (rrs[0], rrs[-1]), (dfs[0], dfs[-1])
-
-
-def rr_over_df_row(ftab, yn):
-    """The abstract's claim: the inertial prefactor is more strongly influenced by R_r than by D_f
-    (over the grid's spans). yes when |ΔR_r| - |ΔD_f| exceeds 2 combined σ, no when the reverse
-    does, else unresolved."""
-    claim = "| alpha2 depends more on R_r than on D_f (over the grid's spans) |"
-    e = span_effects(ftab)
-    if e is None:
-        return f"{claim} needs two D_f and two R_r among the rough shapes | n/a |"
-    d_rr, s_rr, d_df, s_df, (r0, r1), (f0, f1) = e
-    if not (math.isfinite(d_rr) and math.isfinite(d_df)):
-        return f"{claim} the grid lacks a corner | n/a |"
-    gap, sig = abs(d_rr) - abs(d_df), math.hypot(s_rr, s_df)
-    verdict = yn(True) if gap > 2 * sig else (yn(False) if -gap > 2 * sig else "unresolved")
-    return (f"{claim} R_r {r0:g} -> {r1:g}: {d_rr:+.3g} ± {s_rr:.2g}; D_f {f0:g} -> {f1:g}: {d_df:+.3g} ± {s_df:.2g} "
-            f"(|ΔR_r| - |ΔD_f| = {gap:+.3g} ± {sig:.2g}) | {verdict} |")
 
 
 def spread_line(table):
@@ -315,30 +291,6 @@ def shape_effect_cost(table):
             "difference and spread, n (3 / z)^2: " + ", ".join(parts) + ".")
 
 
-def cd_levels_row(cdt, yn):
-    """The plateau test: d ln C_d / d ln Fr between neighbouring points above Fr 10, within the
-    quadratic claim's band (fits.cd_levels)."""
-    slopes, ok = fits.cd_levels(cdt)
-    if ok is None:
-        return f"| C_d levels above Fr ~ {fits.CD_LEVEL_FR:g} | fewer than two points of a shape above Fr = {fits.CD_LEVEL_FR:g} | n/a |"
-    txt = ", ".join(f"{s} Fr {a:.3g}-{b:.3g}: {x:+.2f}" for s, a, b, x in slopes)
-    return (f"| C_d levels above Fr ~ {fits.CD_LEVEL_FR:g} | d ln C_d / d ln Fr (0 level, -1 where F_d is linear in v): {txt} "
-            f"| {yn(ok)} (±{fits.CD_LEVEL_BAND:g}) |")
-
-
-def shape_effect_row(table, yn):
-    """The resolution test: the sphere and D_f 2.6 / R_r 0.2 apart by more than 3 combined SE
-    at every velocity both have."""
-    ex = table[(table["D_f"] == EXAMPLE[0]) & (table["R_r"] == EXAMPLE[1])].set_index("v")
-    sp = table[table["shape"] == "sphere"].set_index("v")
-    vs = sorted(set(ex.index) & set(sp.index))
-    if not vs:
-        return "| shape effect resolved (sphere vs D_f 2.6, R_r 0.2 apart by > 3 combined SE) | no common velocities | n/a |"
-    z = [(ex.F_d[v] - sp.F_d[v]) / math.hypot(ex.F_d_se[v], sp.F_d_se[v]) for v in vs]
-    txt = ", ".join(f"{v:g} m/s: {ex.F_d[v] - sp.F_d[v]:+.3g} N ({zz:+.1f} SE)" for v, zz in zip(vs, z))
-    return f"| the rough shape drags more than the sphere, resolved (> 3 combined SE) at every velocity | {txt} | {yn(bool(all(zz > 3 for zz in z)))} |"
-
-
 def _has_tabulate():
     try:
         import tabulate  # noqa: F401
@@ -351,6 +303,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser()
     ap.add_argument("--config", required=True); ap.add_argument("--results", required=True)
     ap.add_argument("--only", choices=["figure3", "figure4", "figure5"])
+    ap.add_argument("--include-transients", action="store_true",
+                    help="let points that fail the steadiness test enter the fits and verdicts (the summary says so)")
     a = ap.parse_args(argv)
     with open(a.config) as fh:
         cfg = json.load(fh)
@@ -362,15 +316,16 @@ def main(argv=None):
     out = os.path.join(a.results, "figures")
     os.makedirs(out, exist_ok=True)
     write_text_atomic(os.path.join(out, "runs.csv"), runs.to_csv(index=False))
-    ftab = fit_table(table)
+    used, _ = claims.steady_points(table, a.include_transients)   # what the fits and verdicts may use
+    ftab, ctab = fit_table(used), common_fit_table(used)
     if a.only in (None, "figure3"):
         figure3(cfg, table, hist, missing, out, ftab)
     if a.only in (None, "figure4"):
-        figure4(cfg, ftab, missing, out)
+        figure4(cfg, ctab, missing, out)
     if a.only in (None, "figure5"):
-        cdt = figure5(cfg, table, missing, out)
+        figure5(cfg, table, missing, out)
     if a.only is None:
-        summary(cfg, table, ftab, cdt, missing, os.path.join(a.results, "summary.md"))
+        summary(cfg, table, ftab, ctab, cd_table(cfg, used), missing, os.path.join(a.results, "summary.md"), a.include_transients)
     if missing:
         print(f"warning: {len(missing)} runs missing: {', '.join(missing)}", file=sys.stderr)
     return 0

@@ -63,6 +63,48 @@ def fit_shape(v, F, se):
     return out
 
 
+def fit_at_split(v, F, se, v_split):
+    """Both fits for one shape at a given split: Eq. 2 over v <= v_split, Eq. 3 over v >= v_split,
+    F_0 the first point; a range with fewer than two points besides F_0 gets None entries."""
+    order = np.argsort(v)
+    v, F, se = (np.asarray(a, float)[order] for a in (v, F, se))
+    F0, se0 = float(F[0]), float(se[0])
+    out = {"F0": F0, "F0_se": se0, "v0": float(v[0]), "v_split": float(v_split),
+           "alpha1": None, "alpha1_sigma": None, "R2_lin": None, "alpha2": None, "alpha2_sigma": None, "R2_quad": None}
+    lin = (v > v[0]) & (v <= v_split + 1e-12)
+    quad = (v > v[0]) & (v >= v_split - 1e-12)
+    if lin.sum() >= 2:
+        a, s, r2, _ = fit_prefactor(v[lin], F[lin], se[lin], F0, se0, 1)
+        out.update(alpha1=a, alpha1_sigma=s, R2_lin=r2)
+    if quad.sum() >= 2:
+        a, s, r2, _ = fit_prefactor(v[quad], F[quad], se[quad], F0, se0, 2)
+        out.update(alpha2=a, alpha2_sigma=s, R2_quad=r2)
+    return out
+
+
+def common_split(shapes):
+    """The one split every shape is fitted at when their prefactors are compared (so that each
+    alpha covers the same velocities): among the measured velocities, the one that fits the most
+    shapes in both ranges, then the least summed weighted residual. shapes: [(v, F, se)]."""
+    best = None
+    for vs in sorted({float(x) for v, _, _ in shapes for x in v}):
+        n, chi2 = 0, 0.0
+        for v, F, se in shapes:
+            f = fit_at_split(v, F, se, vs)
+            if f["alpha1"] is None or f["alpha2"] is None:
+                continue
+            n += 1
+            v_, F_, se_ = (np.asarray(a, float) for a in (v, F, se))
+            o = np.argsort(v_)
+            v_, F_, se_ = v_[o], F_[o], se_[o]
+            w = 1.0 / np.where(se_ > 0, se_ ** 2, 1.0)
+            pred = np.where(v_ <= vs, f["F0"] + f["alpha1"] * v_, f["F0"] + f["alpha2"] * v_ ** 2)
+            chi2 += float(np.sum(w[1:] * (F_[1:] - pred[1:]) ** 2))
+        if n and (best is None or (n, -chi2) > (best[0], -best[1])):
+            best = (n, chi2, vs)
+    return None if best is None else best[2]
+
+
 def drag_coefficient(F, v, A_p, rho, phi):
     """C_d = F / (0.5 rho phi v^2 A_p) (paper Section 3.3)."""
     return np.asarray(F, float) / (0.5 * rho * phi * np.asarray(v, float) ** 2 * A_p)

@@ -22,9 +22,8 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from analysis import fits
+from analysis import claims, fits
 from analysis.config import ConfigError, resolve, results_root
-from analysis.figures import cd_levels_row
 from analysis.plotting import save_figure, shape_style
 from dragcore.files import write_text_atomic
 from dragcore.names import parse_shape_name
@@ -32,12 +31,13 @@ from dragcore.names import parse_shape_name
 F0_AT = 1.0      # m/s: the scene's slowest point, F_0 of Eq. 3
 
 
-def projected_area(shape, cfg, study_name):
-    """A_p of the shape: pi R_eq^2 for the sphere, else its sidecar's (the reference's own mesh, or
-    the profile's `make shapes`)."""
+def projected_area(shape, cfg, study_dir):
+    """A_p of the shape: pi R_eq^2 for the sphere, else its sidecar's (kept with the study, the
+    reference's own mesh, or the profile's `make shapes`)."""
     if shape == "sphere":
         return math.pi * cfg["derived"]["R_eq"] ** 2
-    for d in (os.path.join(results_root(), "paper", "reference", study_name, "shapes"),
+    study_name = os.path.basename(os.path.normpath(study_dir))
+    for d in (os.path.join(study_dir, "shapes"), os.path.join(results_root(), "paper", "reference", study_name, "shapes"),
               os.path.join(results_root(), "paper", "shapes")):
         if os.path.isdir(d):
             for f in sorted(os.listdir(d)):
@@ -60,7 +60,7 @@ def load_study(d):
     shape = study.get("shape", "sphere")
     t = pd.read_csv(os.path.join(d, "summary.csv"))
     runs = pd.read_csv(os.path.join(d, "runs.csv"))     # per run: studies.reference's collect (box, trend, block SE)
-    A_p = projected_area(shape, cfg, study["name"])
+    A_p = projected_area(shape, cfg, d)
     rows = []
     for r in t.itertuples():
         g = runs[np.isclose(runs.velocity, r.velocity)]
@@ -87,20 +87,6 @@ def eq3(g):
     return a, s, r2
 
 
-def exponents(g):
-    """[(v_lo, v_hi, d ln(F_d - F_0) / d ln v)] between neighbouring velocities above F0_AT."""
-    at = g[np.isclose(g.v, F0_AT)]
-    if at.empty:
-        return []
-    F0 = float(at.F_d.iloc[0])
-    up = g[g.v > F0_AT + 1e-9].sort_values("v")
-    out = []
-    for (v1, f1), (v2, f2) in zip(zip(up.v, up.F_d), list(zip(up.v, up.F_d))[1:]):
-        if f1 > F0 and f2 > F0:
-            out.append((v1, v2, math.log((f2 - F0) / (f1 - F0)) / math.log(v2 / v1)))
-    return out
-
-
 def raw_exponents(g):
     """[(v_lo, v_hi, d ln F_d / d ln v)] between neighbouring velocities, F_0 not taken off."""
     g = g[g.F_d > 0].sort_values("v")
@@ -108,8 +94,21 @@ def raw_exponents(g):
             for (v1, f1), (v2, f2) in zip(zip(g.v, g.F_d), list(zip(g.v, g.F_d))[1:])]
 
 
-def yn(b):
-    return "n/a" if b is None else ("yes" if b else "**no**")
+def claims_table(t, left_out):
+    """The claims table over the points t (analysis.claims' rules; left_out: the points set aside)."""
+    L = ["| claim (paper) | this profile | agrees? (rule) |", "|---|---|---|",
+         claims.row("transition", "no point below 1 m/s in this scene", claims.Verdict("n/a", ""))]
+    fitted = [(s, f) for s, gg in t.groupby("shape", sort=False) for f in [eq3(gg)] if f]
+    rule = f"every fit's R^2 above {claims.R2_MIN:g}, the paper's threshold; R^2 is a goodness of fit, no SE"
+    if fitted:
+        L.append(claims.row("r2", f"Eq. 3 above {F0_AT:g} m/s: " + ", ".join(f"{s} R^2 = {f[2]:.3f}" for s, f in fitted),
+                            claims.Verdict("yes" if min(f[2] for _, f in fitted) > claims.R2_MIN else "no", rule)))
+    else:
+        L.append(claims.row("r2", f"no shape with its {F0_AT:g} m/s point and two points above it", claims.Verdict("n/a", rule)))
+    L.append(claims.quad_row(t, F0_AT))
+    L.append(claims.shape_effect_row(t, left_out))
+    L.append(claims.cd_levels_row(t))
+    return L
 
 
 def summary(cfg, t, studies):
@@ -129,40 +128,13 @@ def summary(cfg, t, studies):
     if len(many):
         L.append("Where two or more realisations were run, their SD over one run's block SE (mean of theirs): " + ", ".join(
             f"{r.shape} {r.v:g} m/s {r.sd_over_block_se:.2g} (n = {r.n})" for r in many.itertuples()) + ".")
-    L += ["", "| claim (paper) | this profile | agrees? |", "|---|---|---|",
-          "| linear then quadratic, transition near 1 m/s | no point below 1 m/s in this scene | n/a |"]
-    fitted, r2s, expo = [], [], []
-    for s, gg in t.groupby("shape", sort=False):
-        f = eq3(gg)
-        if f:
-            fitted.append((s, f)); r2s.append(f[2])
-        expo += [(s,) + e for e in exponents(gg)]
-    if r2s:
-        L.append(f"| R^2 > 0.98 in all fits | Eq. 3 above {F0_AT:g} m/s: " + ", ".join(
-            f"{s} R^2 = {f[2]:.3f}" for s, f in fitted) + f" | {yn(bool(min(r2s) > 0.98))} |")
-    else:
-        L.append("| R^2 > 0.98 in all fits | fewer than two points above 1 m/s | n/a |")
-    if expo:
-        quad = all(1.6 <= e[3] <= 2.4 for e in expo)
-        L.append("| quadratic above 1 m/s (exponent of F_d - F_0 near 2) | " + ", ".join(
-            f"{s} {a:g}-{b:g} m/s: {e:.2f}" for s, a, b, e in expo) + f" | {yn(quad)} (1.6-2.4) |")
-    ex = t[(t.D_f == 2.6) & (t.R_r == 0.2)].set_index("v")
-    sp = t[t["shape"] == "sphere"].set_index("v")
-    vs = sorted(set(ex.index) & set(sp.index))
-    if vs:
-        z = [(ex.F_d[v] - sp.F_d[v]) / math.hypot(ex.F_d_se[v], sp.F_d_se[v]) for v in vs]
-        # "every velocity": a miss anywhere says no; all resolved where run says yes only if nothing is missing
-        missing = sorted(set(sp.index) - set(ex.index))   # the sphere's velocities the rough shape lacks
-        verdict = yn(all(zz > 3 for zz in z))
-        if missing and all(zz > 3 for zz in z):
-            verdict = (f"not judged yet: resolved at the {len(vs)} of {len(sp.index)} velocities run "
-                       f"(not yet run: {', '.join(f'{v:g}' for v in missing)} m/s)")
-        L.append("| the rough shape drags more than the sphere, resolved (> 3 combined SE) at every velocity | " + ", ".join(
-            f"{v:g} m/s: {ex.F_d[v] - sp.F_d[v]:+.3g} N ({zz:+.1f} SE)" for v, zz in zip(vs, z)) + f" | {verdict} |")
-    else:
-        L.append("| the rough shape drags more than the sphere, resolved (> 3 combined SE) at every velocity | "
-                 "the rough shape is not run in this scene yet | n/a |")
-    L.append(cd_levels_row(t, yn))
+    used, left_out = claims.steady_points(t)
+    L += ["", claims.left_out_line(left_out), ""]
+    L += claims_table(used, left_out)
+    L += ["", "The same claims with the points that fail the steadiness test included (--include-transients: these "
+          "verdicts rest on windows the drag falls through, so they are not this scene's steady state):", ""]
+    L += claims_table(t, None)
+    fitted = [(s, f) for s, gg in used.groupby("shape", sort=False) for f in [eq3(gg)] if f]
     L += ["", "The change over the window is each run's F_d trend across it (a line through its block means, as a "
           "fraction of the mean; `not steady` past the reference's threshold): negative where the drag falls "
           "from an early peak through the window.", "",

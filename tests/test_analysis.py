@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from analysis import fits, figures, results
+from analysis import claims, fits, figures, results
 from analysis.config import resolve, run_list
 from dragcore.names import velocity_tag
 from dragcore.steady import LOADING_D, loading_mean, steady_mean
@@ -88,8 +88,9 @@ def test_cd_levels_where_the_drag_is_quadratic_and_not_where_it_is_linear():
     # F ~ v^2.3: inside the quadratic claim's band (1.6-2.4), so C_d levels; v^1.5 does not
     assert fits.cd_levels(cdt("a", 5.0 * v ** 2.3))[1] is True
     assert fits.cd_levels(cdt("b", 5.0 * v ** 1.5))[1] is False
-    row = figures.cd_levels_row(lin, lambda b: "n/a" if b is None else ("yes" if b else "**no**"))
-    assert row.startswith("| C_d levels above Fr ~ 10 |") and row.count(" | ") == 2 and "**no**" in row
+    lin = lin.assign(F_d=100.0 * v, F_d_se=1.0)
+    row = claims.cd_levels_row(lin)
+    assert row.startswith("| C_d levels above Fr ~ 10 |") and row.count(" | ") == 2 and "| **no** (" in row
 
 
 def test_window_average_ignores_startup_peak():
@@ -229,7 +230,9 @@ def test_a_climbing_run_is_flagged_not_averaged_silently(tmp_path):
     assert list(zip(flagged["shape"], flagged["v"])) == [("sphere", 0.1)]
     assert flagged.trend_rel.iloc[0] == pytest.approx(1.2 / 2.4, rel=0.05)
     assert figures.main(["--config", str(cfg_path), "--results", str(R)]) == 0
-    assert "not steady" in (R / "summary.md").read_text() and "sphere v=0.1 (+50%)" in (R / "summary.md").read_text()
+    text = (R / "summary.md").read_text()
+    assert "Steady window: 17 of 18 points steady" in text
+    assert "Left out of the fits and verdicts as not steady" in text and "sphere 0.1 m/s (+50%)" in text
 
 
 def test_figure3_draws_every_point_and_the_fits_where_figure4_says(tmp_path, monkeypatch):
@@ -321,24 +324,3 @@ def test_one_style_per_shape_in_every_figure():
     assert [s["label"] for s in styles] == ["sphere", "D_f 2.6, R_r 0.1", "D_f 2.6, R_r 0.2", "D_f 2.2, R_r 0.2"]
     assert shape_style("df2.6_rr0.2_s1", list(reversed(names))) == styles[2]
     assert shape_style("df2.6_rr0.2_s1", ["sphere", "df2.6_rr0.2_s1"]) == styles[2]   # whatever else is drawn
-
-
-def test_the_roughness_against_the_fractal_dimension_on_a_known_grid():
-    """The abstract's claim (alpha2 more R_r's than D_f's), on a 2 x 2 grid of known prefactors:
-    the spans' mean differences and their sigmas by hand; a grid where D_f dominates says no, one
-    without a second D_f says n/a."""
-    yn = lambda b: "yes" if b else "**no**"
-    grid = [(2.2, 0.1, 1.0), (2.2, 0.2, 2.0), (2.6, 0.1, 1.1), (2.6, 0.2, 2.3)]
-    ftab = pd.DataFrame([{"shape": "sphere", "D_f": np.nan, "R_r": 0.0, "alpha2": 0.8, "alpha2_sigma": 0.05}] +
-                        [{"shape": f"df{d}_rr{r}_s1", "D_f": d, "R_r": r, "alpha2": a, "alpha2_sigma": 0.05} for d, r, a in grid])
-    d_rr, s_rr, d_df, s_df, rr_span, df_span = figures.span_effects(ftab)
-    assert d_rr == pytest.approx(((2.0 - 1.0) + (2.3 - 1.1)) / 2) and d_df == pytest.approx(((1.1 - 1.0) + (2.3 - 2.0)) / 2)
-    assert s_rr == pytest.approx(math.sqrt(4 * 0.05 ** 2) / 2) and s_df == pytest.approx(s_rr)
-    assert rr_span == (0.1, 0.2) and df_span == (2.2, 2.6)
-    assert figures.rr_over_df_row(ftab, yn).endswith("| yes |")
-    swapped = ftab.assign(alpha2=[0.8, 1.0, 1.1, 2.0, 2.3])    # D_f now the larger step
-    assert figures.rr_over_df_row(swapped, yn).endswith("| **no** |")
-    close = ftab.assign(alpha2_sigma=1.0)                      # the same numbers, too uncertain to tell
-    assert figures.rr_over_df_row(close, yn).endswith("| unresolved |")
-    one_df = ftab[ftab["D_f"] != 2.2]
-    assert figures.rr_over_df_row(one_df, yn).endswith("| n/a |")

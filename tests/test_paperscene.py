@@ -36,23 +36,22 @@ def test_an_exact_eq3_above_1_m_s_is_judged_quadratic(tmp_path):
     cfg, t = paperscene.load_study(_study(tmp_path, "quad", F))
     a, s, r2 = paperscene.eq3(t)
     assert a == pytest.approx(a2, rel=1e-9) and r2 == pytest.approx(1.0)
-    assert [e[2] for e in paperscene.exponents(t)] == pytest.approx([2.0, 2.0])
     # the drag's own exponent, F_0 left in: below 2 by F_0's share
     want = [math.log(F[b] / F[a]) / math.log(b / a) for a, b in ((1.0, 3.0), (3.0, 5.0), (5.0, 10.0))]
     assert [e[2] for e in paperscene.raw_exponents(t)] == pytest.approx(want)
     text, _ = paperscene.summary(cfg, t, ["quad"])
-    assert "| yes (1.6-2.4) |" in text
+    assert "sphere 3-5 m/s: 2.00 ± " in text and "sphere 5-10 m/s: 2.00 ± " in text and "| yes (every exponent within 1.6-2.4" in text
     assert "sphere " + ", ".join(f"{a:g}-{b:g} m/s {e:.2f}" for a, b, e in zip((1, 3, 5), (3, 5, 10), want)) + "." in text
-    assert "no point below 1 m/s" in text and "is not run in this scene yet" in text
+    assert "no point below 1 m/s" in text and "no common steady velocity" in text
 
 
 def test_a_linear_law_is_not_quadratic(tmp_path):
     # F - F_0 = 200 (v - 1): the exponent between v1 and v2 is ln((v2 - 1) / (v1 - 1)) / ln(v2 / v1)
     cfg, t = paperscene.load_study(_study(tmp_path, "lin", {v: 500.0 + 200.0 * (v - 1) for v in (1.0, 3.0, 5.0, 10.0)}))
     want = [math.log(4 / 2) / math.log(5 / 3), math.log(9 / 4) / math.log(10 / 5)]
-    assert [e[2] for e in paperscene.exponents(t)] == pytest.approx(want)
     text, _ = paperscene.summary(cfg, t, ["lin"])
-    assert "| **no** (1.6-2.4) |" in text
+    assert f"sphere 3-5 m/s: {want[0]:.2f}" in text and f"sphere 5-10 m/s: {want[1]:.2f}" in text
+    assert "| **no** (every exponent within 1.6-2.4" in text
 
 
 def test_the_shape_effect_is_judged_in_combined_se(tmp_path, monkeypatch):
@@ -65,7 +64,7 @@ def test_the_shape_effect_is_judged_in_combined_se(tmp_path, monkeypatch):
     assert ts.A_p.iloc[0] == pytest.approx(math.pi * cfg["derived"]["R_eq"] ** 2) and tr.A_p.iloc[0] == 4e-4
     text, _ = paperscene.summary(cfg, pd.concat([ts, tr]), ["s", "r"])
     # SEs are 1 % of F: 1 m/s +1 N over hypot(1, 1.01) = +0.7 SE, 3 m/s +100 N over 5 N = +20 SE
-    assert "1 m/s: +1 N (+0.7 SE), 3 m/s: +100 N (+20.0 SE) | **no** |" in text
+    assert "1 m/s: +1 N (+0.7 SE), 3 m/s: +100 N (+20.0 SE) | unresolved (" in text
 
 
 def test_a_rough_shape_without_its_area_is_refused(tmp_path, monkeypatch):
@@ -92,11 +91,10 @@ def test_a_shape_effect_on_fewer_velocities_says_so(tmp_path, monkeypatch):
     cfg, ts = paperscene.load_study(_study(tmp_path, "s", {1.0: 100.0, 3.0: 300.0, 10.0: 1000.0}))
     _, tr = paperscene.load_study(_study(tmp_path, "r", {10.0: 2000.0}, shape="df2.6_rr0.2_s1"))
     text, _ = paperscene.summary(cfg, pd.concat([ts, tr]), ["s", "r"])
-    assert ("10 m/s: +1e+03 N (+44.7 SE) | not judged yet: resolved at the 1 of 3 velocities run "
-            "(not yet run: 1, 3 m/s) |") in text
+    assert "10 m/s: +1e+03 N (+44.7 SE); run for one of the two only: 1, 3 m/s | unresolved (" in text
     _, tr = paperscene.load_study(_study(tmp_path, "r2", {10.0: 1001.0}, shape="df2.6_rr0.2_s1"))
     text, _ = paperscene.summary(cfg, pd.concat([ts, tr]), ["s", "r2"])
-    assert "10 m/s: +1 N (+0.1 SE) | **no** |" in text
+    assert "10 m/s: +1 N (+0.1 SE); run for one of the two only: 1, 3 m/s | unresolved (" in text
 
 
 def test_two_realisations_give_their_spread_and_the_box_over_both(tmp_path):

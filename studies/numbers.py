@@ -1,0 +1,179 @@
+"""The README's numbers about kept results, written from the kept files (nothing typed by hand).
+
+    python -m studies.numbers            # rewrite the README's generated blocks in place
+    python -m studies.numbers --check    # exit 1, naming each block, when the README's differ
+
+A generated block sits between `<!-- numbers:NAME -->` and `<!-- /numbers:NAME -->`; everything
+between is replaced. The blocks read the kept sweeps' summary.md (written from their runs by
+`make claims`), the paper box's paperscene.csv, the tie's compare.csv and the kept studies' CSVs.
+"""
+import argparse
+import math
+import os
+import re
+import sys
+
+import pandas as pd
+
+from analysis.claims import CLAIMS
+from dragcore.files import write_text_atomic
+from studies import paperscene, scenes
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+REF = os.path.join(ROOT, "reference")
+README = os.path.join(ROOT, "README.md")
+
+SHORT = {"transition": "a transition near 1 m/s", "r2": "R² > 0.98", "alpha1": "α1 rising with R_r",
+         "alpha2": "α2 rising with R_r", "rr_over_df": "α2 more R_r's than D_f's",
+         "shape": "the shape effect resolved at every velocity", "quad": "quadratic above 1 m/s",
+         "cd_falls": "C_d falling at low Fr", "cd_levels": "C_d levelling above Fr 10",
+         "inertial": "a larger shape effect when inertial"}
+BY_TEXT = {text: SHORT[key] for key, text in CLAIMS.items()}
+WORDS = [("yes", "holds"), ("no", "does not hold"), ("unresolved", "unresolved"), ("n/a", "not judged (too few steady points)")]
+
+# the scenes whose verdicts the README lists: (label, kept folder, what the scene is)
+SCENES = [("quick-held", "quick-held_figure3", "the bed held at 1 kPa by a lid, 20 × 14 × 20 d_p, 5 shapes"),
+          ("quick-r2", "quick-r2_figure3", "the paper's fixed layers, 20 × 14 × 20 d_p, 3 shapes"),
+          ("paper box", "paperscene", "the paper's box and fixed layers in LIGGGHTS, the sphere and D_f 2.6, R_r 0.2")]
+
+
+def word(verdict):
+    v = verdict.replace("*", "").strip().lower()
+    for w, _ in WORDS:
+        if v.startswith(w):
+            return w
+    return "n/a"
+
+
+def steady_count(folder):
+    text = open(os.path.join(folder, "summary.md"), encoding="utf-8").read()
+    m = re.search(r"Steady window: (\d+) of (\d+) points steady", text)
+    if m:
+        return int(m.group(1)), int(m.group(2))
+    t = pd.read_csv(os.path.join(folder, "paperscene.csv"))
+    return int(t["steady"].astype(bool).sum()), len(t)
+
+
+def verdicts_block():
+    L = []
+    for label, name, what in SCENES:
+        folder = os.path.join(REF, name)
+        rows = scenes.read_claims(folder)
+        n_ok, n = steady_count(folder)
+        parts = []
+        for w, say in WORDS:
+            got = [BY_TEXT.get(c, c) for c, _, v in rows if word(v) == w]
+            if got:
+                parts.append(f"{say}: {', '.join(got)}")
+        L.append(f"- **{label}** ({what}; {n_ok} of {n} points steady, the rest left out): " + "; ".join(parts) + ".")
+    return "\n".join(L)
+
+
+def fmt_n(x):
+    return f"{x:,.0f}" if abs(x) >= 100 else f"{x:.3g}"
+
+
+def fmt_se(x):
+    """Two significant figures, without an exponent."""
+    r = float(f"{x:.2g}")
+    return f"{r:,.0f}" if r >= 10 else f"{r:g}"
+
+
+def label(shape):
+    m = re.match(r"df([\d.]+)_rr([\d.]+)", shape)
+    return f"D_f {m.group(1)}, R_r {m.group(2)}" if m else shape
+
+
+def paperbox_block():
+    t = pd.read_csv(os.path.join(REF, "paperscene", "paperscene.csv"))
+    L = []
+    for shape, g in t.groupby("shape", sort=False):
+        g = g.sort_values("v")
+        pts = ", ".join(f"{fmt_n(r.F_d)} ± {fmt_se(r.F_d_se)} N at {r.v:g} m/s" + ("" if r.steady else " (not steady)")
+                        for r in g.itertuples())
+        L.append(f"the {label(shape)}: {pts}")
+    sp = t[t["shape"] == "sphere"].set_index("v")
+    ro = t[t["shape"] != "sphere"].set_index("v")
+    common = sorted(set(sp.index) & set(ro.index))
+    ratio = []
+    for v in common:
+        r = ro.F_d[v] / sp.F_d[v]
+        se = r * math.hypot(ro.F_d_se[v] / ro.F_d[v], sp.F_d_se[v] / sp.F_d[v])
+        z = (ro.F_d[v] - sp.F_d[v]) / math.hypot(ro.F_d_se[v], sp.F_d_se[v])
+        ratio.append(f"{r:.2f} ± {se:.2f}× at {v:g} m/s ({z:.1f} combined SE)")
+    raw = [e for _, g in t.groupby("shape", sort=False) for *_, e in paperscene.raw_exponents(g)]
+    fits = [(s, f) for s, g in t.groupby("shape", sort=False) for f in [paperscene.eq3(g)] if f]
+    top, bot = t["F_top_over_pA"].dropna(), t["F_bottom_over_pA"].dropna()
+    n_ok = int(t["steady"].astype(bool).sum())
+    tie = pd.read_csv(os.path.join(REF, "paper_tie", "compare.csv")).iloc[0]
+    txt = ("Mean drag (± SE over realisations, or one run's block SE where there is one): " + "; ".join(L) + ". "
+           f"The rough shape over the sphere: {', '.join(ratio)}. "
+           f"{n_ok} of {len(t)} points pass the steadiness test; the others fall through their windows. "
+           f"The drag grows as v^{min(raw):.2f} to v^{max(raw):.2f} between neighbouring velocities, not as v²; "
+           "Eq. 3 through every point (F_0 the 1 m/s point): " + ", ".join(f"{label(s)} R² = {f[2]:.3f}" for s, f in fits) + ". "
+           f"The fixed top layer carries {top.min():,.0f}–{top.max():,.0f} × the 1 kPa load p Lx Ly, the bottom layer "
+           f"{bot.min():,.0f}–{bot.max():,.0f} ×. YADE in the same box (the sphere at {tie.v:g} m/s, the same bed, start and law "
+           f"as a LIGGGHTS run): {tie.F_d_b:,.0f} ± {tie.se_b:,.0f} N against LIGGGHTS' {tie.F_d_a:,.0f} ± {tie.se_a:,.0f} N, "
+           f"{100 * tie.change:+.1f} ± {100 * tie.change_se:.1f} %.")
+    return txt
+
+
+def rng(vals, fmt):
+    vals = list(vals)
+    return f"{fmt(min(vals))}–{fmt(max(vals))}"
+
+
+def scene_block():
+    f = pd.read_csv(os.path.join(REF, "fields_quick", "fields.csv"))
+    held = []
+    for name in ("quick-held", "quick-pistons", "quick-layer"):
+        s = pd.read_csv(os.path.join(REF, f"convergence_{name}", "summary.csv"))
+        held.append(s[s["variant"] == "base"].set_index("velocity"))
+    at = {v: [h.F_d[v] for h in held if v in h.index] for v in (1.0, 3.0)}
+    return (f"With the fixed layers of quick the top layer carries {rng(f.F_top_over_pA, lambda x: f'{x:.0f}')} × the "
+            f"1 kPa load and {rng(100 * f.drag_long, lambda x: f'{x:.0f}')} % of the drag comes from enduring contacts "
+            f"(the sphere and D_f 2.6, R_r 0.2 at {', '.join(f'{v:g}' for v in sorted(set(f.v)))} m/s, reference/fields_quick/). "
+            f"Held at 1 kPa by a lid, by pistons or by a granular layer, the sphere reads "
+            f"{rng(at[1.0], lambda x: f'{x:.1f}')} N at 1 m/s and {rng(at[3.0], lambda x: f'{x:.1f}')} N at 3 m/s "
+            "(four realisations each, reference/convergence_quick-held, -pistons, -layer).")
+
+
+BLOCKS = {"verdicts": verdicts_block, "paperbox": paperbox_block, "scene": scene_block}
+
+
+def render(text):
+    """text with every generated block rewritten; (new text, names of the blocks that changed)."""
+    changed = []
+    for name, make in BLOCKS.items():
+        pat = re.compile(rf"(<!-- numbers:{name} -->\n)(.*?)(<!-- /numbers:{name} -->)", re.S)
+        m = pat.search(text)
+        if m is None:
+            sys.exit(f"error: README.md has no block <!-- numbers:{name} --> ... <!-- /numbers:{name} -->")
+        body = make() + "\n"
+        if m.group(2) != body:
+            changed.append(name)
+        text = text[:m.start(2)] + body + text[m.end(2):]
+    return text, changed
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--check", action="store_true", help="exit 1 when a block differs from what the kept data gives")
+    ap.add_argument("--readme", default=README)
+    a = ap.parse_args(argv)
+    old = open(a.readme, encoding="utf-8").read()
+    new, changed = render(old)
+    if a.check:
+        if changed:
+            print(f"error: {a.readme}: stale generated blocks {', '.join(changed)} (make numbers rewrites them)", file=sys.stderr)
+            return 1
+        print(f"[numbers] {a.readme}: every generated block is what the kept data gives")
+        return 0
+    if changed:
+        write_text_atomic(a.readme, new)
+    print(f"[numbers] {a.readme}: {len(changed)} block(s) rewritten: {', '.join(changed) or 'none'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,57 @@
+"""Every number the README quotes about kept results is what the kept files give: the kept sweeps'
+claims tables are what their kept runs give under the current rules (kept.claims), and the README's
+generated blocks are what studies.numbers writes from them. A stale number fails here."""
+import os
+import shutil
+
+import pytest
+
+from kept import claims as kept_claims
+from studies import numbers, paperscene
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+REF = os.path.join(ROOT, "reference")
+
+# each kept sweep and the kept sweeps it seeded runs from (the Makefile's `claims` target)
+SWEEPS = [("quick_figure3", []), ("quick-r2_figure3", ["quick_figure3"]), ("quick-held_figure3", [])]
+
+
+@pytest.mark.parametrize("name,also", SWEEPS, ids=[s for s, _ in SWEEPS])
+def test_a_kept_sweeps_claims_table_is_what_its_runs_give(tmp_path, monkeypatch, name, also):
+    monkeypatch.setenv("INTRUDER_RESULTS", str(tmp_path / "results"))     # nothing from a checkout's results/
+    src = os.path.join(REF, name)
+    copy = tmp_path / name
+    (copy / "runs").mkdir(parents=True)
+    shutil.copyfile(os.path.join(src, "config.json"), copy / "config.json")
+    kept_claims.rewrite(str(copy), [src] + [os.path.join(REF, a) for a in also])
+    kept = open(os.path.join(src, "summary.md"), encoding="utf-8").read()
+    assert (copy / "summary.md").read_text(encoding="utf-8") == kept, f"reference/{name}/summary.md is stale: make claims"
+
+
+def test_the_paper_boxs_claims_table_is_what_its_studies_give(tmp_path, monkeypatch):
+    # the rough shape's A_p from the sidecar kept with its study, nothing from a checkout's results/
+    monkeypatch.setenv("INTRUDER_RESULTS", str(tmp_path / "results"))
+    studies = [os.path.join(REF, s) for s in ("paper_sphere_norolldamp", "paper_df2.6_rr0.2_norolldamp")]
+    paperscene.main([a for s in studies for a in ("--study", s)] + ["--out", str(tmp_path / "ps")])
+    for f in ("summary.md", "paperscene.csv"):
+        kept = open(os.path.join(REF, "paperscene", f), encoding="utf-8").read()
+        assert (tmp_path / "ps" / f).read_text(encoding="utf-8") == kept, f"reference/paperscene/{f} is stale: make claims"
+
+
+def test_the_readmes_generated_blocks_are_what_the_kept_files_give():
+    text = open(numbers.README, encoding="utf-8").read()
+    new, changed = numbers.render(text)
+    assert changed == [], f"README.md blocks {changed} are stale: make numbers"
+    for name in numbers.BLOCKS:
+        assert f"<!-- numbers:{name} -->" in text
+
+
+def test_a_changed_number_in_a_block_is_caught(tmp_path):
+    text = open(numbers.README, encoding="utf-8").read()
+    a = text.index("<!-- numbers:paperbox -->")
+    i = a + text[a:].index(" N at 3 m/s") - 1                         # the last digit of the sphere's 3 m/s drag
+    bad = text[:i] + str((int(text[i]) + 1) % 10) + text[i + 1:]
+    p = tmp_path / "README.md"
+    p.write_text(bad, encoding="utf-8")
+    assert numbers.main(["--check", "--readme", str(p)]) == 1
+    assert numbers.render(bad)[1] == ["paperbox"]
