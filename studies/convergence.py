@@ -4,7 +4,8 @@
                                    [--jobs N] [--variants A B ...] [--report-only] [--keep]
 
 The study file lists variants of the base profile (overrides of config keys, validated as a
-profile is, and optionally the bed tiled in x and y). For each variant: its bed (compressed under
+profile is, and optionally the bed tiled in x and y, or `bed_of: <variant>`: run on that
+variant's bed, so that a drag-stage knob is paired with it run by run). For each variant: its bed (compressed under
 its own config; shared by variants whose bed keys agree; tiled from that bed when asked), then
 one run per velocity and realisation (the bed shifted periodically), the sphere as one YADE
 sphere body. Every bed and run is a file kept under results/<p>/convergence/ and skipped when
@@ -61,14 +62,20 @@ def load_study(path):
     s = studyfile.load(path, SCHEMA, required=("velocities", "realisations.shifts_x_dp", "realisations.shifts_y_dp", "variants"),
                        free=("variants", "references"))
     if not isinstance(s["variants"], list) or not all(isinstance(v, dict) for v in s["variants"]):
-        studyfile.refuse(path, "variants: expected a list of {name, knob, value, overrides, tiles}")
+        studyfile.refuse(path, "variants: expected a list of {name, knob, value, overrides, tiles, bed_of}")
     names = [v.get("name") for v in s["variants"]]
     if len(set(names)) != len(names) or None in names:
         studyfile.refuse(path, f"every variant needs a unique name (got {names})")
     for var in s["variants"]:
-        unknown = set(var) - {"name", "knob", "value", "overrides", "tiles"}
+        unknown = set(var) - {"name", "knob", "value", "overrides", "tiles", "bed_of"}
         if unknown:
-            studyfile.refuse(path, f"variant {var['name']}: unknown key {sorted(unknown)[0]!r} (allowed: name, knob, value, overrides, tiles)")
+            studyfile.refuse(path, f"variant {var['name']}: unknown key {sorted(unknown)[0]!r} (allowed: name, knob, value, overrides, tiles, bed_of)")
+        if var.get("bed_of") is not None:
+            other = [v for v in s["variants"] if v.get("name") == var["bed_of"]]
+            if not other or var["bed_of"] == var["name"] or other[0].get("bed_of") or var.get("tiles"):
+                studyfile.refuse(path, f"variant {var['name']}: bed_of = {var['bed_of']!r}: allowed: the name of another "
+                                       f"variant of this study that has its own bed ({', '.join(n for n in names if n != var['name'])}), "
+                                       "and no tiles beside it")
         if var.get("tiles") is not None:
             studyfile.check(path, f"variant {var['name']}: tiles", var["tiles"], studyfile.TILES)
     return s
@@ -78,6 +85,9 @@ def write_text(path, text):
     os.makedirs(os.path.dirname(path), exist_ok=True)
     write_if_changed(path, text)
     return path
+
+
+BED_CONFIG = {}   # bed dir -> (config, config path) of a variant that owns it: what builds it
 
 
 def prepare(profile, study, base, beds_root):
@@ -96,7 +106,14 @@ def prepare(profile, study, base, beds_root):
             nx, ny = var["tiles"]
             bed = os.path.join(beds_root, bed_key(cfg), f"tiled_{nx}x{ny}", "bed.txt")   # never beside `make bed`'s
         out.append((var, cfg, cfgp, bdir, bed))
-    return out
+    # bed_of: the variant runs on another variant's bed (a drag-stage knob such as the stiffness,
+    # paired run by run against it: the packing's spread cancels)
+    own = {var["name"]: (bdir, bed) for var, _, _, bdir, bed in out}
+    for var, cfg, cfgp, bdir, bed in out:
+        if not var.get("bed_of"):
+            BED_CONFIG.setdefault(bdir, (cfg, cfgp))
+    return [(var, cfg, cfgp, *own[var["bed_of"]]) if var.get("bed_of") else (var, cfg, cfgp, bdir, bed)
+            for var, cfg, cfgp, bdir, bed in out]
 
 
 def variant_runs(prepared, study):
@@ -117,6 +134,7 @@ def build_beds(prepared, jobs):
     """Each distinct bed once (a kept bed of its key copied, else bed.py under that config), then the tiled ones."""
     todo = {}
     for var, cfg, cfgp, bdir, bed in prepared:
+        cfg, cfgp = BED_CONFIG.get(bdir, (cfg, cfgp))      # a bed_of variant's bed is built under its owner's config
         if not os.path.isfile(os.path.join(bdir, "bed.txt")) and copy_kept_bed(cfg, bdir, os.path.join(KEPT, "beds")):
             print(f"[convergence] bed of {var['name']} copied from reference/beds/{bed_key(cfg)} (kept, not built)")
         if not os.path.isfile(os.path.join(bdir, "bed.txt")):
@@ -164,7 +182,7 @@ def seed_from_kept(prepared, study, base, src):
             m = json.load(fh)
         with open(os.path.join(kept, "variant.json")) as fh:
             kv = json.load(fh)
-        same = (kv.get("tiles") == var.get("tiles") and m.get("contact") == "sphere"
+        same = (kv.get("tiles") == var.get("tiles") and kv.get("bed_of") == var.get("bed_of") and m.get("contact") == "sphere"
                 and float(m.get("velocity", -1)) == float(v) and float(m.get("shift_dp", -1)) == float(sx)
                 and float(m.get("shift_y_dp", -1)) == float(sy)
                 and same_run_config(m.get("config") or {}, cfg, stage="runs"))
@@ -651,6 +669,8 @@ def main(argv=None):
     ap.add_argument("--out")
     ap.add_argument("--keep", action="store_true", help="copy the report and the finished runs into reference/convergence_<P>/ (tracked)")
     ap.add_argument("--keep-dir", help="the kept study (default reference/convergence_<P>/): read before running, written by --keep")
+    ap.add_argument("--seed-from", action="append", default=[],
+                    help="another kept study whose runs of the same variant name and config are copied in too (may be given again)")
     a = ap.parse_args(argv)
     study = load_study(a.study)
     if a.variants:
@@ -672,7 +692,8 @@ def main(argv=None):
     if not a.report_only and not os.path.isfile(stl):
         sys.exit(f"error: {stl} does not exist (make shapes PROFILE={a.profile})")
     kept = a.keep_dir or os.path.join(KEPT, f"convergence_{a.profile}")
-    seed_from_kept(prepared, study, base, kept)
+    for src in [kept] + a.seed_from:
+        seed_from_kept(prepared, study, base, src)
     failed = 0
     if not a.report_only:
         failed += build_beds(pending(selected, study, base), a.jobs)

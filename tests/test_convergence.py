@@ -315,3 +315,30 @@ def test_each_knobs_verdict_says_within_moves_or_unresolved():
     assert "- c (k: x): not decided: error bars wider than the target;" in text
     assert "- d (k: x): not decided: error bars wider than the target or one realisation;" in text
     assert "- base" not in text
+
+
+def test_a_variant_on_another_variants_bed_is_paired_with_it(tmp_path):
+    """bed_of: a drag-stage knob (the stiffness) run on the base's own bed, so its change is paired
+    run by run; the bed is built under its owner's config; a bad bed_of is refused by name."""
+    from studies import convergence as c
+    text = KEEP_STUDY.replace("tile2x1, knob: footprint, value: \"2x1 tiles\", tiles: [2, 1]",
+                              "E1e9, knob: stiffness, value: \"1e9\", bed_of: base")
+    (tmp_path / "study.yaml").write_text(text.replace("bed_of: base, overrides: {bed.seed: 91}",
+                                                      "bed_of: base, overrides: {bed.seed: 91, material.young: 1.0e+9}"))
+    study = c.load_study(str(tmp_path / "study.yaml"))
+    prep = c.prepare("ci", study, str(tmp_path / "A"), str(tmp_path / "beds"))
+    by = {var["name"]: (cfg, bdir, bed) for var, cfg, _, bdir, bed in prep}
+    assert by["E1e9"][1:] == by["base"][1:] and c.bed_key(by["E1e9"][0]) != c.bed_key(by["base"][0])   # its own key differs
+    assert by["E1e9"][0]["material"]["young"] == 1e9
+    assert c.BED_CONFIG[by["base"][1]][0]["material"]["young"] == by["base"][0]["material"]["young"]
+    fake_bed(by["base"][1], 0.5959)
+    for name, F in (("base", 100.0), ("E1e9", 110.0)):
+        for sx in (0.0, 7.0):
+            fake_run(c.run_dir(str(tmp_path / "A"), name, 1.0, sx, 0.0), by[name][0], 1.0, sx, F + sx)
+    s = c.summarise(c.collect(prep, study, str(tmp_path / "A"))).set_index(["variant", "velocity"])
+    assert s.loc[("E1e9", 1.0), "pairs"] == 2
+    for bad, why in (("bed_of: base", "bed_of: nobody"), ("bed_of: base", "bed_of: E1e9")):
+        (tmp_path / "bad.yaml").write_text(text.replace(bad, why))
+        with pytest.raises(SystemExit) as e:
+            c.load_study(str(tmp_path / "bad.yaml"))
+        assert "bed_of" in str(e.value) and "allowed: the name of another variant" in str(e.value)
