@@ -86,6 +86,9 @@ endif
 STLS      := $(SHAPES:%=$(R)/shapes/%.stl)
 RUN_METAS := $(RUNS:%=$(R)/runs/%/meta.json)
 BED       := $(R)/bed/bed.txt
+# the bed the runs drive through: the built one, or it tiled as drag.tiles asks (read when a recipe runs)
+TILED      = $(shell $(PY) -c "import json;t=json.load(open('$(CONFIG)'))['drag']['tiles'];print('' if t==[1,1] else 'tiled_%dx%d' % tuple(t))")
+DRAG_BED   = $(if $(TILED),$(R)/bed/$(TILED)/bed.txt,$(BED))
 THREADS    = $(shell $(PY) -c "import json;print(json.load(open('$(CONFIG)'))['drag']['threads'])")
 # the bed is built once, before any run: give it every core unless told otherwise
 BED_THREADS ?= $(shell nproc)
@@ -125,13 +128,15 @@ _runs: $(RUN_METAS)
 # STLS is expanded with the venv present): with them still pending, make -j started the runs in
 # the order their inputs finished, not in run_list's (measured on a fresh clone: it started the 0.3 m/s
 # runs first), and the slowest-first order is what keeps the last minutes from running on one core.
-_inputs: $(BED) $(STLS)
+_inputs: $(DRAG_BED) $(STLS)
+$(R)/bed/tiled_%/bed.txt: $(BED) dragcore/bedfile.py analysis/tilebed.py
+	$(PY) -m analysis.tilebed $(BED) $@ $(subst x, ,$*)
 # each run depends on its own shape's STL (the stem's first component), through secondary expansion
 .SECONDEXPANSION:
-$(R)/runs/%/meta.json: $(BED) $(R)/config.runs.json dragcore/steady.py yade_scripts/drag.py yade_scripts/common.py \
+$(R)/runs/%/meta.json: $$(DRAG_BED) $(R)/config.runs.json dragcore/steady.py yade_scripts/drag.py yade_scripts/common.py \
                        yade_scripts/contacts.py dragcore/intruder_contact.py dragcore/surface_kernel.c dragcore/surface_kernel.py \
                        $$(R)/shapes/$$(firstword $$(subst /, ,$$*)).stl
-	$(RUN_PREFIX) $(YADE_BATCH) -j$(THREADS) yade_scripts/drag.py $(CONFIG) $(BED) $(R)/shapes/$(word 1,$(subst /, ,$*)).stl \
+	$(RUN_PREFIX) $(YADE_BATCH) -j$(THREADS) yade_scripts/drag.py $(CONFIG) $(DRAG_BED) $(R)/shapes/$(word 1,$(subst /, ,$*)).stl \
 	  $(patsubst v%,%,$(word 2,$(subst /, ,$*))) $(R)/runs/$* \
 	  --shift-dp $(patsubst x%,%,$(word 1,$(subst _, ,$(word 3,$(subst /, ,$*))))) \
 	  --shift-y-dp $(patsubst y%,%,$(word 2,$(subst _, ,$(word 3,$(subst /, ,$*)))))

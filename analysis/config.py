@@ -78,6 +78,7 @@ SCHEMA = {
     "drag.law": ("str:cohfrict|mindlin", None, None, "contact law of bed and intruder (docs/contact-law.md)"),
     "drag.intruder_contact": ("str:single|facets", None, None, "intruder contact"),
     "drag.travel_D": ("float", POS, 100.0, "travel in D"),
+    "drag.tiles": ("ints2", 1, 10, "the drag's bed: the built periodic bed repeated nx x ny in x and y"),
     "drag.window_D": ("floats2", 0.0, 100.0, "steady window [start, end] in D"),
     "drag.record_interval_D": ("float", POS, 1.0, "force.csv interval in D"),
     "drag.threads": ("int", 1, 1024, "YADE threads per run"),
@@ -201,8 +202,43 @@ def load_raw(name, config_dir=None, _seen=()):
     return data
 
 
+# The knobs a profile may set per velocity band (by_velocity): the drag stage's stiffness, time
+# step and travel, chosen by measurement (docs/pressure-held.md); the bed is the profile's.
+BAND_KEYS = ("material.young", "drag.dt_fraction", "drag.travel_D", "drag.window_D")
+
+
+def check_bands(bands):
+    """by_velocity: [{from_v: v > 0, overrides: {key: value}}], from_v strictly ascending, keys of BAND_KEYS."""
+    if not isinstance(bands, list):
+        raise ConfigError(f"by_velocity = {bands!r}: expected a list of {{from_v, overrides}}")
+    last = 0.0
+    for i, b in enumerate(bands):
+        if not isinstance(b, dict) or set(b) != {"from_v", "overrides"}:
+            raise ConfigError(f"by_velocity[{i}] = {b!r}: expected exactly the keys from_v and overrides")
+        _check_number(f"by_velocity[{i}].from_v", b["from_v"], POS, 100.0, "the band's lowest velocity (m/s)")
+        if b["from_v"] <= last:
+            raise ConfigError(f"by_velocity[{i}].from_v = {b['from_v']!r}: the bands' from_v must rise strictly (previous {last:g})")
+        last = b["from_v"]
+        if not isinstance(b["overrides"], dict) or not b["overrides"]:
+            raise ConfigError(f"by_velocity[{i}].overrides = {b['overrides']!r}: expected a mapping of one or more of {', '.join(BAND_KEYS)}")
+        for key in b["overrides"]:
+            if key not in BAND_KEYS:
+                raise ConfigError(f"by_velocity[{i}].overrides: {key!r} is not a per-velocity knob (allowed: {', '.join(BAND_KEYS)})")
+
+
 def validate(cfg):
     """Check types, ranges and cross-key rules; raise ConfigError on the first problem."""
+    cfg = dict(cfg)
+    bands = cfg.pop("by_velocity", None)
+    if bands is not None:
+        check_bands(bands)
+    out = _validate(cfg)
+    if bands is not None:
+        out["by_velocity"] = bands
+    return out
+
+
+def _validate(cfg):
     flat = _flatten(cfg)
     for key, v in flat.items():
         if key not in SCHEMA:
@@ -344,7 +380,7 @@ def run_list(cfg):
 
 # Keys added after runs were kept in reference/, each with the value that reproduces what the code
 # did before it existed: a kept run whose config lacks the key is the same run as one at that value.
-ADDED_KEYS = {"drag.ramp_D": 0.0, "drag.lid_mass": 1.0, "drag.start_dz_dp": 0.0}
+ADDED_KEYS = {"drag.ramp_D": 0.0, "drag.lid_mass": 1.0, "drag.start_dz_dp": 0.0, "drag.tiles": [1, 1]}
 
 
 def same_run_config(kept, cfg, stage=None):
@@ -366,9 +402,12 @@ def same_run_config(kept, cfg, stage=None):
         return False
 
 
-def resolve(name, config_dir=None, overrides=None):
+def resolve(name, config_dir=None, overrides=None, _bands=True):
     """Effective config of profile `name`; `overrides` ({"drag.law": "mindlin", ...}, dotted keys)
-    are applied over the profile before validation, so a variant is checked like a profile."""
+    are applied over the profile before validation, so a variant is checked like a profile. A
+    profile's velocity bands (by_velocity) are resolved too, each into a complete config in
+    derived.bands (its overrides over the profile, then `overrides` over both: a caller's override
+    wins); dragcore.bands.for_velocity picks a run's."""
     raw = load_raw(name, config_dir)
     for key, v in (overrides or {}).items():
         if key not in SCHEMA:
@@ -378,9 +417,20 @@ def resolve(name, config_dir=None, overrides=None):
         for part in path:
             node = node.setdefault(part, {})
         node[last] = v
+    if not _bands:
+        raw.pop("by_velocity", None)
     cfg = validate(raw)
     cfg.pop("inherits", None)
     cfg["derived"] = derived(cfg)
+    if cfg.get("by_velocity"):
+        bands = []
+        for i, b in enumerate(cfg["by_velocity"]):
+            try:
+                c = resolve(name, config_dir, {**b["overrides"], **(overrides or {})}, _bands=False)
+            except ConfigError as e:
+                raise ConfigError(f"by_velocity[{i}] (from {b['from_v']:g} m/s): {e}") from None
+            bands.append({"from_v": b["from_v"], "config": c})
+        cfg["derived"]["bands"] = bands
     return cfg
 
 
@@ -392,7 +442,7 @@ STAGE_KEYS = {
     "runs": ["material", "gravity", "bed", "intruder.diameter_dp", "intruder.mesh_dp", "intruder.harmonic_degree",
              "drag.dt", "drag.dt_fraction", "drag.law", "drag.intruder_contact", "drag.travel_D", "drag.window_D",
              "drag.record_interval_D", "drag.settle_steps", "drag.ramp_D", "drag.settle_damping", "drag.skin_dp", "drag.verlet_dist_dp", "drag.boundary",
-             "drag.lid_mass", "drag.start_x_dp", "drag.start_dz_dp", "drag.vtk_at_D"],
+             "drag.lid_mass", "drag.start_x_dp", "drag.start_dz_dp", "drag.vtk_at_D", "drag.tiles"],
 }
 
 
@@ -403,6 +453,15 @@ def _pick(cfg, keys):
         for part in k.split("."):
             v = v[part]
         out[k] = v
+    return out
+
+
+def stage_stamp(cfg, stage):
+    """What a stage reads, as its stamp file holds it: its keys, and for the runs each velocity
+    band's (a band's change reruns the runs; the bed and the shapes are the profile's)."""
+    out = _pick(cfg, STAGE_KEYS[stage])
+    if stage == "runs" and cfg["derived"].get("bands"):
+        out["by_velocity"] = [{"from_v": b["from_v"], **_pick(b["config"], STAGE_KEYS[stage])} for b in cfg["derived"]["bands"]]
     return out
 
 
@@ -443,8 +502,8 @@ def main(argv=None):
         os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
         write_if_changed(a.out, json.dumps(cfg, indent=1, sort_keys=True))
         base = a.out[:-5] if a.out.endswith(".json") else a.out
-        for stage, keys in STAGE_KEYS.items():
-            write_if_changed(f"{base}.{stage}.json", json.dumps(_pick(cfg, keys), indent=1, sort_keys=True))
+        for stage in STAGE_KEYS:
+            write_if_changed(f"{base}.{stage}.json", json.dumps(stage_stamp(cfg, stage), indent=1, sort_keys=True))
     if a.what == "shapes":
         print(" ".join(cfg["derived"]["shapes"]))
     elif a.what == "velocities":

@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
+from dragcore.bands import for_velocity
 from dragcore.files import write_text_atomic
 from analysis.plotting import MARKERS, colour, label, save_figure
 
@@ -82,9 +83,9 @@ def fit_lines(ax, ftab, shapes, v_range, lw):
 
 def figure3(cfg, table, hist, missing, out_dir, ftab):
     D = cfg["derived"]["D"]
-    window = cfg["drag"]["window_D"]
     fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.8))
     vs_a = [v for v in (0.1, 1.0, 3.0) if v in cfg["drag"]["velocities"]]
+    windows = {tuple(for_velocity(cfg, v)["drag"]["window_D"]) for v in vs_a} or {tuple(cfg["drag"]["window_D"])}
     example = next((s for s, g in table.groupby("shape") if (g["D_f"].iloc[0], g["R_r"].iloc[0]) == EXAMPLE), None)
     styles = ["-", "--", ":"]
     rrs = sorted(table["R_r"].unique())
@@ -96,7 +97,8 @@ def figure3(cfg, table, hist, missing, out_dir, ftab):
                 continue
             a.plot(h["x"] / D, h["F_d"], styles[k % 3], color=c, lw=1,
                    label=f"{'sphere' if shape == 'sphere' else label(*EXAMPLE)}, {v:g} m/s")
-    a.axvspan(window[0], window[1], color="green", alpha=0.15, label="averaging window")
+    for i, window in enumerate(sorted(windows)):      # one per velocity band drawn
+        a.axvspan(window[0], window[1], color="green", alpha=0.15 / len(windows), label=None if i else "averaging window")
     a.set_xlabel("intruder displacement / D"); a.set_ylabel("F_d (N)"); a.set_title("(a) drag history")
     a.legend(fontsize=7)
     for shape, g in table.groupby("shape", sort=False):

@@ -11,6 +11,8 @@ import json
 import os
 import sys
 
+from dragcore.bands import for_velocity
+
 from .config import run_list
 
 
@@ -21,8 +23,8 @@ def remaining_seconds(cfg, done_meta, todo, jobs):
     if not rates:
         return None
     us_per_step = rates[len(rates) // 2]   # median over the finished runs (one bed: similar particle counts)
-    d = cfg["derived"]
-    steps = sum(d["travel"] / (r[1] * d["dt"]) + cfg["drag"]["settle_steps"] for r in todo)
+    steps = sum(for_velocity(cfg, r[1])["derived"]["travel"] / (r[1] * for_velocity(cfg, r[1])["derived"]["dt"])
+                + cfg["drag"]["settle_steps"] for r in todo)
     return 1e-6 * us_per_step * steps / max(1, min(jobs, len(todo)))
 
 

@@ -52,6 +52,7 @@ drag:
   law: cohfrict            # cohfrict: CohFrictMat rolling law, no dashpot | mindlin: Hertz-Mindlin with e (docs/contact-law.md)
   intruder_contact: single # single (one contact per sphere, true surface) | facets (raw YADE facets)
   travel_D: 3.0            # project choice: travel in units of D
+  tiles: [1, 1]            # project choice: the drag runs on the built bed itself ([nx, ny]: on it repeated nx x ny, a larger footprint of the same packing)
   window_D: [1.0, 3.0]     # project choice: steady-state window, displacement in units of D
   record_interval_D: 0.01  # project choice: averaging interval of force.csv rows, in D
   threads: 16              # YADE OpenMP threads per run

@@ -23,6 +23,7 @@ import os
 import sys
 
 from analysis.config import run_list, same_run_config
+from dragcore.bands import for_velocity
 from dragcore.files import write_text_atomic
 from kept import folder
 
@@ -47,7 +48,7 @@ def plan(cfg, results, src):
             continue
         with open(os.path.join(kept, "meta.json")) as fh:
             m = json.load(fh)
-        same = (same_run_config(m.get("config") or {}, cfg, stage="runs")
+        same = (same_run_config(m.get("config") or {}, for_velocity(cfg, v), stage="runs")
                 and m.get("shape", {}).get("name") == shape and float(m.get("velocity", -1)) == float(v)
                 and float(m.get("shift_dp", -1)) == float(sx) and float(m.get("shift_y_dp", -1)) == float(sy))
         out.append((rid, kept, m, None if same else "kept run of another config: rerun"))

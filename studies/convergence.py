@@ -38,6 +38,7 @@ from kept.bedseed import copy_kept_bed
 from studies import studyfile
 from studies.benchmark import machine
 from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root, same_run_config, shape_names
+from dragcore.bands import for_velocity
 from dragcore.files import write_if_changed, write_json_atomic, write_text_atomic
 from analysis.plotting import save_figure
 from studies.pool import ROOT, read_run, run_all
@@ -185,7 +186,7 @@ def seed_from_kept(prepared, study, base, src):
         same = (kv.get("tiles") == var.get("tiles") and kv.get("bed_of") == var.get("bed_of") and m.get("contact") == "sphere"
                 and float(m.get("velocity", -1)) == float(v) and float(m.get("shift_dp", -1)) == float(sx)
                 and float(m.get("shift_y_dp", -1)) == float(sy)
-                and same_run_config(m.get("config") or {}, cfg, stage="runs"))
+                and same_run_config(m.get("config") or {}, for_velocity(cfg, v), stage="runs"))
         if not same:
             other += 1
             print(f"[convergence] kept {os.path.relpath(kept, ROOT)} is of another config or variant: rerun")

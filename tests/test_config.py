@@ -129,3 +129,48 @@ def test_run_list_is_realisation_major_and_slowest_first():
     assert [r[2] for r in runs] == [0.0] * (3 * len(shapes)) + [10.0] * (3 * len(shapes))
     assert [r[1] for r in runs[:3 * len(shapes)]] == [0.1] * len(shapes) + [0.3] * len(shapes) + [1.0] * len(shapes)
     assert len({r[4] for r in runs}) == len(runs)
+
+
+def _profile(tmp_path, text):
+    (tmp_path / "paper.yaml").write_text(open(C.os.path.join(C.CONFIG_DIR, "paper.yaml")).read())
+    (tmp_path / "b.yaml").write_text("profile: b\ninherits: paper\n" + text)
+    return str(tmp_path)
+
+
+def test_a_velocity_band_gives_its_runs_their_own_stiffness_and_travel(tmp_path):
+    """by_velocity: each band resolved into a complete config (its dt from its E), picked by the
+    run's velocity; a caller's override wins over a band's; the runs' stamp carries the bands."""
+    from dragcore.bands import for_velocity
+    d = _profile(tmp_path, "by_velocity:\n  - {from_v: 2.0, overrides: {material.young: 1.0e+11, drag.dt: auto}}\n"
+                           "  - {from_v: 5.0, overrides: {drag.travel_D: 4.0, drag.window_D: [1.0, 4.0]}}\n"
+                           "drag: {dt: auto}\n")
+    with pytest.raises(C.ConfigError) as e:
+        C.resolve("b", d)
+    assert "by_velocity[0].overrides: 'drag.dt' is not a per-velocity knob" in str(e.value)
+    d = _profile(tmp_path, "by_velocity:\n  - {from_v: 2.0, overrides: {material.young: 1.0e+11}}\n"
+                           "  - {from_v: 5.0, overrides: {drag.travel_D: 4.0, drag.window_D: [1.0, 4.0]}}\n"
+                           "drag: {dt: auto}\n")
+    cfg = C.resolve("b", d)
+    slow, mid, fast = (for_velocity(cfg, v) for v in (1.0, 3.0, 7.0))
+    assert slow is cfg and mid["material"]["young"] == 1e11 and fast["material"]["young"] == 1e10
+    assert mid["derived"]["dt"] == pytest.approx(cfg["derived"]["dt"] / 10 ** 0.5)
+    assert fast["derived"]["travel"] == pytest.approx(4.0 * cfg["derived"]["D"]) and for_velocity(cfg, 2.0) is mid
+    assert "bands" not in mid["derived"] and "by_velocity" not in mid
+    assert C.bed_key(mid) != C.bed_key(cfg)          # the band's own key; the runs drive through the profile's bed
+    stamp = C.stage_stamp(cfg, "runs")
+    assert [b["from_v"] for b in stamp["by_velocity"]] == [2.0, 5.0] and stamp["by_velocity"][0]["material"]["young"] == 1e11
+    assert for_velocity(C.resolve("b", d, overrides={"material.young": 1e9}), 3.0)["material"]["young"] == 1e9
+
+
+@pytest.mark.parametrize("bands, words", [
+    ("[{from_v: 2.0, overrides: {material.young: 1.0e+11}}, {from_v: 1.0, overrides: {material.young: 1.0e+9}}]",
+     ["by_velocity[1].from_v = 1.0", "rise strictly"]),
+    ("[{from_v: -1.0, overrides: {material.young: 1.0e+11}}]", ["by_velocity[0].from_v", "-1.0", "> 0"]),
+    ("[{from_v: 2.0}]", ["by_velocity[0]", "from_v and overrides"]),
+    ("[{from_v: 2.0, overrides: {drag.window_D: [1.0, 5.0]}}]", ["by_velocity[0] (from 2 m/s)", "drag.window_D", "travel_D"]),
+])
+def test_a_bad_velocity_band_is_refused_by_name(tmp_path, bands, words):
+    with pytest.raises(C.ConfigError) as e:
+        C.resolve("b", _profile(tmp_path, f"by_velocity: {bands}\ndrag: {{dt: auto}}\n"))
+    for w in words:
+        assert w in str(e.value), (w, str(e.value))

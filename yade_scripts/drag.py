@@ -58,6 +58,7 @@ from yade import _utils, utils, wrapper
 from yade.minieigenHP import Vector3
 
 from dragcore import bedfile
+from dragcore.bands import for_velocity
 from dragcore.files import write_json_atomic
 from dragcore.intruder_contact import overlapping, read_ascii_stl
 from dragcore.progress import Progress
@@ -752,7 +753,7 @@ class DragRun:
 
 if __name__ == "__main__":
     ARGS = parse(sys.argv[1:])
-    CFG = load_config(ARGS.config)
+    CFG = for_velocity(load_config(ARGS.config), ARGS.velocity)   # the run's velocity band, if the profile has bands
     RUN = DragRun(CFG, ARGS).build()
     if headless():
         RUN.run()
