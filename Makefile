@@ -3,6 +3,9 @@
 # RUN_PREFIX wraps every YADE run (e.g. RUN_PREFIX="srun -c 16" on a cluster).
 
 PROFILE    ?= quick
+# the order runs start in: slowest first (the cores end together) or cheapest first (a sweep longer
+# than a session: stopped early, it has the fast points of every shape)
+RUN_ORDER  ?= slowest
 RUN_PREFIX ?=
 YADE       ?= yade
 PYBOOT     ?= python3
@@ -81,7 +84,7 @@ $(R)/config.%.json: $(CONFIG) ;
 # ---- everything below needs the venv and a valid config (entered via the verbs above) ----
 ifneq ($(wildcard $(PY)),)
 SHAPES := $(shell $(PY) -m analysis.config --profile $(PROFILE) --config-dir $(CONFIG_DIR) --print shapes 2>/dev/null)
-RUNS   := $(shell $(PY) -m analysis.config --profile $(PROFILE) --config-dir $(CONFIG_DIR) --print runs 2>/dev/null)
+RUNS   := $(shell $(PY) -m analysis.config --profile $(PROFILE) --config-dir $(CONFIG_DIR) --print runs --order $(RUN_ORDER) 2>/dev/null)
 endif
 STLS      := $(SHAPES:%=$(R)/shapes/%.stl)
 RUN_METAS := $(RUNS:%=$(R)/runs/%/meta.json)

@@ -366,16 +366,20 @@ def shape_names(cfg):
     return names
 
 
-def run_list(cfg):
+def run_list(cfg, order="slowest"):
     """Every run of the profile, realisation-major (a sweep stopped early has every point once) and,
     within a realisation, the slowest velocity first for every shape: a run's cost goes as 1/v, so
     `make -j N` starts the longest runs first and ends on short ones (longest-first scheduling)
     instead of on one long run with the other cores idle. [(shape, v, sx, sy, run id)], the run id
-    being its folder under runs/ (shape/v<v>/x<sx>_y<sy>)."""
+    being its folder under runs/ (shape/v<v>/x<sx>_y<sy>). order="cheapest": the fastest velocity
+    first instead, for a sweep longer than a session (stopped early, it has the cheap points of
+    every shape, a partial figure already)."""
+    if order not in ("slowest", "cheapest"):
+        raise ValueError(f"run order {order!r}: allowed slowest, cheapest")
     d = cfg["drag"]
     return [(s, v, sx, sy, run_id(s, v, sx, sy))
             for sx in d["shifts_x_dp"] for sy in d["shifts_y_dp"]
-            for v in sorted(d["velocities"]) for s in cfg["derived"]["shapes"]]
+            for v in sorted(d["velocities"], reverse=order == "cheapest") for s in cfg["derived"]["shapes"]]
 
 
 # Keys added after runs were kept in reference/, each with the value that reproduces what the code
@@ -492,6 +496,7 @@ def main(argv=None):
     ap.add_argument("--out", help="write the effective config as JSON here")
     ap.add_argument("--config-dir", default=None, help="profile folder (default: configs/)")
     ap.add_argument("--print", dest="what", choices=["shapes", "velocities", "runs", "json"], default=None)
+    ap.add_argument("--order", choices=["slowest", "cheapest"], default="slowest", help="--print runs: the slowest first (make -j balance) or the cheapest")
     a = ap.parse_args(argv)
     try:
         cfg = resolve(a.profile, a.config_dir)
@@ -509,7 +514,7 @@ def main(argv=None):
     elif a.what == "velocities":
         print(" ".join(velocity_tag(v) for v in cfg["drag"]["velocities"]))
     elif a.what == "runs":
-        print(" ".join(r[4] for r in run_list(cfg)))
+        print(" ".join(r[4] for r in run_list(cfg, a.order)))
     elif a.what == "json":
         json.dump(cfg, sys.stdout, indent=1, sort_keys=True)
     return 0

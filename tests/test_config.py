@@ -129,6 +129,11 @@ def test_run_list_is_realisation_major_and_slowest_first():
     assert [r[2] for r in runs] == [0.0] * (3 * len(shapes)) + [10.0] * (3 * len(shapes))
     assert [r[1] for r in runs[:3 * len(shapes)]] == [0.1] * len(shapes) + [0.3] * len(shapes) + [1.0] * len(shapes)
     assert len({r[4] for r in runs}) == len(runs)
+    cheap = run_list(cfg, "cheapest")                # a sweep longer than a session: the fast points first
+    assert [r[1] for r in cheap[:3 * len(shapes)]] == [1.0] * len(shapes) + [0.3] * len(shapes) + [0.1] * len(shapes)
+    assert sorted(cheap) == sorted(runs)
+    with pytest.raises(ValueError):
+        run_list(cfg, "random")
 
 
 def _profile(tmp_path, text):
