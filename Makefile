@@ -34,7 +34,7 @@ JOBS       ?= $(shell n=$$(( $$(nproc) / $(THREADS) )); [ $$n -ge 1 ] && echo $$
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:
 .SECONDARY:
-.PHONY: claims numbers topinertia help setup setup-liggghts setup-slurm config shapes figure2 bed runs seed keep figure3 figures scenes noise fields paperscene test test-fast benchmark convergence mesh travel reference validate inbed clean
+.PHONY: claims numbers topinertia help setup setup-venv setup-liggghts setup-slurm config shapes figure2 bed runs seed keep figure3 figures scenes noise fields paperscene test test-fast benchmark convergence mesh travel reference validate inbed clean
 
 ## help: list the targets (default)
 help:
@@ -50,9 +50,12 @@ if [ -n "$$missing" ]; then echo "installing Debian's $(2) with apt-get (not on 
   for c in $(1); do command -v $$c >/dev/null || { echo "error: $$c is not on PATH after apt-get install $(2); install it by hand" >&2; exit 1; }; done; fi
 endef
 
-## setup: what the pipeline needs: yade and a C compiler for the single contact's kernel (apt, when missing) and the pinned .venv
-setup: $(VENV)/.installed
+## setup: what the pipeline needs: yade (apt, when missing) and setup-venv
+setup: setup-venv
 	$(call need,$(YADE),yade)
+
+## setup-venv: the pinned .venv and a C compiler for the single contact's kernel (apt, when missing), no YADE: what test-fast needs
+setup-venv: $(VENV)/.installed
 	$(call need,cc,gcc libc6-dev)
 	@$(PY) -c "from dragcore import surface_kernel as k; k.build()"
 
@@ -72,7 +75,7 @@ $(VENV)/.installed: requirements.txt pyproject.toml
 	touch $@
 
 ## config: validate the profile and write its effective config (JSON)
-config: setup
+config: setup-venv
 	@$(SUB) $(CONFIG)
 
 # config.json plus one stamp per stage (config.shapes/bed/runs.json), each rewritten only when
@@ -90,7 +93,7 @@ STLS      := $(SHAPES:%=$(R)/shapes/%.stl)
 RUN_METAS := $(RUNS:%=$(R)/runs/%/meta.json)
 BED       := $(R)/bed/bed.txt
 # the bed the runs drive through: the built one, or it tiled as drag.tiles asks (read when a recipe runs)
-TILED      = $(shell $(PY) -c "import json;t=json.load(open('$(CONFIG)'))['drag']['tiles'];print('' if t==[1,1] else 'tiled_%dx%d' % tuple(t))")
+TILED      = $(if $(wildcard $(CONFIG)),$(shell $(PY) -c "import json;t=json.load(open('$(CONFIG)'))['drag'].get('tiles', [1, 1]);print('' if t==[1,1] else 'tiled_%dx%d' % tuple(t))"))
 DRAG_BED   = $(if $(TILED),$(R)/bed/$(TILED)/bed.txt,$(BED))
 THREADS    = $(shell $(PY) -c "import json;print(json.load(open('$(CONFIG)'))['drag']['threads'])")
 # the bed is built once, before any run: give it every core unless told otherwise
@@ -117,13 +120,14 @@ bed: config
 	@$(SUB) $(R)/bed/bed.png
 $(BED): $(R)/config.bed.json yade_scripts/bed.py dragcore/bedfile.py yade_scripts/common.py
 	@rc=3; [ -z "$(BED_FROM)" ] || { $(PY) -m kept.bedseed --config $(CONFIG) --out $(R)/bed --from $(BED_FROM); rc=$$?; }; \
-	if [ $$rc -eq 3 ]; then $(RUN_PREFIX) $(YADE_BATCH) -j$(BED_THREADS) yade_scripts/bed.py $(CONFIG) $(R)/bed; \
+	if [ $$rc -eq 3 ]; then command -v $(YADE) >/dev/null || { echo "error: building the bed needs YADE ($(YADE) is not on PATH): make setup installs it" >&2; exit 1; }; \
+	  $(RUN_PREFIX) $(YADE_BATCH) -j$(BED_THREADS) yade_scripts/bed.py $(CONFIG) $(R)/bed; \
 	else exit $$rc; fi
 $(R)/bed/bed.png: $(BED) analysis/bedplot.py
 	$(PY) -m analysis.bedplot $(R)/bed/bed_summary.json $@
 
 ## runs: every (shape, velocity, realisation) drag run of the profile, runs/<shape>/v<v>/x<sx>_y<sy>/ (make -j N runs N at once)
-runs: config
+runs: setup config
 	@$(SUB) -j$(JOBS) _inputs
 	@$(SUB) -j$(JOBS) _runs
 _runs: $(RUN_METAS)
@@ -157,7 +161,7 @@ keep: config
 	$(PY) -m kept.keep --results $(R) --to $(KEEP_TO)
 
 ## figure3: F_d histories and mean drag against velocity (the headline result)
-figure3: config
+figure3: setup config
 	@$(SUB) -j$(JOBS) _inputs
 	@$(SUB) -j$(JOBS) $(R)/figures/figure3.png
 	@echo "figure 3 written to $(R)/figures/figure3.png (and .pdf, table figure3.csv)"
@@ -165,7 +169,7 @@ $(R)/figures/figure3.png: $(RUN_METAS) $(wildcard analysis/*.py)
 	$(PY) -m analysis.figures --config $(CONFIG) --results $(R) --only figure3
 
 ## figures: figures 2 to 5, their tables and results/<profile>/summary.md
-figures: config
+figures: setup config
 	@$(SUB) -j$(JOBS) _inputs
 	@$(SUB) -j$(JOBS) $(R)/summary.md
 $(R)/summary.md: $(RUN_METAS) $(R)/figures/figure2.png $(wildcard analysis/*.py)
@@ -186,7 +190,7 @@ noise: setup
 	$(PY) -m studies.noise --results $(NOISE_FROM) $(NOISE_ARGS)
 
 ## fields: local fields around the intruder (solid fraction, velocity, stress; the drag by surface region and contact state; the box over the travel) from runs with field snapshots of the sphere and the roughest shape at 0.1, 1, 3 m/s (FIELDS_ARGS: e.g. --beside quick) -> results/<p>/fields/fields.md
-fields: config
+fields: setup config
 	@$(SUB) $(BED) $(STLS)
 	$(PY) -m studies.fields --profile $(PROFILE) --jobs $(JOBS) $(FIELDS_ARGS)
 
@@ -215,17 +219,17 @@ benchmark: config setup-liggghts
 	$(PY) -m studies.benchmark --profile $(PROFILE) $(BENCH_ARGS)
 
 ## convergence: one knob at a time (configs/studies/convergence.yaml), sphere body, over realisations -> results/<p>/convergence/report.md; CONV_ARGS=--keep keeps it in reference/convergence_<p>/
-convergence: config
+convergence: setup config
 	@$(SUB) $(BED) $(R)/shapes/sphere.stl
 	$(PY) -m studies.convergence --profile $(PROFILE) --jobs $$(nproc) $(CONV_ARGS)
 
 ## mesh: the intruder's mesh edge knob (configs/studies/mesh.yaml): the sphere and the roughest shape at 0.2, 0.1 and 0.05 d_p, single contact, on the profile's bed -> results/<p>/mesh/report.md
-mesh: config
+mesh: setup config
 	@$(SUB) $(BED)
 	$(PY) -m studies.meshstudy --profile $(PROFILE) --jobs $$(nproc) $(MESH_ARGS)
 
 ## travel: the travel and window knob, read from the profile's finished runs and the kept reference runs (configs/studies/travel.yaml; no new run beyond `runs`) -> results/<p>/travel/report.md
-travel: config
+travel: setup config
 	@$(SUB) -j$(JOBS) $(RUN_METAS)
 	$(PY) -m studies.travel --config $(CONFIG) --runs reference --jobs $(JOBS) $(TRAVEL_ARGS)
 
@@ -239,7 +243,7 @@ validate: config setup-liggghts
 	$(PY) -m studies.validate --profile $(PROFILE) --jobs $$(nproc)
 
 ## inbed: the facet intruder's contact against one YADE sphere body in the bed, over realisations -> results/<p>/inbed/report.md; INBED_ARGS="--keep reference/inbed_ci" keeps it (PROFILE=ci: what the tests read)
-inbed: config
+inbed: setup config
 	@$(SUB) $(BED) $(R)/shapes/sphere.stl
 	$(PY) -m studies.inbed --profile $(PROFILE) --jobs $$(nproc) $(INBED_ARGS)
 
@@ -248,8 +252,8 @@ test: setup setup-liggghts setup-slurm
 	$(VENV)/bin/ruff check --no-cache .
 	TEST_RESULTS=$(TEST_RESULTS) $(PY) -m pytest -q --durations=25 tests
 
-## test-fast: only the tests that need no YADE run
-test-fast: setup
+## test-fast: only the tests that need no YADE run (on a machine without YADE too)
+test-fast: setup-venv
 	$(VENV)/bin/ruff check --no-cache .
 	TEST_RESULTS=$(TEST_RESULTS) $(PY) -m pytest -q -m "not yade and not liggghts and not slurm" tests
 

@@ -32,7 +32,7 @@ class ConfigError(ValueError):
 
 
 # --- schema: key path -> (kind, lo, hi, note) ------------------------------------
-# kind: "float", "int", "bool", "str:<a>|<b>", "floats", "ints", "floats2", "floats3", "ints2", "dt".
+# kind: "float", "int", "bool", "str:<a>|<b>", "floats", "ints", "floats2", "floats3", "ints2", "dt", "threads" (an int or "auto").
 # lo/hi are inclusive bounds (None = open); "pos" means > 0.
 POS = "pos"
 SCHEMA = {
@@ -81,7 +81,7 @@ SCHEMA = {
     "drag.tiles": ("ints2", 1, 10, "the drag's bed: the built periodic bed repeated nx x ny in x and y"),
     "drag.window_D": ("floats2", 0.0, 100.0, "steady window [start, end] in D"),
     "drag.record_interval_D": ("float", POS, 1.0, "force.csv interval in D"),
-    "drag.threads": ("int", 1, 1024, "YADE threads per run"),
+    "drag.threads": ("threads", 1, 1024, "YADE threads per run, or 'auto': the cores the run was given (SLURM_CPUS_PER_TASK, else the machine's)"),
     "drag.settle_steps": ("int", 0, None, "steps with the intruder at rest before it is driven"),
     "drag.ramp_D": ("float", 0.0, 100.0, "travel (in D) over which the intruder accelerates from rest; 0 = impulsive"),
     "drag.settle_damping": ("float", 0.0, 0.99, "Cundall damping of the settle phase only"),
@@ -173,9 +173,9 @@ def _check(key, v, spec):
             raise ConfigError(f"{key} = {v!r}: expected a list{f' of {n}' if n else ''} ({note})")
         for i, x in enumerate(v):
             _check_number(f"{key}[{i}]", x, lo, hi, note, integer=kind in ("ints", "ints2"))
-    elif kind == "dt":
+    elif kind in ("dt", "threads"):
         if v != "auto":
-            _check_number(key, v, lo, hi, note)
+            _check_number(key, v, lo, hi, note, integer=kind == "threads")
     else:  # pragma: no cover - schema typo
         raise AssertionError(kind)
 
@@ -398,12 +398,21 @@ def same_run_config(kept, cfg, stage=None):
         for part in path:
             node = node.setdefault(part, {})
         node.setdefault(last, neutral)
-    if stage is None:
+    if stage is None:          # the whole config, but the threads: a run's cost, not its physics
+        cfg = copy.deepcopy(cfg)
+        for c in (kept, cfg):
+            c.get("drag", {}).pop("threads", None)
         return kept == cfg
     try:
         return _pick(kept, STAGE_KEYS[stage]) == _pick(cfg, STAGE_KEYS[stage])
     except KeyError:        # a kept config without one of the stage's keys is not this run
         return False
+
+
+def auto_threads():
+    """The cores a run was given: SLURM's per-task count inside an allocation, else this machine's."""
+    n = os.environ.get("SLURM_CPUS_PER_TASK", "")
+    return int(n) if n.isdigit() and int(n) >= 1 else (os.cpu_count() or 1)
 
 
 def resolve(name, config_dir=None, overrides=None, _bands=True):
@@ -425,6 +434,8 @@ def resolve(name, config_dir=None, overrides=None, _bands=True):
         raw.pop("by_velocity", None)
     cfg = validate(raw)
     cfg.pop("inherits", None)
+    if cfg["drag"]["threads"] == "auto":      # resolved where the config is made: the cores of this allocation
+        cfg["drag"]["threads"] = auto_threads()
     cfg["derived"] = derived(cfg)
     if cfg.get("by_velocity"):
         bands = []

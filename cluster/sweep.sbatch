@@ -5,7 +5,7 @@
 #                                                       PROFILE=paper, TARGET=figures by default)
 #
 # Size the job with sbatch's own options, e.g. `sbatch -N 8 --time=24:00:00 cluster/sweep.sbatch paper`:
-# one task per node below, each task one run with drag.threads cores (paper: 16). Runs checkpoint
+# one task per node below, each task one run with drag.threads cores (paper: auto, the task's --cpus-per-task). Runs checkpoint
 # every drag.checkpoint_s of wall time (paper: 30 min), so a job that reaches its time limit loses at
 # most that much of each run: this script queues its own successor (afterany) before it starts, the
 # successor resumes every unfinished run from its checkpoint; a job that finishes (or fails) cancels

@@ -55,7 +55,7 @@ drag:
   tiles: [1, 1]            # project choice: the drag runs on the built bed itself ([nx, ny]: on it repeated nx x ny, a larger footprint of the same packing)
   window_D: [1.0, 3.0]     # project choice: steady-state window, displacement in units of D
   record_interval_D: 0.01  # project choice: averaging interval of force.csv rows, in D
-  threads: 16              # YADE OpenMP threads per run
+  threads: auto            # YADE OpenMP threads per run: the cores the run was given (SLURM_CPUS_PER_TASK, else the machine's)
   settle_steps: 2000       # project choice: let the cavity relax before driving
   ramp_D: 0.0              # Section 2.1, constant velocity: an impulsive start (> 0: accelerate from rest, linearly in time, over this travel in D)
   settle_damping: 0.5      # project choice: Cundall damping of the settle phase (0 while driven)

@@ -1,5 +1,5 @@
 """The stiffness a velocity needs: for each velocity, the softest E whose drag is that of ten times
-stiffer grains, from a stiffness study's runs (configs/studies/stiffness-held.yaml), paired.
+stiffer grains, from a stiffness study's runs (configs/studies/convergence-stiffness-held.yaml), paired.
 
     python -m studies.stiffness --results results/quick-held/stiffness [--study STUDY] [--out DIR]
 
@@ -122,7 +122,7 @@ def figure(t, path):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--results", required=True, help="the stiffness study's folder (convergence.csv)")
-    ap.add_argument("--study", default="configs/studies/stiffness-held.yaml")
+    ap.add_argument("--study", default="configs/studies/convergence-stiffness-held.yaml")
     ap.add_argument("--profile", default="quick-held")
     ap.add_argument("--out")
     a = ap.parse_args(argv)

@@ -179,3 +179,14 @@ def test_a_bad_velocity_band_is_refused_by_name(tmp_path, bands, words):
         C.resolve("b", _profile(tmp_path, f"by_velocity: {bands}\ndrag: {{dt: auto}}\n"))
     for w in words:
         assert w in str(e.value), (w, str(e.value))
+
+
+def test_auto_threads_are_the_cores_the_run_was_given(monkeypatch):
+    monkeypatch.setenv("SLURM_CPUS_PER_TASK", "16")
+    assert C.resolve("paper")["drag"]["threads"] == 16
+    monkeypatch.delenv("SLURM_CPUS_PER_TASK")
+    assert C.resolve("paper")["drag"]["threads"] == (C.os.cpu_count() or 1)
+    assert C.resolve("quick")["drag"]["threads"] == 1                      # a profile's own number stays
+    with pytest.raises(C.ConfigError) as e:
+        C.resolve("paper", overrides={"drag.threads": 2.5})
+    assert "drag.threads = 2.5" in str(e.value) and "integer" in str(e.value)
