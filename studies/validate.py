@@ -33,6 +33,19 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 A_REL_TOL = 0.05     # the check's target: F_d within 5 % ...
 A_SIGMA = 2.0        # ... or 2 combined standard errors over realisations, whichever is larger
 RAMP_REL_TOL = 0.05  # loading-ramp means of A within 5 % in every realisation
+PAIRED_K = 2.0       # the verdict: the paired ratio's mean within 5 % by its SE, or beyond it by PAIRED_K SE
+
+
+def paired_verdict(mean, se, tol=A_REL_TOL, k=PAIRED_K):
+    """The cross-check's verdict from the same-realisation ratios YADE / LIGGGHTS - 1 (mean ± SE):
+    agree when |mean| + SE <= tol, differ when |mean| - k SE > tol, else unresolved (n/a without an SE)."""
+    if not (math.isfinite(mean) and math.isfinite(se)):
+        return "n/a"
+    if abs(mean) + se <= tol:
+        return "agree"
+    if abs(mean) - k * se > tol:
+        return "differ"
+    return "unresolved"
 
 
 B_KEYS = [("liggghts", "matched"), ("liggghts", "matched_damped"), ("liggghts", "hertz"), ("liggghts", "hooke"), ("liggghts", "hertz_table1"), ("liggghts", "hooke_table1"),
@@ -136,6 +149,7 @@ def comparison_a(df, summ):
                     "liggghts_se": li.F_d_se, "rel_diff": diff / li.F_d_mean, "tolerance": tol,
                     "window_ok": bool(abs(diff) <= tol), "ramp_rel_diffs": ramps,
                     "paired_rel_diffs": paired, "paired_mean": p_mean, "paired_se": p_se,
+                    "verdict": paired_verdict(p_mean, p_se),
                     "ramp_ok": bool(ramps) and max(abs(x) for x in ramps) <= RAMP_REL_TOL,
                     "speed_ratio": float(y.us_per_particle_step / li.us_per_particle_step)})
     return out
@@ -194,18 +208,22 @@ def report(cfg, df, summ, comp, path, failed):
     if failed:
         L += [f"**{failed} run(s) failed: this report is incomplete.**", ""]
     L += ["## A. Implementation (the same equations in both solvers)", "",
-          "| v (m/s) | YADE F̄_d (N) | LIGGGHTS F̄_d (N) | rel. diff | tolerance (N) | window | paired window ratios − 1 (mean ± SE) | loading ramp diffs | ramp | YADE/LIGGGHTS cost |",
-          "|---|---|---|---|---|---|---|---|---|---|"]
+          "| v (m/s) | verdict (paired) | paired window ratios − 1 (mean ± SE) | YADE F̄_d (N) | LIGGGHTS F̄_d (N) | rel. diff of the means | tolerance (N) | means | loading ramp diffs | ramp | YADE/LIGGGHTS cost |",
+          "|---|---|---|---|---|---|---|---|---|---|---|"]
     law = cfg["drag"]["law"]
     for c in comp:
-        L.append(f"| {c['velocity']:g} | {c['yade']:.4g} ± {c['yade_se']:.2g} | {c['liggghts']:.4g} ± {c['liggghts_se']:.2g} | "
-                 f"{100 * c['rel_diff']:+.1f} % | {c['tolerance']:.3g} | {'agree' if c['window_ok'] else 'DISAGREE'} | "
+        L.append(f"| {c['velocity']:g} | {c['verdict'] if c['verdict'] != 'differ' else '**differ**'} | "
                  f"{', '.join(f'{100 * x:+.0f}' for x in c['paired_rel_diffs'])} % ({100 * c['paired_mean']:+.1f} ± {100 * c['paired_se']:.1f} %) | "
+                 f"{c['yade']:.4g} ± {c['yade_se']:.2g} | {c['liggghts']:.4g} ± {c['liggghts_se']:.2g} | "
+                 f"{100 * c['rel_diff']:+.1f} % | {c['tolerance']:.3g} | {'agree' if c['window_ok'] else 'DISAGREE'} | "
                  f"{', '.join(f'{100 * x:+.1f} %' for x in c['ramp_rel_diffs'])} | {'agree' if c['ramp_ok'] else 'DISAGREE'} | "
                  f"{c['speed_ratio']:.1f}x |")
     b_keys = [k for k in B_KEYS if len(summ[(summ.solver == k[0]) & (summ.law == k[1])])]  # the laws run here
     L += ["", f"Window: mean over {len(cfg['validation']['shifts_dp'])} realisations (bed shifted by "
-          f"{cfg['validation']['shifts_dp']} d_p); tolerance max({A_REL_TOL:.0%}, {A_SIGMA:g} combined SE). "
+          f"{cfg['validation']['shifts_dp']} d_p). The verdict is paired: per realisation (the same bed and start in both "
+          f"solvers) YADE / LIGGGHTS - 1, its mean ± SE over the realisations; agree when |mean| + SE <= {A_REL_TOL:.0%}, "
+          f"differ when |mean| - {PAIRED_K:g} SE > {A_REL_TOL:.0%}, else unresolved. The means' column (unpaired, the bed's "
+          f"spread in it): tolerance max({A_REL_TOL:.0%}, {A_SIGMA:g} combined SE). "
           f"Loading ramp: mean F_d over x <= {LOADING_D} D, per realisation, within {RAMP_REL_TOL:.0%}.", "",
           "## B. Law (the paper's law in LIGGGHTS against the YADE law of the project)", "",
           "| v (m/s) | " + " | ".join(B_LABELS[k] for k in b_keys) + f" | dashpot effect (damped / undamped) | YADE {law} / LIGGGHTS hertz | YADE {law} / LIGGGHTS hooke |",

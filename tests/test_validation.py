@@ -237,3 +237,13 @@ def test_restart_files_are_pruned_to_the_newest_complete_one(tmp_path):
     assert sorted(p.name for p in tmp_path.glob("drive.*.restart")) == ["drive.6000.restart", "drive.8000.restart"]
     (tmp_path / "force.txt").write_text("# header only\n")
     assert usable_restart(str(tmp_path), state) == (None, None)
+
+
+def test_the_cross_checks_verdict_is_paired():
+    """The same-realisation ratios decide: +9.0 ± 1.6 % differs from 5 %, +2 ± 2 % agrees, +4 ± 4.7 %
+    is unresolved; the unpaired means' tolerance would call all three agree."""
+    from studies.validate import paired_verdict
+    assert paired_verdict(0.090, 0.016) == "differ"
+    assert paired_verdict(0.02, 0.02) == "agree" and paired_verdict(-0.02, 0.02) == "agree"
+    assert paired_verdict(0.04, 0.047) == "unresolved"
+    assert paired_verdict(0.04, float("nan")) == "n/a"
