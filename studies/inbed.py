@@ -60,7 +60,7 @@ def study_variants(cfg):
 
 
 def runs(cfg):
-    """(variant, velocity, sx, sy) of every run of the check: the issue's comparison at every
+    """(variant, velocity, sx, sy) of every run of the check: the check's comparison at every
     velocity first, then the study (control and meshes) on its first study_realisations."""
     ib = cfg["inbed"]
     core = [(var, v, sx, sy) for v in ib["velocities"] for var in CORE for sx, sy in realisations(cfg)]
@@ -126,7 +126,7 @@ def summarise(df):
 
 
 def compare(df, summ):
-    """Every variant against the sphere body, per velocity: the issue's test on the means over
+    """Every variant against the sphere body, per velocity: the check's test on the means over
     realisations, and the paired (same realisation) ratios and loading ramps."""
     out = []
     for v in sorted(set(summ.velocity)):

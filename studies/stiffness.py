@@ -24,7 +24,7 @@ from analysis.plotting import save_figure
 from dragcore.files import write_text_atomic
 from studies.convergence import load_study
 
-TOL = 0.10            # |change| + SE at most this: the issue's 10 %
+TOL = 0.10            # |change| + SE at most this: 10 %, the stiffness rule
 TABLE1_E = 1.0e10     # Table 1's E, the price the chosen E is set against
 
 

@@ -2,22 +2,35 @@
 import json
 import math
 import os
+import subprocess
 
 import numpy as np
 import pytest
 
-from conftest import CI, make
+from conftest import CI, ROOT, make
 
 from dragcore import bedfile
 
 pytestmark = pytest.mark.yade
 
 
-@pytest.fixture(scope="module")
-def bed(request):
-    make("bed")
-    d = os.path.join(CI, "bed")
-    cfg = json.load(open(os.path.join(CI, "config.json")))
+@pytest.fixture(scope="module", params=["kept", "built"])
+def bed(request, tmp_path_factory):
+    """The ci bed the suite runs on (`make bed` copies the kept one, reference/beds/, so the suite's
+    bed-dependent outcomes are one build's), and a bed that bed.py builds anew in this session from
+    the same config (BED_FROM=): the checks below hold for both."""
+    if request.param == "kept":
+        make("bed")
+        root = CI
+    else:
+        res = str(tmp_path_factory.mktemp("built"))
+        p = subprocess.run(["make", "--no-print-directory", "PROFILE=ci", f"RESULTS={res}", "BED_FROM=", "bed"], cwd=ROOT,
+                           capture_output=True, text=True)
+        assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+        assert "copied the kept bed" not in p.stdout
+        root = os.path.join(res, "ci")
+    d = os.path.join(root, "bed")
+    cfg = json.load(open(os.path.join(root, "config.json")))
     return cfg, json.load(open(os.path.join(d, "bed_summary.json"))), bedfile.read_bed(os.path.join(d, "bed.txt"))
 
 

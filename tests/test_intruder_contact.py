@@ -51,7 +51,7 @@ def test_static_force_is_one_contact_on_a_fine_plane(h_dp, where):
     sc = contact(plane(h), p)
     idx, F, T, Fint, Tint = sc.forces(p, np.zeros((1, 3)), np.zeros((1, 3)), np.zeros(3), 1e-8)
     assert len(idx) == 1
-    # a single contact of the true overlap: exact up to round-off (2 % is the issue's bound)
+    # a single contact of the true overlap: exact up to round-off (2 % is the contact's stated bound)
     assert F[0, 2] == pytest.approx(KN * delta, rel=1e-6)
     assert np.allclose(F[0, :2], 0, atol=1e-9 * KN * delta)
     assert np.allclose(Fint, -F[0])
@@ -63,7 +63,7 @@ def test_static_meshed_sphere_against_analytic_sphere(root):
     The mesh is volume-matched, so its faces lie inside and its vertices outside the
     true sphere by about the sagitta s = h^2 / (8 R_eq): the overlap (and the force)
     differs from the analytic one by at most s / delta. At delta = 0.02 d_p that bound
-    is 1 % at 0.1 d_p; the issue's 2 % holds at every mesh for delta >= 2 s.
+    is 1 % at 0.1 d_p; the stated 2 % holds at every mesh for delta >= 2 s.
     """
     import shapegen
     rng = np.random.default_rng(3)

@@ -65,7 +65,7 @@ def test_exact_descriptor_targets_before_meshing(df, rr):
 def test_recovery_after_meshing(df, rr):
     s = shapegen.make_shape(df, rr, 1, D_P, 5.0, 0.1, 30)
     rec = s.info["recovered"]
-    # Issue tolerances: D_f +-0.05, R_r +-5 % relative at the default mesh.
+    # The shapes' tolerances: D_f +-0.05, R_r +-5 % relative at the default mesh.
     assert rec["D_f"] == pytest.approx(df, abs=0.05)
     assert rec["R_r"] == pytest.approx(rr, rel=0.05)
     assert s.info["volume"] == pytest.approx(math.pi * D ** 3 / 6, rel=5e-3)
