@@ -12,6 +12,19 @@ D_P = 0.004
 D = 5 * D_P
 
 
+def mesh_volume(V, F):
+    """The enclosed volume from the triangles alone (divergence theorem), not the shape's own number."""
+    a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
+    return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
+
+
+def closed_and_oriented(F):
+    """Every edge in exactly two triangles, traversed once each way: a closed, consistently wound surface."""
+    directed = [(int(F[i, k]), int(F[i, (k + 1) % 3])) for i in range(len(F)) for k in range(3)]
+    seen = set(directed)
+    return len(seen) == len(directed) and all((b, a) in seen for a, b in directed)
+
+
 @pytest.fixture(scope="module")
 def sphere_by_mesh():
     return {h: shapegen.make_shape(None, 0.0, 0, D_P, 5.0, h, 30) for h in (0.2, 0.1, 0.05)}
@@ -20,12 +33,13 @@ def sphere_by_mesh():
 @pytest.mark.parametrize("h", [0.2, 0.1, 0.05])
 def test_sphere_volume_and_projected_area(sphere_by_mesh, h):
     s = sphere_by_mesh[h]
-    # Volume is imposed by scaling: only round-off remains.
-    assert s.info["volume"] == pytest.approx(math.pi * D ** 3 / 6, rel=1e-9)
+    # Volume is imposed by scaling: only round-off remains, counted from the triangles here.
+    V, F = np.asarray(s.mesh.vertices), np.asarray(s.mesh.faces)
+    assert mesh_volume(V, F) == pytest.approx(math.pi * D ** 3 / 6, rel=1e-9)
     # A_p: an inscribed polyhedron rescaled to the sphere's volume differs from the
     # circle by O((h/R)^2) ~ 1e-3 at h = 0.2 d_p; the raster adds ~1e-4.
     assert s.info["A_p"] == pytest.approx(math.pi * D ** 2 / 4, rel=3e-3)
-    assert s.info["watertight"] and s.info["winding_consistent"]
+    assert closed_and_oriented(F)
     # mean edge within 15 % of the requested size (icosphere levels are powers of 2)
     assert s.info["edge_length"]["mean"] == pytest.approx(h * D_P, rel=0.15)
     assert s.info["recovered"]["R_r"] < 1e-6
@@ -68,8 +82,9 @@ def test_recovery_after_meshing(df, rr):
     # The shapes' tolerances: D_f +-0.05, R_r +-5 % relative at the default mesh.
     assert rec["D_f"] == pytest.approx(df, abs=0.05)
     assert rec["R_r"] == pytest.approx(rr, rel=0.05)
-    assert s.info["volume"] == pytest.approx(math.pi * D ** 3 / 6, rel=5e-3)
-    assert s.info["r_min"] > 0 and s.info["watertight"]
+    V, F = np.asarray(s.mesh.vertices), np.asarray(s.mesh.faces)
+    assert mesh_volume(V, F) == pytest.approx(math.pi * D ** 3 / 6, rel=5e-3)
+    assert np.linalg.norm(V, axis=1).min() == pytest.approx(s.info["r_min"]) and s.info["r_min"] > 0 and closed_and_oriented(F)
     assert abs(np.mean(s.mesh.vertices, axis=0)).max() < 0.05 * D  # centred
     assert np.allclose(s.mesh.center_mass, 0, atol=1e-9)
 
@@ -77,7 +92,9 @@ def test_recovery_after_meshing(df, rr):
 def test_coarse_and_fine_mesh_work():
     for h in (0.2, 0.05):
         s = shapegen.make_shape(2.6, 0.2, 1, D_P, 5.0, h, 30)
-        assert s.info["watertight"] and s.info["volume"] == pytest.approx(math.pi * D ** 3 / 6, rel=1e-9)
+        V, F = np.asarray(s.mesh.vertices), np.asarray(s.mesh.faces)
+        assert closed_and_oriented(F) and mesh_volume(V, F) == pytest.approx(math.pi * D ** 3 / 6, rel=1e-9)
+        assert s.info["recovered"]["D_f"] == pytest.approx(2.6, abs=0.05) and s.info["recovered"]["R_r"] == pytest.approx(0.2, rel=0.05)
 
 
 def test_determinism():
