@@ -140,7 +140,7 @@ $(R)/bed/tiled_%/bed.txt: $(BED) dragcore/bedfile.py analysis/tilebed.py
 	$(PY) -m analysis.tilebed $(BED) $@ $(subst x, ,$*)
 # each run depends on its own shape's STL (the stem's first component), through secondary expansion
 .SECONDEXPANSION:
-$(R)/runs/%/meta.json: $$(DRAG_BED) $(R)/config.runs.json dragcore/steady.py yade_scripts/drag.py yade_scripts/common.py \
+$(R)/runs/%/meta.json: $$(DRAG_BED) $(R)/config.runs.$$(word 2,$$(subst /, ,$$*)).json dragcore/steady.py yade_scripts/drag.py yade_scripts/common.py \
                        yade_scripts/contacts.py dragcore/intruder_contact.py dragcore/surface_kernel.c dragcore/surface_kernel.py \
                        $$(R)/shapes/$$(firstword $$(subst /, ,$$*)).stl
 	$(RUN_PREFIX) $(YADE_BATCH) -j$(THREADS) yade_scripts/drag.py $(CONFIG) $(DRAG_BED) $(R)/shapes/$(word 1,$(subst /, ,$*)).stl \

@@ -22,6 +22,7 @@ import yaml
 
 from dragcore.bedfile import sphere_count
 from dragcore.files import write_if_changed
+from dragcore.bands import for_velocity
 from dragcore.names import run_id, shape_name, velocity_tag
 
 CONFIG_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "configs")
@@ -371,15 +372,20 @@ def run_list(cfg, order="slowest"):
     within a realisation, the slowest velocity first for every shape: a run's cost goes as 1/v, so
     `make -j N` starts the longest runs first and ends on short ones (longest-first scheduling)
     instead of on one long run with the other cores idle. [(shape, v, sx, sy, run id)], the run id
-    being its folder under runs/ (shape/v<v>/x<sx>_y<sy>). order="cheapest": the fastest velocity
-    first instead, for a sweep longer than a session (stopped early, it has the cheap points of
-    every shape, a partial figure already)."""
+    being its folder under runs/ (shape/v<v>/x<sx>_y<sy>). order="cheapest": the velocities whose
+    runs take the fewest steps (travel / (v dt), each in its band) first instead, for a sweep longer
+    than a session (stopped early, it has the cheap points of every shape, a partial figure already)."""
     if order not in ("slowest", "cheapest"):
         raise ValueError(f"run order {order!r}: allowed slowest, cheapest")
     d = cfg["drag"]
+
+    def steps(v):
+        b = for_velocity(cfg, v)["derived"]
+        return b["travel"] / (v * b["dt"])
+    vs = sorted(d["velocities"]) if order == "slowest" else sorted(d["velocities"], key=lambda v: (round(steps(v)), -v))
     return [(s, v, sx, sy, run_id(s, v, sx, sy))
             for sx in d["shifts_x_dp"] for sy in d["shifts_y_dp"]
-            for v in sorted(d["velocities"], reverse=order == "cheapest") for s in cfg["derived"]["shapes"]]
+            for v in vs for s in cfg["derived"]["shapes"]]
 
 
 # Keys added after runs were kept in reference/, each with the value that reproduces what the code
@@ -520,6 +526,11 @@ def main(argv=None):
         base = a.out[:-5] if a.out.endswith(".json") else a.out
         for stage in STAGE_KEYS:
             write_if_changed(f"{base}.{stage}.json", json.dumps(stage_stamp(cfg, stage), indent=1, sort_keys=True))
+        # one runs stamp per velocity: a run depends on its own band's keys, so a band changed or
+        # added reruns only the runs it covers
+        for v in cfg["drag"]["velocities"]:
+            write_if_changed(f"{base}.runs.{velocity_tag(v)}.json",
+                             json.dumps(_pick(for_velocity(cfg, v), STAGE_KEYS["runs"]), indent=1, sort_keys=True))
     if a.what == "shapes":
         print(" ".join(cfg["derived"]["shapes"]))
     elif a.what == "velocities":

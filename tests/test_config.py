@@ -1,4 +1,5 @@
 """Profiles: paper is Table 1 exactly; children override only what they change; bad values are refused."""
+import json
 import subprocess
 import sys
 
@@ -165,6 +166,11 @@ def test_a_velocity_band_gives_its_runs_their_own_stiffness_and_travel(tmp_path)
     stamp = C.stage_stamp(cfg, "runs")
     assert [b["from_v"] for b in stamp["by_velocity"]] == [2.0, 5.0] and stamp["by_velocity"][0]["material"]["young"] == 1e11
     assert for_velocity(C.resolve("b", d, overrides={"material.young": 1e9}), 3.0)["material"]["young"] == 1e9
+    # one runs stamp per velocity: a band's change touches only the runs it covers
+    out = tmp_path / "res" / "config.json"
+    assert C.main(["--profile", "b", "--config-dir", d, "--out", str(out)]) == 0
+    stamp = lambda v: json.loads((tmp_path / "res" / f"config.runs.v{v}.json").read_text())
+    assert stamp(1)["material"]["young"] == 1e10 and stamp(3)["material"]["young"] == 1e11 and stamp(7)["drag.travel_D"] == 4.0
 
 
 @pytest.mark.parametrize("bands, words", [

@@ -20,6 +20,10 @@ variants:
   - {name: E1e7_on_base,  knob: stiffness, value: "E = 1e7 Pa, base bed",  bed_of: base, overrides: {material.young: 1.0e+7}}
   - {name: E1e9_on_base,  knob: stiffness, value: "E = 1e9 Pa, base bed",  bed_of: base, overrides: {material.young: 1.0e+9}}
   - {name: E1e10_on_base, knob: stiffness, value: "E = 1e10 Pa (Table 1), base bed", bed_of: base, overrides: {material.young: 1.0e+10}}
+  # the rule's check (E = E_ref (v / v_ref)^2 from the rigid pair at 2 m/s, 1e9 within 10 % of 1e10):
+  # its E at 3 and 5 m/s against Table 1's, both rigid by the rule, so they should agree
+  - {name: E2.25e9_on_base, knob: stiffness, value: "E = 2.25e9 Pa (the rule at 3 m/s), base bed", bed_of: base, overrides: {material.young: 2.25e+9}}
+  - {name: E6.25e9_on_base, knob: stiffness, value: "E = 6.25e9 Pa (the rule at 5 m/s), base bed", bed_of: base, overrides: {material.young: 6.25e+9}}
   # E = 1e9 on a bed built at 1e9 (the held convergence study's variant, kept): unpaired, the bed's
   # own build in the change
   - {name: E1e9,   knob: stiffness, value: "E = 1e9 Pa, own bed", overrides: {material.young: 1.0e+9}}
