@@ -91,6 +91,11 @@ RUNS   := $(shell $(PY) -m analysis.config --profile $(PROFILE) --config-dir $(C
 endif
 STLS      := $(SHAPES:%=$(R)/shapes/%.stl)
 RUN_METAS := $(RUNS:%=$(R)/runs/%/meta.json)
+# RUN_MATCH: only the runs whose folder contains it (e.g. /x0_y0/, one realisation): two makes on
+# disjoint sets share the cores without racing for a run
+ifneq ($(RUN_MATCH),)
+RUN_METAS := $(foreach r,$(RUN_METAS),$(if $(findstring $(RUN_MATCH),$(r)),$(r)))
+endif
 BED       := $(R)/bed/bed.txt
 # the bed the runs drive through: the built one, or it tiled as drag.tiles asks (read when a recipe runs)
 TILED      = $(if $(wildcard $(CONFIG)),$(shell $(PY) -c "import json;t=json.load(open('$(CONFIG)'))['drag'].get('tiles', [1, 1]);print('' if t==[1,1] else 'tiled_%dx%d' % tuple(t))"))
