@@ -34,15 +34,19 @@ def young_of(study, profile):
     return {v["name"]: float((v.get("overrides") or {}).get("material.young", base)) for v in study["variants"]}
 
 
-def pairs(runs, E):
-    """[(v, E, 10E, change, SE, n)] for every velocity and every E with a 10 E partner run on the same
-    bed build: change = mean over common starts of F(10E) / F(E) - 1, SE its standard error."""
+def pairs(runs, E, stiffer=lambda e: 10 * e):
+    """[(v, E, stiffer E, change, SE, n)] for every velocity and every E with a stiffer partner (ten
+    times, or as `stiffer` says: None for none) run on the same bed build: change = mean over common
+    starts of F(stiffer) / F(E) - 1, SE its standard error."""
     runs = runs.assign(E=runs["variant"].map(E))
     out = []
     for v, g in runs.groupby("velocity"):
         for e in sorted(g["E"].unique()):
+            e2 = stiffer(e)
+            if e2 is None:
+                continue
             lo = g[np.isclose(g["E"], e)]
-            hi = g[np.isclose(g["E"], 10 * e)]
+            hi = g[np.isclose(g["E"], e2)]
             if hi.empty:
                 continue
             m = lo.merge(hi, on=["shift_x_dp", "shift_y_dp", "bed", "bed_build"], suffixes=("_lo", "_hi"))
@@ -50,7 +54,7 @@ def pairs(runs, E):
                 continue
             r = (m["F_d_hi"] / m["F_d_lo"] - 1).to_numpy()
             se = float(r.std(ddof=1) / math.sqrt(len(r))) if len(r) >= 2 else math.nan
-            out.append({"velocity": float(v), "E": float(e), "E_stiffer": float(10 * e), "change": float(r.mean()),
+            out.append({"velocity": float(v), "E": float(e), "E_stiffer": float(e2), "change": float(r.mean()),
                         "change_se": se, "pairs": len(r),
                         "F_d": float(m["F_d_lo"].mean()), "F_d_stiffer": float(m["F_d_hi"].mean()),
                         "not_steady": int((~m["steady_lo"].astype(bool)).sum()),
@@ -80,7 +84,16 @@ def choose(t, velocities):
     return out
 
 
-def report(t, chosen, study_path, results):
+def is_decade(e):
+    return abs(math.log10(e) - round(math.log10(e))) < 1e-9
+
+
+def check_pairs(runs, E):
+    """The derived E's (not a power of ten) against Table 1's: both rigid by the rule, so they should agree."""
+    return pairs(runs, E, stiffer=lambda e: None if is_decade(e) or e >= TABLE1_E else TABLE1_E)
+
+
+def report(t, chosen, study_path, results, checks=None):
     L = ["# The stiffness a velocity needs (pressure-held scene, paired)", "",
          f"Study: `{study_path}`; runs: `{results}` (convergence.csv). Each E runs on the base's bed from the same "
          "starts (bed_of), so the change to ten times stiffer is paired run by run and the packing's spread cancels.", "",
@@ -95,6 +108,13 @@ def report(t, chosen, study_path, results):
     L += ["", "Chosen, velocity by velocity:", ""]
     for v, (e, why) in sorted(chosen.items()):
         L.append(f"- {v:g} m/s: {why}" + ("" if e is not None else " (not chosen: a stiffer pair is needed)"))
+    if checks is not None and len(checks):
+        L += ["", f"The rule's own E against Table 1's {TABLE1_E:.0e} Pa (both rigid by the rule: the same rule, "
+              f"|change| + SE <= {TOL:.0%}):", "",
+              "| v (m/s) | E (Pa) | pairs | F_d at E (N) | at Table 1's E (N) | change | SE | agrees |", "|---|---|---|---|---|---|---|---|"]
+        for r in checks.sort_values(["velocity", "E"]).itertuples():
+            L.append(f"| {r.velocity:g} | {r.E:.3g} | {r.pairs} | {r.F_d:.3g} | {r.F_d_stiffer:.3g} | {r.change:+.1%} | "
+                     f"{r.change_se:.1%} | {'yes' if passes(r) else '**no**'} |".replace("nan%", "–"))
     L += ["", "What it saves: a run's cost goes as sqrt(E) (dt ~ sqrt(m / k)); at the chosen E against Table 1's "
           f"{TABLE1_E:.0e} Pa a run costs sqrt(E / {TABLE1_E:.0e}) of it: " + ", ".join(
               f"{v:g} m/s {math.sqrt(e / TABLE1_E):.2f}" for v, (e, _) in sorted(chosen.items()) if e is not None) + ".", ""]
@@ -130,14 +150,17 @@ def main(argv=None):
     if not os.path.isfile(csv):
         sys.exit(f"error: {csv} does not exist (make convergence PROFILE={a.profile} CONV_ARGS=\"--study {a.study} ...\" writes it)")
     study = load_study(a.study)
-    t = pairs(pd.read_csv(csv), young_of(study, a.profile))
+    runs = pd.read_csv(csv)
+    t = pairs(runs, young_of(study, a.profile))
+    checks = check_pairs(runs, young_of(study, a.profile))
     if t.empty:
         sys.exit(f"error: {csv} has no E with a ten times stiffer partner on the same bed build yet")
     chosen = choose(t, study["velocities"])
     out = a.out or a.results
     os.makedirs(out, exist_ok=True)
-    write_text_atomic(os.path.join(out, "stiffness.csv"), t.to_csv(index=False))
-    text = report(t, chosen, a.study, a.results)
+    write_text_atomic(os.path.join(out, "stiffness.csv"), pd.concat([t.assign(kind="ten times stiffer"),
+                                                                     checks.assign(kind="the rule's E against Table 1's")]).to_csv(index=False))
+    text = report(t, chosen, a.study, a.results, checks)
     write_text_atomic(os.path.join(out, "stiffness.md"), text)
     figure(t, os.path.join(out, "stiffness.png"))
     print(text)
