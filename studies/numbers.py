@@ -130,12 +130,14 @@ def scene_block():
         s = pd.read_csv(os.path.join(REF, f"convergence_{name}", "summary.csv"))
         held.append(s[s["variant"] == "base"].set_index("velocity"))
     at = {v: [h.F_d[v] for h in held if v in h.index] for v in (1.0, 3.0)}
+    ns = sorted({int(h.n[v]) for h in held for v in (1.0, 3.0) if v in h.index})
+    n_txt = f"{ns[0]} realisations each" if len(ns) == 1 else f"{ns[0]}-{ns[-1]} realisations"
     return (f"With the fixed layers of quick the top layer carries {rng(f.F_top_over_pA, lambda x: f'{x:.0f}')} × the "
             f"1 kPa load and {rng(100 * f.drag_long, lambda x: f'{x:.0f}')} % of the drag comes from enduring contacts "
             f"(the sphere and D_f 2.6, R_r 0.2 at {', '.join(f'{v:g}' for v in sorted(set(f.v)))} m/s, reference/fields_quick/). "
             f"Held at 1 kPa by a lid, by pistons or by a granular layer, the sphere reads "
             f"{rng(at[1.0], lambda x: f'{x:.1f}')} N at 1 m/s and {rng(at[3.0], lambda x: f'{x:.1f}')} N at 3 m/s "
-            "(four realisations each, reference/convergence_quick-held, -pistons, -layer).")
+            f"({n_txt}, reference/convergence_quick-held, -pistons, -layer).")
 
 
 BLOCKS = {"verdicts": verdicts_block, "paperbox": paperbox_block, "scene": scene_block}
