@@ -13,16 +13,19 @@ bed:
 drag:
   tiles: [2, 2]            # the runs' bed: 40 x 28 x 30 d_p, 37,768 spheres
 
-# E by velocity: the softest E that is rigid at a velocity (its drag within 10 % of ten times
-# stiffer grains, paired: studies.stiffness on configs/studies/convergence-stiffness-held.yaml) was
-# measured at 2 m/s, E_ref = 1e9 Pa (+1.9 +- 4.1 % to 1e10, four pairs); the impact overlap goes as
-# v sqrt(rho / E), so E = E_ref (v / 2 m/s)^2 keeps it at that rigid pair's, and every pair that
-# failed the rule lies above it (1 m/s at 1e8, 3 m/s at 1e9, 5 m/s at 1e9). Below 1 m/s the
-# profile's 1e8 (the bed's own E). The band starts sit between the sweep's velocities.
-# Travel: at 1 D the windows at 2-5 m/s fail the steadiness test in most runs (quick-held, 1e8 to
-# 1e10): 2 D there, window 0.6-2 D (a run at 5 m/s costs as much per D as one at 1 m/s / 5).
+# E by velocity, by the stiffness rule (studies.stiffness on configs/studies/convergence-stiffness-held.yaml,
+# kept in reference/stiffness_quick-held/stiffness.md): at each velocity the softest measured E whose
+# drag is within 10 % (|change| + SE) of ten times stiffer grains, paired on the same bed; an E rigid
+# at one velocity is taken as rigid at the lower ones (the impacts soften with speed), and where no
+# E below Table 1's passes, Table 1's 1e10 Pa. Measured: 1e7 at 0.3 m/s (+4.0 +- 4.4 % to 1e8), 1e9
+# at 2 m/s (+1.9 +- 4.1 % to 1e10), 6.25e9 at 3 m/s against 1e10 (+2.9 +- 6.3 %); at 5 m/s none below
+# 1e10 passes (6.25e9: +3.8 +- 7.8 %). The bed is the profile's, prepared at 1e8 (the bands are
+# drag-stage knobs, as the study measured them). The band starts sit between the sweep's velocities.
+# Travel: at 1 D the windows at 2-5 m/s fail the steadiness test in most of the study's runs: 2 D
+# there, window 0.6-2 D (a run at 5 m/s costs as much per D as one at 1 m/s / 5).
 by_velocity:
-  - {from_v: 0.5, overrides: {material.young: 2.5e+8}}                                              # 1 m/s
+  - {from_v: 0.05, overrides: {material.young: 1.0e+7}}                                             # 0.1, 0.3 m/s
+  - {from_v: 0.5, overrides: {material.young: 1.0e+9}}                                              # 1 m/s
   - {from_v: 1.5, overrides: {material.young: 1.0e+9, drag.travel_D: 2.0, drag.window_D: [0.6, 2.0]}}   # 2 m/s
-  - {from_v: 2.5, overrides: {material.young: 2.25e+9, drag.travel_D: 2.0, drag.window_D: [0.6, 2.0]}}  # 3 m/s
-  - {from_v: 4.0, overrides: {material.young: 6.25e+9, drag.travel_D: 2.0, drag.window_D: [0.6, 2.0]}}  # 5 m/s
+  - {from_v: 2.5, overrides: {material.young: 6.25e+9, drag.travel_D: 2.0, drag.window_D: [0.6, 2.0]}}  # 3 m/s
+  - {from_v: 4.0, overrides: {material.young: 1.0e+10, drag.travel_D: 2.0, drag.window_D: [0.6, 2.0]}}  # 5 m/s
