@@ -210,7 +210,8 @@ def summary(cfg, table, ftab, ctab, cdt, missing, path, include_transients=False
              + "." if include_transients else claims.left_out_line(left_out))
     nmin = int(full["n"].min())
     if nmin > 1:
-        L.append(f"Each point is the mean over {nmin}-{int(full['n'].max())} realisations (the bed shifted periodically); "
+        nmax = int(full["n"].max())
+        L.append(f"Each point is the mean over {nmin if nmin == nmax else f'{nmin}-{nmax}'} realisations (the bed shifted periodically); "
                  "error bars and fit weights are the standard error over them (runs: figures/runs.csv)"
                  + (f", which has {nmin - 1} degree(s) of freedom: a 95 % interval is "
                     f"± {stats.t.ppf(0.975, nmin - 1):.1f} SE." if nmin < 6 else "."))
