@@ -6,6 +6,9 @@ PROFILE    ?= quick
 # the order runs start in: slowest first (the cores end together) or cheapest first (a sweep longer
 # than a session: stopped early, it has the fast points of every shape)
 RUN_ORDER  ?= slowest
+# a kept folder (e.g. reference/held_figure3) each run is kept in as it finishes (kept.keep, one
+# make at a time under a lock): a sweep longer than a session loses nothing when the machine goes
+KEEP_EACH  ?=
 RUN_PREFIX ?=
 YADE       ?= yade
 PYBOOT     ?= python3
@@ -131,7 +134,7 @@ $(BED): $(R)/config.bed.json yade_scripts/bed.py dragcore/bedfile.py yade_script
 $(R)/bed/bed.png: $(BED) analysis/bedplot.py
 	$(PY) -m analysis.bedplot $(R)/bed/bed_summary.json $@
 
-## runs: every (shape, velocity, realisation) drag run of the profile, runs/<shape>/v<v>/x<sx>_y<sy>/ (make -j N runs N at once)
+## runs: every (shape, velocity, realisation) drag run of the profile, runs/<shape>/v<v>/x<sx>_y<sy>/ (make -j N runs N at once; KEEP_EACH=reference/<p>_figure3 keeps each run there as it finishes)
 runs: setup config
 	@$(SUB) -j$(JOBS) _inputs
 	@$(SUB) -j$(JOBS) _runs
@@ -153,6 +156,7 @@ $(R)/runs/%/meta.json: $$(DRAG_BED) $(R)/config.runs.$$(word 2,$$(subst /, ,$$*)
 	  --shift-dp $(patsubst x%,%,$(word 1,$(subst _, ,$(word 3,$(subst /, ,$*))))) \
 	  --shift-y-dp $(patsubst y%,%,$(word 2,$(subst _, ,$(word 3,$(subst /, ,$*)))))
 	@$(PY) -m analysis.sweep $(CONFIG) $(R) --jobs $(JOBS)
+	@$(if $(KEEP_EACH),flock $(R)/.keep.lock $(PY) -m kept.keep --results $(R) --to $(KEEP_EACH))
 
 ## seed: copy kept runs of the same run config into the profile instead of recomputing them (SEED_FROM: kept folders, default quick's kept sweep; after the bed) -> runs/seeded.csv
 SEED_FROM ?= reference/quick_figure3

@@ -236,7 +236,9 @@ def inertial_row(cdt):
     gap, se = regime_gap(lo, hi)
     txt = (", ".join(f"{v:g} m/s {s:.3g}" for v, _, s in sp) + f"; Fr < 10: {np.mean(lo):.3g}, Fr >= 10: {np.mean(hi):.3g}, "
            f"gap {pm(gap, se, '+.3g')}")
-    return row("inertial", txt, above(gap, se, what="the gap") if math.isfinite(se) else Verdict("n/a", rule + ": one velocity in a regime, no SE"))
+    if not math.isfinite(se):
+        return row("inertial", txt, Verdict("n/a", rule + ": one velocity in a regime, no SE"))
+    return row("inertial", txt, above(gap, se, what="the gap"))
 
 
 def quad_row(table, F0_at):

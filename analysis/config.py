@@ -20,9 +20,9 @@ import sys
 
 import yaml
 
+from dragcore.bands import for_velocity
 from dragcore.bedfile import sphere_count
 from dragcore.files import write_if_changed
-from dragcore.bands import for_velocity
 from dragcore.names import run_id, shape_name, velocity_tag
 
 CONFIG_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "configs")
@@ -82,16 +82,21 @@ SCHEMA = {
     "drag.tiles": ("ints2", 1, 10, "the drag's bed: the built periodic bed repeated nx x ny in x and y"),
     "drag.window_D": ("floats2", 0.0, 100.0, "steady window [start, end] in D"),
     "drag.record_interval_D": ("float", POS, 1.0, "force.csv interval in D"),
-    "drag.threads": ("threads", 1, 1024, "YADE threads per run, or 'auto': the cores the run was given (SLURM_CPUS_PER_TASK, else the machine's)"),
+    "drag.threads": ("threads", 1, 1024,
+                     "YADE threads per run, or 'auto': the cores the run was given (SLURM_CPUS_PER_TASK, else the machine's)"),
     "drag.settle_steps": ("int", 0, None, "steps with the intruder at rest before it is driven"),
     "drag.ramp_D": ("float", 0.0, 100.0, "travel (in D) over which the intruder accelerates from rest; 0 = impulsive"),
     "drag.settle_damping": ("float", 0.0, 0.99, "Cundall damping of the settle phase only"),
     "drag.skin_dp": ("float", POS, 2.0, "neighbour-list skin of the intruder contact, in d_p"),
-    "drag.boundary": ("str:fixed|lid|pistons|layer|free", None, None, "top boundary during the runs: fixed layer (Section 2.1), a lid at bed.pressure, each top-layer sphere a piston at its share of it, each a free sphere at its share (a granular layer), or none (a free surface under gravity)"),
+    "drag.boundary": ("str:fixed|lid|pistons|layer|free", None, None,
+                      "top boundary during the runs: fixed layer (Section 2.1), a lid at bed.pressure, each top-layer sphere a "
+                      "piston at its share of it, each a free sphere at its share (a granular layer), or none (a free surface "
+                      "under gravity)"),
     "drag.lid_mass": ("float", POS, 100.0, "with boundary lid, pistons or layer: the top layer's inertia in units of the free bed's mass"),
     "drag.verlet_dist_dp": ("float", POS, 1.0, "collider Verlet distance (InsertionSortCollider.verletDist), in d_p"),
     "drag.start_x_dp": ("float", 0.0, None, "start position of the intruder centroid along x, in d_p"),
-    "drag.start_dz_dp": ("float", None, None, "start height of the intruder centroid above the bed's mid-height, in d_p (negative: below it)"),
+    "drag.start_dz_dp": ("float", None, None,
+                         "start height of the intruder centroid above the bed's mid-height, in d_p (negative: below it)"),
     "drag.vtk_at_D": ("floats", 0.0, 100.0, "VTK snapshots, displacement in D"),
     "drag.checkpoint_s": ("float", 0.0, None, "wall seconds between checkpoints of a driven run (0: none); a killed run resumes"),
     "drag.shifts_x_dp": ("floats", 0.0, 1000.0, "realisations: the bed shifted periodically along x (d_p); runs = x shifts times y shifts"),
@@ -221,7 +226,8 @@ def check_bands(bands):
             raise ConfigError(f"by_velocity[{i}].from_v = {b['from_v']!r}: the bands' from_v must rise strictly (previous {last:g})")
         last = b["from_v"]
         if not isinstance(b["overrides"], dict) or not b["overrides"]:
-            raise ConfigError(f"by_velocity[{i}].overrides = {b['overrides']!r}: expected a mapping of one or more of {', '.join(BAND_KEYS)}")
+            raise ConfigError(f"by_velocity[{i}].overrides = {b['overrides']!r}: "
+                              f"expected a mapping of one or more of {', '.join(BAND_KEYS)}")
         for key in b["overrides"]:
             if key not in BAND_KEYS:
                 raise ConfigError(f"by_velocity[{i}].overrides: {key!r} is not a per-velocity knob (allowed: {', '.join(BAND_KEYS)})")
@@ -462,7 +468,8 @@ STAGE_KEYS = {
     "bed": ["material", "gravity", "bed", "intruder.diameter_dp", "drag.law"],  # bed.py reads no drag dt
     "runs": ["material", "gravity", "bed", "intruder.diameter_dp", "intruder.mesh_dp", "intruder.harmonic_degree",
              "drag.dt", "drag.dt_fraction", "drag.law", "drag.intruder_contact", "drag.travel_D", "drag.window_D",
-             "drag.record_interval_D", "drag.settle_steps", "drag.ramp_D", "drag.settle_damping", "drag.skin_dp", "drag.verlet_dist_dp", "drag.boundary",
+             "drag.record_interval_D", "drag.settle_steps", "drag.ramp_D", "drag.settle_damping", "drag.skin_dp", "drag.verlet_dist_dp",
+             "drag.boundary",
              "drag.lid_mass", "drag.start_x_dp", "drag.start_dz_dp", "drag.vtk_at_D", "drag.tiles"],
 }
 
@@ -513,7 +520,8 @@ def main(argv=None):
     ap.add_argument("--out", help="write the effective config as JSON here")
     ap.add_argument("--config-dir", default=None, help="profile folder (default: configs/)")
     ap.add_argument("--print", dest="what", choices=["shapes", "velocities", "runs", "json"], default=None)
-    ap.add_argument("--order", choices=["slowest", "cheapest"], default="slowest", help="--print runs: the slowest first (make -j balance) or the cheapest")
+    ap.add_argument("--order", choices=["slowest", "cheapest"], default="slowest",
+                    help="--print runs: the slowest first (make -j balance) or the cheapest")
     a = ap.parse_args(argv)
     try:
         cfg = resolve(a.profile, a.config_dir)

@@ -9,15 +9,16 @@ import os
 import sys
 
 import matplotlib
+
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 from scipy import stats
 
+from analysis.plotting import MARKERS, colour, label, save_figure
 from dragcore.bands import for_velocity
 from dragcore.files import write_text_atomic
-from analysis.plotting import MARKERS, colour, label, save_figure
 
 from . import claims, fits, results
 
@@ -229,7 +230,8 @@ def summary(cfg, table, ftab, ctab, cdt, missing, path, include_transients=False
     common = ctab["common_velocities"].iloc[0] if len(ctab) else ""
     L.append(f"Prefactors are compared over the velocities every shape has among the points used ({common or 'none'} m/s), "
              f"split at one velocity for all ({ctab['v_split'].dropna().iloc[0]:g} m/s)." if len(ctab) and ctab["v_split"].notna().any()
-             else f"Prefactors are not compared: the shapes share fewer than three velocities among the points used ({common or 'none'} m/s).")
+             else "Prefactors are not compared: the shapes share fewer than three velocities among the points used "
+                  f"({common or 'none'} m/s).")
     L += ["", "| claim (paper) | this profile | agrees? (rule) |", "|---|---|---|",
           claims.transition_row(ftab), claims.r2_row(ftab),
           claims.alpha_rises_row(ctab, "alpha1"), claims.alpha_rises_row(ctab, "alpha2"),

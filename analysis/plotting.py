@@ -38,7 +38,7 @@ def shape_style(name, names=None):
 
 def save_figure(fig, paths, dpi=120, bbox_inches=None):
     """Save `fig` to `paths` (one path or several, written in that order) and close it."""
-    import matplotlib.pyplot as plt     # the caller chose the backend (Agg) before making fig
+    import matplotlib.pyplot as plt  # the caller chose the backend (Agg) before making fig
     for path in [paths] if isinstance(paths, str) else paths:
         with atomic_path(path) as tmp:
             fig.savefig(tmp, dpi=dpi, bbox_inches=bbox_inches)

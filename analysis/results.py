@@ -10,9 +10,9 @@ import os
 import pandas as pd
 
 from dragcore.names import parse_shape_name
+from dragcore.steady import is_steady, over_realisations, window_trend
 
 from .config import run_list
-from dragcore.steady import is_steady, over_realisations, window_trend
 
 COLUMNS = ["shape", "D_f", "R_r", "seed", "v", "shift_x_dp", "shift_y_dp", "F_d", "F_d_se", "A_p", "wall_time_s",
            "us_per_particle_step", "particles", "removed", "trend_rel", "trend_t", "steady"]

@@ -375,7 +375,8 @@ class SurfaceContact:
         vt = vc - vn[:, None] * n
         fn = fn_el
         beta = L.get("beta", 0.0)
-        m = L["density"] * 4.0 / 3.0 * math.pi * (rr * rr * rr)   # m* = m (the intruder's mass is infinite); not rr ** 3, whose rounding is numpy's own
+        # m* = m (the intruder's mass is infinite); not rr ** 3, whose rounding is numpy's own
+        m = L["density"] * 4.0 / 3.0 * math.pi * (rr * rr * rr)
         if beta > 0:
             fn = fn - 2 * beta * np.sqrt(kn * m) * vn
             fn = np.maximum(fn, 0.0)                        # no attraction from the dashpot

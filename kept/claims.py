@@ -4,7 +4,8 @@
 
 A kept sweep (kept.keep) holds config.json and runs/<shape>/v<v>/x<sx>_y<sy>/; runs it seeded from
 another kept sweep are kept there, not copied (keep.json: seeded_not_copied), and --also names that
-folder so they are read too. analysis.figures is run over them in a scratch folder and what it writes (summary.md, figure3/4/5 .png and .csv,
+folder so they are read too. analysis.figures is run over them in a scratch folder and what it writes
+(summary.md, figure3/4/5 .png and .csv,
 runs.csv) replaces the kept copies. Nothing is rerun: the runs are read as they are kept.
 """
 import argparse

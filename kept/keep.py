@@ -7,7 +7,8 @@ exist (figure3/4/5 .png and .csv, summary.md, the per-run table runs.csv) and ev
 ran on this bed (force.csv, meta.json: config, solver versions, commit, machine, wall time). Runs
 that `make seed` copied in from another kept folder are not copied again (they are kept where they
 came from; keep.json lists them). keep.json records the commits the runs ran at (each meta.json
-has its own), the keeping checkout's, the machine and which of the profile's runs are missing. A kept folder is one bed build: keeping a sweep that ran on
+has its own), the keeping checkout's, the machine and which of the profile's runs are missing. A kept folder is one bed
+build: keeping a sweep that ran on
 another build of the bed into it is refused (bed builds are not bitwise reproducible, and
 kept.seed says which build a run came from by the folder's bed summary). Into a folder of the
 same build the runs are added: kept runs not computed here stay. A README.md in the folder (the
@@ -23,9 +24,9 @@ import sys
 from datetime import datetime, timezone
 
 from analysis.config import run_list, same_run_config
+from dragcore.gitinfo import git_commit
 from kept import folder
 from kept.seed import same_bed
-from dragcore.gitinfo import git_commit
 
 OUTPUTS = ([os.path.join("figures", f"figure{n}.{ext}") for n in (3, 4, 5) for ext in ("png", "csv")]
            + [os.path.join("figures", "runs.csv"), "summary.md"])
@@ -56,15 +57,17 @@ def main(argv=None):
             sys.exit(f"error: {p} does not exist: nothing to keep (make figure3 first)")
     cfg, bed = json.load(open(cfg_path)), json.load(open(bed_path))
     dest = a.to.rstrip("/")
-    if os.path.isfile(os.path.join(dest, "bed_summary.json")) and not same_bed(json.load(open(os.path.join(dest, "bed_summary.json"))), bed):
+    kept_bed, kept_cfg = os.path.join(dest, "bed_summary.json"), os.path.join(dest, "config.json")
+    if os.path.isfile(kept_bed) and not same_bed(json.load(open(kept_bed)), bed):
         sys.exit(f"error: {dest} holds runs of another build of the bed (its bed_summary.json differs from "
                  f"{bed_path}): keep this sweep in another folder")
-    if os.path.isfile(os.path.join(dest, "config.json")) and not same_run_config(json.load(open(os.path.join(dest, "config.json"))), cfg, stage="runs"):
+    if os.path.isfile(kept_cfg) and not same_run_config(json.load(open(kept_cfg)), cfg, stage="runs"):
         sys.exit(f"error: {dest} holds runs of another run config (config.json differs in the keys a run reads): "
                  "keep this sweep in another folder")
     copy, seeded, missing = plan(cfg, a.results)
     if not copy:
-        sys.exit(f"error: no finished run of {a.results} was computed here (seeded: {len(seeded)}, missing: {len(missing)}): nothing to keep")
+        sys.exit(f"error: no finished run of {a.results} was computed here (seeded: {len(seeded)}, missing: {len(missing)}): "
+                 "nothing to keep")
     commit, dirty = git_commit()
     ran = sorted({str((json.load(open(os.path.join(a.results, "runs", r, "meta.json"))).get("provenance") or {}).get("git_commit"))
                   for r in copy})

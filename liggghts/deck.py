@@ -29,7 +29,7 @@ import os
 import numpy as np
 
 from dragcore import bedfile
-from dragcore.intruder_contact import overlapping, read_ascii_stl   # the same removal as drag.py
+from dragcore.intruder_contact import overlapping, read_ascii_stl  # the same removal as drag.py
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 

@@ -13,8 +13,8 @@ import numpy as np
 import trimesh
 from PIL import Image, ImageDraw
 
-from .harmonics import ShapeError, check_inputs, draw_coefficients, evaluate_radius, target_descriptors, descriptors_of
-from .recover import recover_descriptors, descriptors_to_df_rr
+from .harmonics import ShapeError, check_inputs, descriptors_of, draw_coefficients, evaluate_radius, target_descriptors
+from .recover import descriptors_to_df_rr, recover_descriptors
 
 # An icosphere of subdivision k on radius R has mean edge ~ 1.2 R / 2^k (measured: 0.0944 R... at k = 5 for R = 2.5).
 ICO_EDGE_FACTOR = 1.18

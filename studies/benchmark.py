@@ -27,19 +27,19 @@ more on one bed or at one speed than another) write their own folders instead of
 import argparse
 import json
 import os
-import platform
 import subprocess
 import sys
 
 import pandas as pd
 
-from analysis.config import resolve, results_root
-from dragcore.files import write_if_changed, write_text_atomic
-from analysis.plotting import save_figure
 from analysis import solver
-from studies.pool import ROOT
-
+from analysis.config import resolve, results_root
+from analysis.plotting import save_figure
 from dragcore import bedfile
+from dragcore.files import write_if_changed, write_text_atomic
+from studies.inputs import mesh_stl
+from studies.machine import machine
+from studies.pool import ROOT
 
 VELOCITY = 1.0
 MESHES = (0.2, 0.1, 0.05)
@@ -52,25 +52,8 @@ VERLET_DISTANCES = (0.0125, 0.025, 0.05, 0.1, 0.2)
 INTERACTION_VELOCITIES = (0.1, 1.0, 5.0)
 
 
-def machine():
-    cpu = "unknown"
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    mem = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2 ** 30
-    yade = subprocess.run(["dpkg-query", "-W", "-f=${Version}", "yade"], capture_output=True, text=True).stdout
-    lig = subprocess.run(["dpkg-query", "-W", "-f=${Version}", "liggghts"], capture_output=True, text=True).stdout
-    return {"cpu": cpu, "cores": os.cpu_count(), "memory_GiB": round(mem, 1), "host": platform.node(),
-            "os": platform.platform(), "yade": yade or "unknown", "liggghts": lig or "unknown"}
-
-
 def sphere_stl(d, mesh_dp, cfg):
     """A sphere intruder meshed at h d_p, cached under d/shapes/ (inbed's helper)."""
-    from studies.inbed import mesh_stl
     return mesh_stl(cfg, d, mesh_dp)
 
 
@@ -210,7 +193,8 @@ def write_interactions(d, rows, mach, repeats):
          "(geometry, CohFrictPhys and the moment law); `formed` are the real ones that began touching during "
          "the driven steps and still touch at their end. Fit over every row: "
          f"t = {a_us:.3f} µs x bound pairs + {b_us:.3f} µs x real, R^2 = {r2:.3f}.", "",
-         "| bed | case | spheres | interactions | real | bound pairs | real share | formed in the steps | InteractionLoop ms / step | fit | µs per interaction |",
+         "| bed | case | spheres | interactions | real | bound pairs | real share | formed in the steps | InteractionLoop ms / step | "
+         "fit | µs per interaction |",
          "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in med.itertuples():
         L.append(f"| {r.bed} | {r.case} | {r.particles} | {r.interactions:.0f} | {r.real:.0f} | {r.pairs_only:.0f} | "
@@ -311,7 +295,8 @@ def write_md(path, med, mach, profile):
              "a short settle; medians over the repeats (min-max in brackets). `overhead` is the step time "
              "against the bed alone on the same bed and threads; `intruder share` is the intruder's own engine "
              "time (YADE's timing of its PyRunner) over the bed-alone step, the sharper number.", "",
-             "| bed | case | threads | spheres | steps | µs / particle-step | ms / step | intruder ms / step | overhead | intruder share | peak RSS MiB |",
+             "| bed | case | threads | spheres | steps | µs / particle-step | ms / step | intruder ms / step | overhead | intruder "
+             "share | peak RSS MiB |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in med.itertuples():
         lines.append(f"| {r.bed} | {r.case} | {r.threads} | {r.particles} | {r.steps} | {r.us_per_particle_step:.3g} "
@@ -357,7 +342,8 @@ def write_verlet(d, t, mach, profile, own, repeats):
          f"the profile's mesh, one thread, {int(med.steps.iloc[0])} driven steps after a short settle, median of "
          f"{repeats} repeat(s) (min-max). The distance is the collider's Verlet distance and the contact's skin "
          f"together (d_p); the profile's own is {own:g}. Both are cost only: the lists are exact at any distance.", "",
-         "| v (m/s) | distance (d_p) | µs / particle-step | against the profile's | collider runs | list rebuilds | interactions | contact pairs listed |",
+         "| v (m/s) | distance (d_p) | µs / particle-step | against the profile's | collider runs | list rebuilds | interactions | "
+         "contact pairs listed |",
          "|---|---|---|---|---|---|---|---|"]
     for r in med.itertuples():
         L.append(f"| {r.v:g} | {r.distance_dp:g} | {r.us_per_particle_step:.3g} [{r.us_min:.3g}-{r.us_max:.3g}] | "

@@ -30,12 +30,12 @@ import sys
 import numpy as np
 import pandas as pd
 
-from dragcore.files import write_text_atomic
 from analysis.plotting import save_figure, shape_style
-from studies.pool import read_run
-from kept.seed import BED_FIELDS, same_bed
+from dragcore.files import write_text_atomic
 from dragcore.names import run_id
 from dragcore.steady import BLOCKS, mean_se
+from kept.seed import BED_FIELDS, same_bed
+from studies.pool import read_run
 
 
 def read_runs(path):

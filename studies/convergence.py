@@ -33,20 +33,18 @@ import pandas as pd
 import yaml
 
 from analysis import solver
-from kept import folder
-from kept.bedseed import copy_kept_bed
-from studies import studyfile
-from studies.benchmark import machine
 from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root, same_run_config, shape_names
+from analysis.plotting import save_figure
+from dragcore import bedfile
 from dragcore.bands import for_velocity
 from dragcore.files import write_if_changed, write_json_atomic, write_text_atomic
-from analysis.plotting import save_figure
-from studies.pool import ROOT, read_run, run_all
-from studies.reference import KEPT
-from kept.seed import BED_FIELDS
 from dragcore.steady import CLIMB, CLIMB_T, box_means, is_steady, mean_se, over_realisations, window_trend
-
-from dragcore import bedfile
+from kept import folder
+from kept.bedseed import copy_kept_bed
+from kept.seed import BED_FIELDS
+from studies import studyfile
+from studies.machine import machine
+from studies.pool import KEPT, ROOT, read_run, run_all
 
 STUDY = os.path.join(ROOT, "configs", "studies", "convergence.yaml")
 # the errors are taken against both kept references, first the one the YADE law can aim at: the paper
@@ -70,7 +68,8 @@ def load_study(path):
     for var in s["variants"]:
         unknown = set(var) - {"name", "knob", "value", "overrides", "tiles", "bed_of"}
         if unknown:
-            studyfile.refuse(path, f"variant {var['name']}: unknown key {sorted(unknown)[0]!r} (allowed: name, knob, value, overrides, tiles, bed_of)")
+            studyfile.refuse(path, f"variant {var['name']}: unknown key {sorted(unknown)[0]!r} "
+                                   "(allowed: name, knob, value, overrides, tiles, bed_of)")
         if var.get("bed_of") is not None:
             other = [v for v in s["variants"] if v.get("name") == var["bed_of"]]
             if not other or var["bed_of"] == var["name"] or other[0].get("bed_of") or var.get("tiles"):
@@ -436,7 +435,8 @@ def report(path, s, df, profile, study_path, mach, refs, front):
              "SE is the standard error over realisations (not one run's block error). `change` is against "
              "the base variant at the same velocity, with its combined SE. A run is `not steady` when its "
              f"F_d changes by more than {CLIMB:.0%} over the window at more than {CLIMB_T:g} SE of the trend.", "",
-             "| variant | knob | value | v (m/s) | n | F_d (N) | SE (N) | change | paired change (same bed) | not steady | spheres | wall per run (s) | µs / particle-step |",
+             "| variant | knob | value | v (m/s) | n | F_d (N) | SE (N) | change | paired change (same bed) | not steady | spheres | "
+             "wall per run (s) | µs / particle-step |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
 
     def pm(x, se, n=None):

@@ -247,7 +247,8 @@ def cut_figure(snap, row, cfg, path):
     ax.add_patch(plt.Circle((0, 0), 0.5 * cfg["derived"]["D"] / d_p, color="c", alpha=0.5))
     ax.set_xlim(-0.5 * Lx / d_p, 0.5 * Lx / d_p); ax.set_ylim(rel[:, 2].min() / d_p - 1, rel[:, 2].max() / d_p + 1)
     ax.set_aspect("equal"); fig.colorbar(pc, ax=ax, label="speed / v")
-    ax.set_title(f"{shape_style(row['shape'])['label']}, {row['v']:g} m/s: the bed cut at y = y_int, x = {float(snap['x']) / cfg['derived']['D']:.2f} D", fontsize=9)
+    x_D = float(snap['x']) / cfg['derived']['D']
+    ax.set_title(f"{shape_style(row['shape'])['label']}, {row['v']:g} m/s: the bed cut at y = y_int, x = {x_D:.2f} D", fontsize=9)
     ax.set_xlabel("x - x_int (d_p)"); ax.set_ylabel("z - z_int (d_p)")
     fig.tight_layout()
     save_figure(fig, path)
@@ -258,14 +259,16 @@ def report(table, p, w, every):
          f"Fields in the intruder's frame, averaged over the steady window's snapshots (every {every:g} D), "
          f"Gaussian kernel of standard deviation {w:g} d_p (analysis/fields.py), and over the realisations (column n; "
          "F_d's SE is over them when n > 1, else the run's block SE). "
-         "φ far: the band at the cell's edge in x (|x - x_int| ≥ 0.4 Lx, halfway to the intruder's periodic image), the middle third of the bed's depth; front and wake: "
+         "φ far: the band at the cell's edge in x (|x - x_int| ≥ 0.4 Lx, halfway to the intruder's periodic image), the middle third of "
+         "the bed's depth; front and wake: "
          "one D ahead of and behind the surface within its radius of the centre's depth. p is the coarse-grained "
          "pressure (contact and kinetic) over the confining p0. λ: the e-folding length of the bed's speed ahead "
          "of the intruder on its centreline, against Seguin et al.'s D/4 + 2 d. The drag split sums the "
          "intruder's contacts over the snapshots (front / back: outward normal within 45° of ±x); long-term: "
          "the share from contacts older than 10 binary collision times t_c = π √(m / 2 E r) of a mean sphere on "
          "the surface, beside the drag-weighted median contact age.", "",
-         "| shape | v (m/s) | n | F_d (N) | φ far | φ front | φ wake | p far / p0 | p front / p0 | p wake / p0 | λ (d_p) | D/4 + 2d | front | sides | back | sliding | long-term | median age (t_c) | top rise (d_p) | F_top / pA |",
+         "| shape | v (m/s) | n | F_d (N) | φ far | φ front | φ wake | p far / p0 | p front / p0 | p wake / p0 | λ (d_p) | D/4 + 2d | "
+         "front | sides | back | sliding | long-term | median age (t_c) | top rise (d_p) | F_top / pA |",
          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in table.itertuples():
         L.append(f"| {r.shape} | {r.v:g} | {r.realisations} | {r.F_d:.4g} | {r.phi_far:.3f} | {r.phi_front:.3f} | {r.phi_wake:.3f} | "

@@ -31,16 +31,15 @@ from datetime import datetime, timezone
 import numpy as np
 import pandas as pd
 
-from analysis.config import ConfigError, resolve, results_root
 from analysis import solver
-from studies.pool import ROOT, read_run, run_all
+from analysis.config import ConfigError, resolve, results_root
+from analysis.plotting import save_figure
 from dragcore.files import write_if_changed, write_json_atomic, write_text_atomic
 from dragcore.gitinfo import git_commit
-from kept import folder
-from analysis.plotting import save_figure
-from dragcore.names import parse_shape_name
 from dragcore.steady import LOADING_D, loading_mean, mean_se, over_realisations
-from studies.validate import bed_tag
+from kept import folder
+from studies.inputs import bed_tag, mesh_stl
+from studies.pool import ROOT, read_run, run_all
 
 REL_TOL = 0.03    # the check's target: F_d within 3 % ...
 SIGMA = 2.0       # ... or the combined standard error over realisations (2 SE: a 95 % two-sided test)
@@ -71,20 +70,6 @@ def runs(cfg):
 
 def run_dir(base, var, v, sx, sy):
     return os.path.join(base, var, f"v{v:g}_x{sx:g}_y{sy:g}")
-
-
-def mesh_stl(cfg, base, h, name="sphere"):
-    """The shape `name` (dragcore.names: 'sphere' or 'df<Df>_rr<Rr>_s<seed>') meshed at h d_p
-    (shapegen, as `make shapes` does for the profile's mesh)."""
-    from shapegen import make_shape, write_shape
-    path = os.path.join(base, "shapes", f"{name}_m{h:g}.stl")
-    if not os.path.isfile(path):
-        i = cfg["intruder"]
-        D_f, R_r, seed = parse_shape_name(name)
-        shape = make_shape(D_f, R_r, seed if name != "sphere" else 1, cfg["bed"]["d_p"], i["diameter_dp"], h,
-                           i["harmonic_degree"])
-        write_shape(shape, os.path.dirname(path), f"{name}_m{h:g}")
-    return path
 
 
 def command(cfg, cfg_path, bed, stl, base, var, v, sx, sy, out):
@@ -232,7 +217,8 @@ def report(cfg, df, summ, comp, path, failed):
          f"{SIGMA:g} combined SE over realisations); the same rule on the paired loading ramps "
          f"(x <= {LOADING_D:g} D, mean over realisations of variant / sphere body - 1)."
          + (f" **{failed} run(s) failed.**" if failed else ""), "",
-         "| v (m/s) | variant | n | F̄_d (N) | sphere body (N) | diff | tolerance | within | 2 SE / F̄ | paired diff (N) mean ± sd | paired ratio mean ± sd | ramp mean ± SE | ramp within | ramp max | missed | cost × |",
+         "| v (m/s) | variant | n | F̄_d (N) | sphere body (N) | diff | tolerance | within | 2 SE / F̄ | paired diff (N) mean ± sd | "
+         "paired ratio mean ± sd | ramp mean ± SE | ramp within | ramp max | missed | cost × |",
          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in comp:
         L.append(f"| {c['velocity']:g} | {c['variant']} | {c['realisations']} | {c['F_d_mean']:.4g} ± {c['F_d_se']:.2g} | "
@@ -245,7 +231,8 @@ def report(cfg, df, summ, comp, path, failed):
           "and variant / sphere body - 1; "
           f"the twin's spread is the chaos of the reference itself. ramp: mean F_d over x <= {LOADING_D:g} D, per realisation. "
           "cost ×: us per particle-step against the sphere body.", "", "## Runs", "",
-          "| v | variant | shift x, y (d_p) | F̄_d (N) | block SE | ramp (N) | removed | us/particle-step |", "|---|---|---|---|---|---|---|---|"]
+          "| v | variant | shift x, y (d_p) | F̄_d (N) | block SE | ramp (N) | removed | us/particle-step |",
+          "|---|---|---|---|---|---|---|---|"]
     for r in df.sort_values(["velocity", "variant", "shift_y_dp", "shift_x_dp"]).itertuples():
         L.append(f"| {r.velocity:g} | {r.variant} | {r.shift_x_dp:g}, {r.shift_y_dp:g} | {r.F_d_mean:.4g} | {r.F_d_stderr:.2g} | "
                  f"{r.loading_mean:.4g} | {r.removed} | {r.us_per_particle_step:.3g} |")

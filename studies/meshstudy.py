@@ -27,12 +27,12 @@ import pandas as pd
 
 from analysis import solver
 from analysis.config import POS, ConfigError, bed_key, resolve, results_root
-from studies import studyfile
-from studies.pool import ROOT, read_run, run_all
-from dragcore.files import write_if_changed, write_text_atomic
 from analysis.plotting import save_figure, shape_style
+from dragcore.files import write_if_changed, write_text_atomic
 from dragcore.names import parse_shape_name
 from dragcore.steady import loading_mean, mean_se, steady_mean
+from studies import studyfile
+from studies.pool import ROOT, read_run, run_all
 
 STUDY = os.path.join(ROOT, "configs", "studies", "mesh.yaml")
 EARLY_D = (0.1, 0.2)
@@ -183,7 +183,8 @@ def report(path, s, df, profile, study_path, finest, mach):
          f"Study: `{os.path.relpath(study_path, ROOT)}`. Machine: {mach}. Single-surface contact, one thread per run, "
          f"{df.shift_x_dp.nunique()} realisation(s) (bed shifts {', '.join(f'{x:g}' for x in sorted(df.shift_x_dp.unique()))} d_p). "
          f"Changes are paired against the finest mesh ({finest:g} d_p) on the same realisation; ± is the SE over realisations.", "",
-         "| shape | mesh (d_p) | faces | v (m/s) | n | loading 0-0.1 D (N) | vs finest | early 0.1-0.2 D (N) | vs finest | window (N) | vs finest | "
+         "| shape | mesh (d_p) | faces | v (m/s) | n | loading 0-0.1 D (N) | vs finest | early 0.1-0.2 D (N) | vs finest | window (N) | "
+         "vs finest | "
          "max overlap (d_p) | missed | largest row jump / median | µs / particle-step |",
          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in s.itertuples():
@@ -198,7 +199,8 @@ def report(path, s, df, profile, study_path, finest, mach):
               "| shape | mesh (d_p) | v (m/s) | loading (N) | early (N) | window (N) |", "|---|---|---|---|---|---|"]
         for r in rough.itertuples():
             L.append(f"| {r.shape} | {r.mesh_dp:g} | {r.v:g} | {pm(r.F_load_minus_sphere, r.F_load_minus_sphere_se)} | "
-                     f"{pm(r.F_early_minus_sphere, r.F_early_minus_sphere_se)} | {pm(r.F_window_minus_sphere, r.F_window_minus_sphere_se)} |")
+                     f"{pm(r.F_early_minus_sphere, r.F_early_minus_sphere_se)} | "
+                     f"{pm(r.F_window_minus_sphere, r.F_window_minus_sphere_se)} |")
     bad = df[(~df.finite) | (df.missed > 0) | (df.dropped_pairs > 0)]
     L += ["", f"Stability: {len(df)} runs, {len(bad)} with a non-finite force, a missed sphere or a dropped pair"
           + (": " + ", ".join(f"{r.shape} {r.mesh_dp:g} v={r.v:g}" for r in bad.itertuples()) if len(bad) else "") + "."]
@@ -254,7 +256,7 @@ def main(argv=None):
     s = summarise(df, finest)
     write_text_atomic(os.path.join(base, "mesh.csv"), df.to_csv(index=False))
     write_text_atomic(os.path.join(base, "summary.csv"), s.to_csv(index=False))
-    from studies.benchmark import machine
+    from studies.machine import machine
     mach = machine()
     report(os.path.join(base, "report.md"), s, df, a.profile, a.study, finest, f"{mach['cpu']}, {mach['cores']} cores")
     plot(os.path.join(base, "mesh.png"), s)

@@ -98,7 +98,8 @@ def report(t, a, b, sigmas, src):
         cost = "–" if not math.isfinite(r.wall_needed_s) else f"{r.wall_needed_s / 3600:.2f}"
         sd = "–" if r.dof < 1 else f"{r.sd_pooled:.3g} ({r.dof})"
         z = "–" if not math.isfinite(r.dF_over_se_now) else f"{r.dF_over_se_now:.1f}"
-        L.append(f"| {r.v:g} | {r.n_a}, {r.n_b} | {r.F_a:.4g} | {r.F_b:.4g} | {r.dF:+.3g} | {sd} | {z} | {rng} | {cost} | {r.window_route} |")
+        L.append(f"| {r.v:g} | {r.n_a}, {r.n_b} | {r.F_a:.4g} | {r.F_b:.4g} | {r.dF:+.3g} | {sd} | {z} | {rng} | {cost} | "
+                 f"{r.window_route} |")
     L += ["", "The window route: a run's window mean varies between realisations by the window's own fluctuations "
           "plus the bed's structure at the start; a longer window averages both only while the drag is "
           "stationary, and in a periodic cell only until the intruder meets its own wake (one cell length). "

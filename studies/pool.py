@@ -8,6 +8,7 @@ from concurrent.futures import ThreadPoolExecutor
 import pandas as pd
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+KEPT = os.path.join(ROOT, "reference")     # the kept data: runs and beds a new machine copies, not recomputes
 
 
 def run_all(tasks, jobs, tag, done_file="meta.json"):
@@ -36,3 +37,18 @@ def read_run(out_dir):
         return None
     with open(meta) as fh:
         return json.load(fh), pd.read_csv(os.path.join(out_dir, "force.csv"))
+
+
+def found_runs(root):
+    """Every finished run folder below root."""
+    out = []
+    for d, _, files in os.walk(root):
+        if "meta.json" in files and "force.csv" in files:
+            out.append(d)
+    return sorted(out)
+
+
+def shape_of(meta):
+    if meta.get("shape"):
+        return meta["shape"]["name"]
+    return os.path.splitext(os.path.basename(meta.get("stl", "?")))[0]

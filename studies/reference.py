@@ -30,22 +30,20 @@ import sys
 import pandas as pd
 
 from analysis import solver
-from studies.benchmark import machine
-from kept import folder
-from kept.bedseed import copy_kept_bed
 from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root, same_run_config
-from dragcore.files import write_if_changed, write_text_atomic
 from analysis.plotting import save_figure
-from studies import studyfile
-from studies.inbed import mesh_stl
-from studies.pool import ROOT, read_run, run_all
+from dragcore import bedfile
+from dragcore.files import write_if_changed, write_text_atomic
 from dragcore.names import ShapeNameError, parse_shape_name
 from dragcore.steady import CLIMB, CLIMB_T, box_means, confining_load, is_steady, over_realisations, window_trend
-
-from dragcore import bedfile
+from kept import folder
+from kept.bedseed import copy_kept_bed
+from studies import studyfile
+from studies.inputs import mesh_stl
+from studies.machine import machine
+from studies.pool import KEPT, ROOT, read_run, run_all
 
 STUDY = os.path.join(ROOT, "configs", "studies", "reference.yaml")
-KEPT = os.path.join(ROOT, "reference")
 LAWS = ("matched", "matched_damped", "hertz", "hooke")     # liggghts.deck's
 YADE_LAWS = ("matched", "cohfrict", "mindlin")             # drag.py's --law: matched is LIGGGHTS' matched term by term
 RUN_FILES = {"liggghts": ("force.csv", "in.drag", "meta.json"), "yade": ("force.csv", "meta.json")}
@@ -58,7 +56,8 @@ SCHEMA = {"profile": ("name", None, None, "the profile the study's scene starts 
           "realisations.velocities": ("floats", studyfile.VELOCITIES[1], studyfile.VELOCITIES[2],
                                       "the velocities the shifts after the first run at (default: every velocity)"),
           "ranks": ("int", 1, 1024, "MPI processes per LIGGGHTS run"),
-          "threads": ("int", 1, 1024, "YADE threads per run (solver yade)"), "bed_threads": ("int", 1, 1024, "YADE threads of the base bed's build"),
+          "threads": ("int", 1, 1024, "YADE threads per run (solver yade)"),
+          "bed_threads": ("int", 1, 1024, "YADE threads of the base bed's build"),
           "restart_every_D": ("float", 0.0, 100.0, "LIGGGHTS restart files every this travel in D (0: none)")}
 
 
@@ -81,7 +80,8 @@ def load_study(path):
     if s["law"] not in laws:
         studyfile.refuse(path, f"law = {s['law']!r} is not a {solver_name} law (allowed with solver {solver_name}: {', '.join(laws)})")
     if each not in s:
-        studyfile.refuse(path, f"missing key {each!r} (solver {solver_name}: its {'MPI processes' if each == 'ranks' else 'YADE threads'} per run)")
+        what = "MPI processes" if each == "ranks" else "YADE threads"
+        studyfile.refuse(path, f"missing key {each!r} (solver {solver_name}: its {what} per run)")
     return s
 
 
@@ -195,7 +195,8 @@ def collect(study, p):
         m, h = done
         rel, t = window_trend(h.x, h.F_d, h.steps, m["window"])
         steps = m["steps_driven"] + m["config"]["drag"]["settle_steps"]
-        rows.append({"shape": study.get("shape", "sphere"), "velocity": float(v), "shift_x_dp": float(sx), "F_d": m["F_d_mean"], "F_d_block_se": m["F_d_stderr"],
+        rows.append({"shape": study.get("shape", "sphere"), "velocity": float(v), "shift_x_dp": float(sx),
+                     "F_d": m["F_d_mean"], "F_d_block_se": m["F_d_stderr"],
                      "trend_rel": rel, "trend_t": t, "steady": is_steady(rel, t), "law": m["law"],
                      "particles": m["particles"], "removed": m["removed"], "dt": m["dt"], "steps": steps,
                      "ranks": m.get("ranks", 1), "threads": m["provenance"].get("threads", 1), "wall_time_s": m["wall_time_s"],
@@ -253,7 +254,8 @@ def report(path, study, study_path, cfg, summ_bed, df, s, mach):
     Lx, Ly = cfg["derived"]["cell"][0] * study["tiles"][0], cfg["derived"]["cell"][1] * study["tiles"][1]
     d_p = cfg["bed"]["d_p"]
     who = "LIGGGHTS" if study["solver"] == "liggghts" else "YADE (single contact)"
-    lines = [f"# Reference study `{study['name']}`: {study.get('shape', 'sphere')}, {who}, profile `{study['profile']}` with the study's overrides", "",
+    lines = [f"# Reference study `{study['name']}`: {study.get('shape', 'sphere')}, {who}, "
+             f"profile `{study['profile']}` with the study's overrides", "",
              f"Study: `{os.path.relpath(study_path, ROOT)}`. Machine: {mach}. Law `{study['law']}` "
              f"(E = {cfg['material']['young']:g} Pa, e = {cfg['material']['restitution']:g}, "
              f"mu_s = {cfg['material']['friction']:g}, mu_r = {cfg['material']['rolling_friction']:g}), "
@@ -266,14 +268,16 @@ def report(path, study, study_path, cfg, summ_bed, df, s, mach):
              f"{Lx / d_p:g} x {Ly / d_p:g} d_p footprint.", "",
              "Per velocity: the mean over realisations (the bed shifted in x) and its SE. A run is `not steady` "
              f"when its F_d changes by more than {CLIMB:.0%} over the window at more than {CLIMB_T:g} SE of the trend.", "",
-             "| v (m/s) | n | F_d (N) | SE (N) | SE from | not steady | spheres | wall per run (s) | µs / particle-step (wall, all ranks or threads) |",
+             "| v (m/s) | n | F_d (N) | SE (N) | SE from | not steady | spheres | wall per run (s) | µs / particle-step (wall, all "
+             "ranks or threads) |",
              "|---|---|---|---|---|---|---|---|---|"]
     for _, r in s.iterrows():
         lines.append(f"| {r.velocity:g} | {r.n} | {r.F_d:.4g} | {r.F_d_se:.2g} | {r.se_kind} | {r.not_steady} | "
                      f"{r.particles} | {r.wall_time_s:.0f} | {r.us_per_particle_step:.3g} |")
     lines += ["", "Runs (the box: the window means of the z force the bed exerts on the top and the bottom fixed layer, "
               "over the load p Lx Ly the bed was built at; blank for runs recorded before the box was):", "",
-              "| v (m/s) | shift (d_p) | F_d (N) | block SE (N) | trend over window | steady | ranks / threads | wall (s) | F_top / pA | F_bottom / pA |",
+              "| v (m/s) | shift (d_p) | F_d (N) | block SE (N) | trend over window | steady | ranks / threads | wall (s) | F_top / pA "
+              "| F_bottom / pA |",
               "|---|---|---|---|---|---|---|---|---|---|"]
     for _, r in df.iterrows():
         box = " | ".join("" if math.isnan(x) else f"{x:.3g}" for x in (r.F_top_over_pA, r.F_bottom_over_pA))

@@ -57,7 +57,8 @@ def main(argv=None):
     a = ap.parse_args(argv)
     runs_dir = os.path.join(a.results, "runs")
     if not os.path.isdir(runs_dir):
-        sys.exit(f"error: --results {a.results!r} has no runs/ folder (allowed: a sweep folder, results/<profile> or reference/<name>_figure3)")
+        sys.exit(f"error: --results {a.results!r} has no runs/ folder "
+                 "(allowed: a sweep folder, results/<profile> or reference/<name>_figure3)")
     out = a.out or os.path.join(a.results, "runcost")
     got, skipped = [], []
     for root, _, files in sorted(os.walk(runs_dir)):
@@ -81,11 +82,13 @@ def main(argv=None):
          "Per run, from meta.json's row_cost: µs per particle-step over the first tenth of the rows (what a "
          "benchmark of the drive's first steps sees) and over the window; the intruder's Python step's share "
          "of each; the interactions (real ones: touching) at both; the settle and set-up's wall time.", "",
-         "| run | µs/p-s first tenth | window | whole drive | Python share first | window | interactions first | window | real first | window | settle + set-up s |",
+         "| run | µs/p-s first tenth | window | whole drive | Python share first | window | interactions first | window | real first | "
+         "window | settle + set-up s |",
          "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in t.itertuples():
         L.append(f"| {r.run} | {r.us_first:.3g} | {r.us_window:.3g} | {r.us_run:.3g} | {r.python_first:.0%} | {r.python_window:.0%} | "
-                 f"{r.interactions_first:.0f} | {r.interactions_window:.0f} | {r.real_first:.0f} | {r.real_window:.0f} | {r.settle_setup_s:.0f} |")
+                 f"{r.interactions_first:.0f} | {r.interactions_window:.0f} | {r.real_first:.0f} | {r.real_window:.0f} | "
+                 f"{r.settle_setup_s:.0f} |")
     tot_wall = t.wall_s.sum()
     L += ["", f"Over the {len(t)} runs: the window costs {np.median(t.us_window / t.us_first):.2f}x the first tenth per "
           f"particle-step (median; range {(t.us_window / t.us_first).min():.2f}-{(t.us_window / t.us_first).max():.2f}); "

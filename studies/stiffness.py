@@ -99,7 +99,8 @@ def report(t, chosen, study_path, results, checks=None):
          "starts (bed_of), so the change to ten times stiffer is paired run by run and the packing's spread cancels.", "",
          f"Rule: E is rigid enough at a velocity when |F_d(10 E) / F_d(E) - 1| + SE <= {TOL:.0%} (mean and SE over the "
          "realisations both ran); the chosen E is the softest that passes.", "",
-         "| v (m/s) | E -> 10 E (Pa) | pairs | F_d at E (N) | at 10 E (N) | change | SE | passes | not steady (E / 10 E) | wall per run (s, E / 10 E) |",
+         "| v (m/s) | E -> 10 E (Pa) | pairs | F_d at E (N) | at 10 E (N) | change | SE | passes | not steady (E / 10 E) | wall per run "
+         "(s, E / 10 E) |",
          "|---|---|---|---|---|---|---|---|---|---|"]
     for r in t.sort_values(["velocity", "E"]).itertuples():
         L.append(f"| {r.velocity:g} | {r.E:.0e} -> {r.E_stiffer:.0e} | {r.pairs} | {r.F_d:.3g} | {r.F_d_stiffer:.3g} | "
@@ -111,7 +112,8 @@ def report(t, chosen, study_path, results, checks=None):
     if checks is not None and len(checks):
         L += ["", f"The rule's own E against Table 1's {TABLE1_E:.0e} Pa (both rigid by the rule: the same rule, "
               f"|change| + SE <= {TOL:.0%}):", "",
-              "| v (m/s) | E (Pa) | pairs | F_d at E (N) | at Table 1's E (N) | change | SE | agrees |", "|---|---|---|---|---|---|---|---|"]
+              "| v (m/s) | E (Pa) | pairs | F_d at E (N) | at Table 1's E (N) | change | SE | agrees |",
+              "|---|---|---|---|---|---|---|---|"]
         for r in checks.sort_values(["velocity", "E"]).itertuples():
             L.append(f"| {r.velocity:g} | {r.E:.3g} | {r.pairs} | {r.F_d:.3g} | {r.F_d_stiffer:.3g} | {r.change:+.1%} | "
                      f"{r.change_se:.1%} | {'yes' if passes(r) else '**no**'} |".replace("nan%", "–"))
@@ -158,8 +160,8 @@ def main(argv=None):
     chosen = choose(t, study["velocities"])
     out = a.out or a.results
     os.makedirs(out, exist_ok=True)
-    write_text_atomic(os.path.join(out, "stiffness.csv"), pd.concat([t.assign(kind="ten times stiffer"),
-                                                                     checks.assign(kind="the rule's E against Table 1's")]).to_csv(index=False))
+    both = pd.concat([t.assign(kind="ten times stiffer"), checks.assign(kind="the rule's E against Table 1's")])
+    write_text_atomic(os.path.join(out, "stiffness.csv"), both.to_csv(index=False))
     text = report(t, chosen, a.study, a.results, checks)
     write_text_atomic(os.path.join(out, "stiffness.md"), text)
     figure(t, os.path.join(out, "stiffness.png"))

@@ -29,11 +29,11 @@ import sys
 import pandas as pd
 
 from analysis.config import POS, run_list
-from studies import studyfile
-from studies.pool import ROOT, read_run
-from dragcore.files import write_text_atomic
 from analysis.plotting import save_figure
+from dragcore.files import write_text_atomic
 from dragcore.steady import is_steady, rows_through, steady_mean, window_trend
+from studies import studyfile
+from studies.pool import ROOT, found_runs, read_run, shape_of
 
 STUDY = os.path.join(ROOT, "configs", "studies", "travel.yaml")
 
@@ -53,21 +53,6 @@ def load_study(path):
         if not w[0] < w[1]:
             studyfile.refuse(path, f"candidate {name}: window_D = {w!r} (allowed: [start, end] with start < end <= travel_D = {t})")
     return cands
-
-
-def found_runs(root):
-    """Every finished run folder below root."""
-    out = []
-    for d, _, files in os.walk(root):
-        if "meta.json" in files and "force.csv" in files:
-            out.append(d)
-    return sorted(out)
-
-
-def shape_of(meta):
-    if meta.get("shape"):
-        return meta["shape"]["name"]
-    return os.path.splitext(os.path.basename(meta.get("stl", "?")))[0]
 
 
 def drive_steps_to(h, x_end):
@@ -177,7 +162,8 @@ def report(df, s, missing, cfg, jobs):
     if missing:
         L += [f"**{len(missing)} of the profile's runs are not finished and not read**: {', '.join(missing[:8])}"
               + (" ..." if len(missing) > 8 else ""), ""]
-    L += ["| source | candidate | window (D) | v (m/s) | n | mean change | SD over runs | max abs | own block SE | not steady own / cand | wall fraction |",
+    L += ["| source | candidate | window (D) | v (m/s) | n | mean change | SD over runs | max abs | own block SE | not steady own / "
+          "cand | wall fraction |",
           "|---|---|---|---|---|---|---|---|---|---|---|"]
     for _, r in s.iterrows():
         sd = "–" if math.isnan(r.sd_rel_change) else f"{100 * r.sd_rel_change:.1f} %"
@@ -187,7 +173,8 @@ def report(df, s, missing, cfg, jobs):
     prof = df[df.source == "profile"]
     if len(prof):
         own = prof.drop_duplicates("run")
-        L += ["", f"## The profile's sweep ({cfg['profile']}, {len(own)} runs, {jobs} at a time, longest first: an estimate from the measured walls)", "",
+        L += ["", f"## The profile's sweep ({cfg['profile']}, {len(own)} runs, {jobs} at a time, longest first: "
+              "an estimate from the measured walls)", "",
               "| candidate | run time (min) | sphere vs roughest shape, in combined block SE, per v |", "|---|---|---|"]
         sep = shape_separation(df, None)
         L.append(f"| own ({own.own_window_D.iloc[0]} D) | {makespan(own.wall_own_s, jobs) / 60:.1f} | "

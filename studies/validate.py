@@ -22,12 +22,13 @@ import sys
 
 import pandas as pd
 
-from analysis.config import ConfigError, resolve, results_root
 from analysis import solver as solver_cmd
-from studies.pool import read_run, run_all
-from dragcore.files import write_if_changed, write_text_atomic
+from analysis.config import ConfigError, resolve, results_root
 from analysis.plotting import save_figure
+from dragcore.files import write_if_changed, write_text_atomic
 from dragcore.steady import LOADING_D, loading_mean, mean_se, over_realisations
+from studies.inputs import bed_tag
+from studies.pool import read_run, run_all
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 A_REL_TOL = 0.05     # the check's target: F_d within 5 % ...
@@ -48,7 +49,8 @@ def paired_verdict(mean, se, tol=A_REL_TOL, k=PAIRED_K):
     return "unresolved"
 
 
-B_KEYS = [("liggghts", "matched"), ("liggghts", "matched_damped"), ("liggghts", "hertz"), ("liggghts", "hooke"), ("liggghts", "hertz_table1"), ("liggghts", "hooke_table1"),
+B_KEYS = [("liggghts", "matched"), ("liggghts", "matched_damped"), ("liggghts", "hertz"), ("liggghts", "hooke"),
+          ("liggghts", "hertz_table1"), ("liggghts", "hooke_table1"),
           ("yade", "cohfrict"), ("yade", "mindlin")]
 B_LABELS = {("liggghts", "matched"): "LIGGGHTS matched (no dashpot)",
             ("liggghts", "matched_damped"): "LIGGGHTS matched + dashpots (e = 0.9)",
@@ -70,13 +72,6 @@ def runs(cfg, table1=True):
         laws = ("hertz", "hooke") + (("hertz_table1", "hooke_table1") if table1 else ())
         out += [("liggghts", law, v, val["shifts_dp"][0]) for law in laws]
     return out
-
-
-def bed_tag(bed):
-    """First 8 hex digits of the bed file's checksum (its `end` line): runs are kept per bed, so a
-    rebuilt bed never mixes with the runs of the old one, and the old runs are not lost."""
-    last = open(bed).read().rstrip("\n").rsplit("\n", 1)[-1].split()
-    return "bed-" + (last[2][:8] if len(last) == 3 and last[0] == "end" else "unknown")
 
 
 def run_dir(base, solver, law, v, s):
@@ -208,12 +203,14 @@ def report(cfg, df, summ, comp, path, failed):
     if failed:
         L += [f"**{failed} run(s) failed: this report is incomplete.**", ""]
     L += ["## A. Implementation (the same equations in both solvers)", "",
-          "| v (m/s) | verdict (paired) | paired window ratios − 1 (mean ± SE) | YADE F̄_d (N) | LIGGGHTS F̄_d (N) | rel. diff of the means | tolerance (N) | means | loading ramp diffs | ramp | YADE/LIGGGHTS cost |",
+          "| v (m/s) | verdict (paired) | paired window ratios − 1 (mean ± SE) | YADE F̄_d (N) | LIGGGHTS F̄_d (N) | rel. diff of the "
+          "means | tolerance (N) | means | loading ramp diffs | ramp | YADE/LIGGGHTS cost |",
           "|---|---|---|---|---|---|---|---|---|---|---|"]
     law = cfg["drag"]["law"]
     for c in comp:
         L.append(f"| {c['velocity']:g} | {c['verdict'] if c['verdict'] != 'differ' else '**differ**'} | "
-                 f"{', '.join(f'{100 * x:+.0f}' for x in c['paired_rel_diffs'])} % ({100 * c['paired_mean']:+.1f} ± {100 * c['paired_se']:.1f} %) | "
+                 f"{', '.join(f'{100 * x:+.0f}' for x in c['paired_rel_diffs'])} % ({100 * c['paired_mean']:+.1f} ± "
+                 f"{100 * c['paired_se']:.1f} %) | "
                  f"{c['yade']:.4g} ± {c['yade_se']:.2g} | {c['liggghts']:.4g} ± {c['liggghts_se']:.2g} | "
                  f"{100 * c['rel_diff']:+.1f} % | {c['tolerance']:.3g} | {'agree' if c['window_ok'] else 'DISAGREE'} | "
                  f"{', '.join(f'{100 * x:+.1f} %' for x in c['ramp_rel_diffs'])} | {'agree' if c['ramp_ok'] else 'DISAGREE'} | "
@@ -226,7 +223,8 @@ def report(cfg, df, summ, comp, path, failed):
           f"spread in it): tolerance max({A_REL_TOL:.0%}, {A_SIGMA:g} combined SE). "
           f"Loading ramp: mean F_d over x <= {LOADING_D} D, per realisation, within {RAMP_REL_TOL:.0%}.", "",
           "## B. Law (the paper's law in LIGGGHTS against the YADE law of the project)", "",
-          "| v (m/s) | " + " | ".join(B_LABELS[k] for k in b_keys) + f" | dashpot effect (damped / undamped) | YADE {law} / LIGGGHTS hertz | YADE {law} / LIGGGHTS hooke |",
+          "| v (m/s) | " + " | ".join(B_LABELS[k] for k in b_keys)
+          + f" | dashpot effect (damped / undamped) | YADE {law} / LIGGGHTS hertz | YADE {law} / LIGGGHTS hooke |",
           "|---|" + "---|" * (len(b_keys) + 3)]
     for v in sorted(set(summ.velocity)):
         vals = {}
@@ -240,7 +238,8 @@ def report(cfg, df, summ, comp, path, failed):
     m, val = cfg["material"], cfg["validation"]
     L += ["", f"LIGGGHTS hertz, hooke: E = {m['young']:g} Pa and dt = {cfg['derived']['dt']:.3g} s (the profile's, the E the bed "
           f"was prepared at); *_table1: E = {val['law_young']:g} Pa and dt = {val['law_dt']:g} s on the same bed, whose stress is then "
-          f"about {val['law_young'] / m['young']:g}x the 1 kPa it was compressed to (fixed layers: the volume is held). nu = {m['poisson']} (project choice), e = {m['restitution']}, "
+          f"about {val['law_young'] / m['young']:g}x the 1 kPa it was compressed to (fixed layers: the volume is held). nu = "
+          f"{m['poisson']} (project choice), e = {m['restitution']}, "
           f"mu_s = {m['friction']}, mu_r = {m['rolling_friction']}, epsd rolling damping {val['rolling_damping']} "
           f"(project choice), hooke characteristicVelocity {val['characteristic_velocity']} m/s. "
           f"YADE {law}: E = {m['young']:g} Pa (profile), {'no dashpot' if law == 'cohfrict' else 'Hertz-Mindlin with e'}, "

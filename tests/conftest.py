@@ -80,3 +80,25 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if "ci_inputs" in getattr(item, "fixturenames", ()):
             item.add_marker(pytest.mark.yade)
+
+
+@pytest.fixture
+def figures(monkeypatch):
+    """figures(module) -> the list that receives every figure the module saves (its save_figure,
+    replaced): a test reads what a picture draws (lines' data, labels) instead of a PNG's size."""
+    def capture(module):
+        got = []
+
+        def save(fig, paths, **kw):
+            got.append(fig)
+            for p in [paths] if isinstance(paths, str) else paths:
+                open(p, "wb").close()
+        monkeypatch.setattr(module, "save_figure", save)
+        return got
+    return capture
+
+
+def drawn(ax):
+    """[(label, xdata, ydata)] of an axes' lines, as floats."""
+    import numpy as np
+    return [(l.get_label(), np.asarray(l.get_xdata(), float), np.asarray(l.get_ydata(), float)) for l in ax.get_lines()]

@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from analysis import claims, fits, figures, results
+from analysis import claims, figures, fits, results
 from analysis.config import resolve, run_list
 from dragcore.names import velocity_tag
 from dragcore.steady import LOADING_D, loading_mean, steady_mean

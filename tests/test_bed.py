@@ -6,7 +6,6 @@ import subprocess
 
 import numpy as np
 import pytest
-
 from conftest import CI, ROOT, make
 
 from dragcore import bedfile

@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 from conftest import ROOT
+
 from analysis.config import bed_key, resolve
 from dragcore import bedfile
 

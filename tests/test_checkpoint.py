@@ -9,9 +9,9 @@ import time
 
 import pandas as pd
 import pytest
+from conftest import ROOT, run_yade
 
 from analysis import solver
-from conftest import ROOT, run_yade
 
 pytestmark = pytest.mark.yade
 

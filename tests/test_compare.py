@@ -5,8 +5,8 @@ import sys
 
 import pandas as pd
 import pytest
+from conftest import ROOT, drawn
 
-from conftest import ROOT
 from studies.compare import compare
 
 
@@ -43,6 +43,7 @@ def test_no_shared_point_is_an_error(tmp_path):
 def sweep(root, F_of_x, bed, rid="sphere/v1/x0_y0", wall=100.0):
     """A kept-style sweep folder: runs.csv, bed_summary.json and one run's force.csv and meta.json."""
     import json
+
     import numpy as np
     d = root / rid
     d.mkdir(parents=True)
@@ -57,10 +58,11 @@ def sweep(root, F_of_x, bed, rid="sphere/v1/x0_y0", wall=100.0):
     return root.parent
 
 
-def test_paired_change_cancels_the_common_history(tmp_path):
+def test_paired_change_cancels_the_common_history(tmp_path, figures):
     """Twin runs whose histories share a large fluctuation and differ by 5 % plus a little noise: the
     paired SE is that of the difference (small), not the runs' block SEs (large)."""
     import numpy as np
+
     from studies.compare import paired
     common = lambda x: 200 + 80 * np.sin(900 * x)                     # the bed's fluctuation, in both
     noise = np.random.default_rng(1).normal(0, 1, 200)
@@ -70,12 +72,17 @@ def test_paired_change_cancels_the_common_history(tmp_path):
     assert p.change == pytest.approx(0.05, abs=0.01) and p.change_se < 0.02 and p.wall_b == 50.0
     # both histories drawn, and their means in 0.1 D bands over the whole travel (x up to 5 D here)
     out = tmp_path / "twins"
-    proc = subprocess.run([sys.executable, "-m", "studies.compare", str(a), str(b), "--paired", "--out", str(out)],
-                          cwd=ROOT, capture_output=True, text=True)
-    assert proc.returncode == 0, proc.stderr
-    assert (out / "histories.png").stat().st_size > 0
+    from studies import compare
+    figs = figures(compare)
+    assert compare.main([str(a), str(b), "--paired", "--out", str(out)]) in (0, None)
     bands = pd.read_csv(out / "bands.csv")
     x = np.linspace(0.001, 0.02, 200) / 0.004
+    # histories.png draws both histories against x / D, A's dashed and B's solid, as the runs recorded them
+    hist = [f for f in figs if f.axes and f.axes[0].get_xlabel() == "x / D"]
+    (ax,) = hist[0].axes
+    (la, xa, ya), (lb, xb, yb) = drawn(ax)
+    assert (la, lb) == ("A", "B") and xa == pytest.approx(x) and xb == pytest.approx(x)
+    assert ya == pytest.approx(common(x * 0.004)) and yb == pytest.approx(1.05 * common(x * 0.004) + noise)
     band = bands[bands.x0_D.round(6) == 2.0].iloc[0]
     sel = (x >= 2.0 - 1e-9) & (x < 2.1 - 1e-9)
     assert band.F_d_a == pytest.approx(common(x[sel] * 0.004).mean(), rel=1e-9)
@@ -93,6 +100,7 @@ def test_a_kept_reference_pairs_with_a_sweep(tmp_path):
     """studies.reference's runs.csv (velocity, F_d_block_se, run: its folder) reads as a sweep's, and
     its run is found in its own folder when paired with a sweep laid out by analysis.figures."""
     import numpy as np
+
     from studies.compare import paired, read_runs
     common = lambda x: 200 + 80 * np.sin(900 * x)
     a = sweep(tmp_path / "a" / "runs", common, {"phi_interior": 0.596})

@@ -150,7 +150,8 @@ def test_kept_runs_are_copied_in_and_paired_only_on_their_own_bed_build(tmp_path
     for var, cfg, _, _, _ in prep_a:
         for v in study["velocities"]:
             for sx in (0.0, 7.0):
-                fake_run(c.run_dir(a_base, var["name"], v, sx, 0.0), cfg, v, sx, 100.0 * v + {"base": 0, "dt0.2": 20, "tile2x1": 50}[var["name"]])
+                F = 100.0 * v + {"base": 0, "dt0.2": 20, "tile2x1": 50}[var["name"]]
+                fake_run(c.run_dir(a_base, var["name"], v, sx, 0.0), cfg, v, sx, F)
     for f in c.KEPT_OUTPUTS:
         open(os.path.join(a_base, f), "w").write("x")
     c.keep(prep_a, study, str(tmp_path / "study.yaml"), a_base, kept)
@@ -206,7 +207,8 @@ def test_errors_against_each_reference_without_yade(tmp_path):
     for var, cfg, _, _, _ in prep:
         for v in study["velocities"]:
             for sx in (0.0, 7.0):
-                fake_run(c.run_dir(base, var["name"], v, sx, 0.0), cfg, v, sx, 100.0 * v + {"base": 0, "dt0.2": 20, "tile2x1": 50}[var["name"]] + sx)
+                F = 100.0 * v + {"base": 0, "dt0.2": 20, "tile2x1": 50}[var["name"]] + sx
+                fake_run(c.run_dir(base, var["name"], v, sx, 0.0), cfg, v, sx, F)
     refs = []
     for name, F in (("refA", 50.0), ("refB", 400.0)):
         os.makedirs(tmp_path / name)

@@ -9,7 +9,6 @@ import time
 import numpy as np
 import pandas as pd
 import pytest
-
 from conftest import CI, ROOT, cut_travel, make, run_yade
 
 from analysis import solver

@@ -8,7 +8,6 @@ import os
 import numpy as np
 import pandas as pd
 import pytest
-
 from conftest import ROOT, run_yade
 
 from analysis import fields as F

@@ -18,7 +18,6 @@ import sys
 import numpy as np
 import pandas as pd
 import pytest
-
 from conftest import ROOT, run_yade
 
 pytestmark = pytest.mark.yade

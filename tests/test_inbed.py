@@ -13,8 +13,8 @@ import sys
 import numpy as np
 import pandas as pd
 import pytest
-
 from conftest import ROOT, cut_travel
+
 from analysis.config import resolve, same_run_config
 from dragcore.steady import LOADING_D
 from studies import inbed

@@ -6,8 +6,9 @@ import subprocess
 import sys
 
 from conftest import ROOT
-from analysis.config import resolve, run_list
 from test_seed import BED, kept_run, seed
+
+from analysis.config import resolve, run_list
 
 
 def keep(res, to):

@@ -11,8 +11,8 @@ import sys
 import numpy as np
 import pandas as pd
 import pytest
-
 from conftest import ROOT, cut_travel, run_yade
+
 from analysis.config import bed_key, resolve, same_run_config
 from kept.seed import same_bed
 

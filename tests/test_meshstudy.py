@@ -6,8 +6,8 @@ import sys
 
 import pandas as pd
 import pytest
-
 from conftest import ROOT
+
 from studies import meshstudy
 
 GOOD = {"shapes": "[sphere]", "meshes_dp": "[0.1, 0.05]", "velocities": "[3.0]", "shifts_x_dp": "[0.0]"}

@@ -9,7 +9,6 @@ import yaml
 
 from studies import paperscene
 
-
 RUNS_HEAD = "velocity,shift_x_dp,F_d,F_d_block_se,trend_rel,F_top_over_pA,F_bottom_over_pA"   # studies.reference's runs.csv, in part
 
 

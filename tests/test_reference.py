@@ -32,9 +32,14 @@ def ref(tmp_path, *extra, study=STUDY):
 
 
 @pytest.mark.parametrize("old,new,msg", [("tiles: [2, 1]", "tiles: [0, 1]", "tiles[0] = 0 is out of range: allowed >= 1"),
-                                         ("law: matched_damped", "law: soft", "law = 'soft': allowed values are matched, matched_damped, hertz, hooke, cohfrict, mindlin"),
-                                         ("law: matched_damped", "law: cohfrict", "law = 'cohfrict' is not a liggghts law (allowed with solver liggghts: matched, matched_damped, hertz, hooke)"),
-                                         ("law: matched_damped", "law: matched_damped\nsolver: yade\nthreads: 1", "law = 'matched_damped' is not a yade law (allowed with solver yade: matched, cohfrict, mindlin)"),
+                                         ("law: matched_damped", "law: soft",
+                                          "law = 'soft': allowed values are matched, matched_damped, hertz, hooke, cohfrict, mindlin"),
+                                         ("law: matched_damped", "law: cohfrict",
+                                          "law = 'cohfrict' is not a liggghts law "
+                                          "(allowed with solver liggghts: matched, matched_damped, hertz, hooke)"),
+                                         ("law: matched_damped", "law: matched_damped\nsolver: yade\nthreads: 1",
+                                          "law = 'matched_damped' is not a yade law "
+                                          "(allowed with solver yade: matched, cohfrict, mindlin)"),
                                          ("law: matched_damped", "law: matched\nsolver: yade", "missing key 'threads'"),
                                          ("law: matched_damped", "law: matched\nsolver: lammps", "solver = 'lammps'"),
                                          ("ranks: 1", "ranks: 0", "ranks = 0"),
@@ -53,6 +58,7 @@ def test_every_reference_study_file_is_valid():
     """The study files the project ships load and resolve (no run): a shape of the grid's names,
     the profile with the overrides."""
     import glob
+
     from studies.reference import load_study
     files = sorted(glob.glob(os.path.join(ROOT, "configs", "studies", "reference*.yaml")))
     assert any(f.endswith("reference-norolldamp-rough.yaml") for f in files)
@@ -75,7 +81,8 @@ def test_a_yade_study_runs_drag_py_on_the_same_bed_with_the_single_contact(tmp_p
     i = cmd.index("yade_scripts/drag.py")
     assert cmd[i - 1] == "-j2" and cmd[i + 1:i + 6] == [p["config"], p["bed"], "sphere.stl", "1.0", r.run_dir(p, 1.0, 3.0)]
     assert cmd[i + 6:] == ["--contact", "single", "--law", "matched", "--shift-dp", "3.0"]
-    assert r.run_solver({"provenance": {"liggghts": "3.8.0"}}) == "liggghts" and r.run_solver({"provenance": {"yade": "2023.02a"}}) == "yade"
+    assert r.run_solver({"provenance": {"liggghts": "3.8.0"}}) == "liggghts"
+    assert r.run_solver({"provenance": {"yade": "2023.02a"}}) == "yade"
 
 
 def test_later_realisations_run_only_at_their_velocities(tmp_path):

@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 from conftest import ROOT
+
 from analysis.config import resolve, run_list, same_run_config
 
 BED = {"particles": 6294, "phi_interior": 0.5955, "max_overlap_dp": 1.9e-4, "height_dp": 20.1, "cell": [0.08, 0.056], "fixed": 1166}

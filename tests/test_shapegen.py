@@ -6,7 +6,7 @@ import pytest
 from scipy.special import sph_harm_y
 
 import shapegen
-from shapegen.harmonics import full_coefficients, descriptors_of
+from shapegen.harmonics import descriptors_of, full_coefficients
 
 D_P = 0.004
 D = 5 * D_P
@@ -125,7 +125,11 @@ def test_mesh_too_coarse_for_degree():
 
 
 def test_cli_writes_stl_and_sidecar(tmp_path, root):
-    import json, subprocess, sys, trimesh
+    import json
+    import subprocess
+    import sys
+
+    import trimesh
     p = subprocess.run([sys.executable, "-m", "shapegen", "--df", "2.6", "--rr", "0.2", "--seed", "1",
                         "--mesh-dp", "0.2", "--out", str(tmp_path)], cwd=root, capture_output=True, text=True)
     assert p.returncode == 0, p.stderr

@@ -13,7 +13,6 @@ import shutil
 import subprocess
 
 import pytest
-
 from conftest import CI, ROOT
 
 pytestmark = [pytest.mark.yade, pytest.mark.slurm]

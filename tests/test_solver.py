@@ -4,8 +4,8 @@ interpreter YADE's executable names."""
 import pytest
 
 from analysis import solver
-from studies import convergence, inbed, reference, validate
 from analysis.config import resolve
+from studies import convergence, inbed, reference, validate
 
 PY = "/opt/yade-test/bin/python3"
 

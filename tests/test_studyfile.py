@@ -4,9 +4,9 @@ import glob
 import os
 
 import pytest
+from conftest import ROOT
 
 from analysis.config import resolve
-from conftest import ROOT
 from studies import convergence, meshstudy, reference, studyfile, travel
 
 STUDIES = os.path.join(ROOT, "configs", "studies")

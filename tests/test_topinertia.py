@@ -5,8 +5,9 @@ import subprocess
 import sys
 
 import pandas as pd
+import pytest
+from conftest import ROOT, drawn
 
-from conftest import ROOT
 from studies import topinertia
 
 
@@ -17,7 +18,7 @@ def _kept(tmp_path, name, rows):
     return str(d)
 
 
-def test_points_span_free_to_fixed_and_keep_their_own_numbers(tmp_path):
+def test_points_span_free_to_fixed_and_keep_their_own_numbers(tmp_path, figures):
     held = _kept(tmp_path, "held", [("free", 3.0, 4, 8.0, 0.5), ("base", 3.0, 4, 9.0, 0.4), ("lid1", 3.0, 4, 20.0, 2.0),
                                     ("base", 1.0, 4, 3.0, 0.5)])
     fixed = _kept(tmp_path, "fixed", [("base", 3.0, 4, 433.0, 8.0)])
@@ -30,8 +31,16 @@ def test_points_span_free_to_fixed_and_keep_their_own_numbers(tmp_path):
     rows = topinertia.table(df)
     assert rows[2].startswith("| free surface | 0 (free surface) |") and rows[-1].startswith("| fixed layer | ∞ (fixed) |")
     assert "3 ± 0.5 (n = 4)" in rows[3] and "9 ± 0.4 (n = 4)" in rows[3]    # the lid at 0.1: both velocities
+    figs = figures(topinertia)
     topinertia.plot(str(tmp_path / "t.png"), df)
-    assert (tmp_path / "t.png").stat().st_size > 10000
+    # the picture: at 3 m/s one line from the free surface (drawn at a quarter of the lightest lid's
+    # inertia) through the lids to the fixed layer (at four times the heaviest), through the points
+    (ax,) = figs[0].axes
+    lines = [(x, y) for _, x, y in drawn(ax) if len(x) == 4]
+    assert len(lines) == 1
+    x, y = lines[0]
+    assert x == pytest.approx([0.025, 0.1, 1.0, 4.0]) and y == pytest.approx([8.0, 9.0, 20.0, 433.0])
+    assert [t.get_text() for t in ax.get_xticklabels()][0] == "free" and ax.get_xticklabels()[-1].get_text() == "fixed"
 
 
 def test_bad_points_are_refused_by_name(tmp_path):

@@ -7,10 +7,10 @@ import sys
 import numpy as np
 import pandas as pd
 import pytest
-
 from conftest import ROOT
-from studies import travel
+
 from dragcore.steady import FORCE_COLUMNS
+from studies import travel
 
 D = 0.02
 
@@ -62,7 +62,7 @@ def test_bad_candidates_are_refused(tmp_path, cand, words):
     assert not (tmp_path / "travel").exists()
 
 
-def test_report_lists_unfinished_runs_and_reads_extra_folders(tmp_path):
+def test_report_lists_unfinished_runs_and_reads_extra_folders(tmp_path, figures):
     res = tmp_path / "prof"
     cfg = {"profile": "t", "drag": {"shifts_x_dp": [0.0], "shifts_y_dp": [0.0], "velocities": [1.0, 3.0]},
            "derived": {"shapes": ["sphere"], "D": D}}
@@ -70,14 +70,19 @@ def test_report_lists_unfinished_runs_and_reads_extra_folders(tmp_path):
     json.dump(cfg, open(res / "config.json", "w"))
     fake_run(res / "runs" / "sphere" / "v1" / "x0_y0")                        # v = 3 not finished
     fake_run(tmp_path / "kept" / "study" / "runs" / "v3_x0", v=3.0, travel_D=1.2, window_D=(0.4, 1.2))
-    r = subprocess.run([sys.executable, "-m", "studies.travel", "--config", str(res / "config.json"),
-                        "--runs", str(tmp_path / "kept")], cwd=ROOT, capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
+    figs = figures(travel)
+    travel.main(["--config", str(res / "config.json"), "--runs", str(tmp_path / "kept")])
     rep = (res / "travel" / "report.md").read_text()
     assert "1 of the profile's runs are not finished" in rep and "sphere/v3/x0_y0" in rep
     s = pd.read_csv(res / "travel" / "summary.csv")
     assert set(s.source) == {"profile", "kept/study"}
-    assert (res / "travel" / "travel.png").stat().st_size > 0
+    # travel.png: a panel per source, a point per run and candidate at its change in % (travel.csv's)
+    t = pd.read_csv(res / "travel" / "travel.csv")
+    (fig,) = figs
+    assert [ax.get_title().split(":")[0] for ax in fig.axes] == ["profile", "kept/study"]
+    for ax, src in zip(fig.axes, ["profile", "kept/study"]):
+        got = sorted(float(y) for line in ax.get_lines() if line.get_marker() == "o" for y in line.get_ydata())
+        assert got == pytest.approx(sorted(100 * t[t.source == src].rel_change))
 
 
 def test_kept_runs_alone_are_read_without_a_profile(tmp_path):

@@ -8,8 +8,8 @@ import sys
 
 import pandas as pd
 import pytest
-
 from conftest import ROOT, cut_travel
+
 from liggghts import deck
 
 pytestmark = pytest.mark.liggghts
@@ -106,6 +106,7 @@ def check_box_balance(out, bed):
     weight of 1.2 N: it catches a wrong sign or a wrong layer (seen: -825 N), not an offset below
     about 6 N (the YADE runs' Pz_bed closes their balance to 1 %; LIGGGHTS does not write it)."""
     import numpy as np
+
     from dragcore import bedfile
     cfg = json.load(open(out / "config.json"))
     _, s = bedfile.read_bed(bed)

@@ -119,5 +119,6 @@ def test_the_excess_exponent_carries_f0s_error_at_both_ends():
 def test_the_inertial_gap_has_its_scatter_as_se():
     gap, se = verdicts.regime_gap([0.02, 0.08, 0.07], [0.2, 0.05, 0.08])
     assert gap == pytest.approx(np.mean([0.2, 0.05, 0.08]) - np.mean([0.02, 0.08, 0.07]))
-    assert se == pytest.approx(math.hypot(np.std([0.02, 0.08, 0.07], ddof=1) / math.sqrt(3), np.std([0.2, 0.05, 0.08], ddof=1) / math.sqrt(3)))
+    se_a, se_b = (np.std(x, ddof=1) / math.sqrt(3) for x in ([0.02, 0.08, 0.07], [0.2, 0.05, 0.08]))
+    assert se == pytest.approx(math.hypot(se_a, se_b))
     assert math.isnan(verdicts.regime_gap([0.1], [0.2, 0.3])[1])

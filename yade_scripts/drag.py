@@ -274,7 +274,8 @@ class DragRun:
         O.engines = [
             wrapper.ForceResetter(),
             wrapper.InsertionSortCollider([wrapper.Bo1_Sphere_Aabb(), wrapper.Bo1_Facet_Aabb(), wrapper.Bo1_Box_Aabb()],
-                                          avoidSelfInteractionMask=AVOID_SELF, allowBiggerThanPeriod=True,  # the proxy can span half the cell
+                                          # the proxy can span half the cell
+                                          avoidSelfInteractionMask=AVOID_SELF, allowBiggerThanPeriod=True,
                                           verletDist=cfg["drag"]["verlet_dist_dp"] * d_p, label="collider"),
             wrapper.InteractionLoop(
                 [wrapper.Ig2_Sphere_Sphere_ScGeom6D(), wrapper.Ig2_Facet_Sphere_ScGeom6D()],
@@ -678,7 +679,8 @@ class DragRun:
             row = {"engine": e.label or type(e).__name__, "type": type(e).__name__, "s": e.execTime * 1e-9,
                    "count": e.execCount}
             engines.append(row)
-        import contextlib, io
+        import contextlib
+        import io
         buf = io.StringIO()
         with contextlib.redirect_stdout(buf):
             timing.stats()   # YADE's own table (per engine; per functor when YADE has detailed timing)
@@ -701,7 +703,8 @@ class DragRun:
                "verlet_dist_dp": self.cfg["drag"]["verlet_dist_dp"], "dt": O.dt,
                "lid_rise_dp": self.lid_rise_dp(),
                # the box's state after the last step, and the intruder's force then
-               "box": dict(zip(BOX_COLUMNS, (*self.box_sample(), self.bed_momentum_z()))), "F_intruder": [float(c) for c in getattr(self, "_last_F", np.zeros(3))],
+               "box": dict(zip(BOX_COLUMNS, (*self.box_sample(), self.bed_momentum_z()))),
+               "F_intruder": [float(c) for c in getattr(self, "_last_F", np.zeros(3))],
                "collider_runs": O.engines[1].numAction if hasattr(O.engines[1], "numAction") else None,
                "mesh_faces": len(self.tris), **self.mode.bench_info(),
                "bed": self.a.bed, "stl": self.a.stl, "provenance": provenance()}
