@@ -37,7 +37,7 @@ JOBS       ?= $(shell n=$$(( $$(nproc) / $(THREADS) )); [ $$n -ge 1 ] && echo $$
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:
 .SECONDARY:
-.PHONY: claims numbers topinertia help setup setup-venv setup-liggghts setup-slurm config shapes figure2 bed runs seed keep figure3 figures scenes noise fields paperscene test test-fast benchmark convergence mesh travel reference validate inbed clean
+.PHONY: claims numbers topinertia paperbox-long help setup setup-venv setup-liggghts setup-slurm config shapes figure2 bed runs seed keep figure3 figures scenes noise fields paperscene test test-fast benchmark convergence mesh travel reference validate inbed clean
 
 ## help: list the targets (default)
 help:
@@ -245,6 +245,12 @@ travel: setup config
 ## reference: the sphere in the paper's scene, LIGGGHTS on 2 MPI ranks, hours (configs/studies/reference.yaml; REF_ARGS="--study configs/studies/reference-yade-matched.yaml" for YADE on the same bed; REF_ARGS=--keep stores it in reference/) -> results/paper/reference/<name>/report.md
 reference: setup-liggghts
 	$(PY) -m studies.reference $(REF_ARGS)
+
+## paperbox-long: the paper's box driven 8 D (the sphere at 10 m/s, LIGGGHTS on 2 ranks, about an hour) and where its drag settles (studies/steadystart.py) -> reference/paper_sphere_norolldamp_8D/
+paperbox-long: setup-liggghts
+	$(PY) -m studies.reference --study configs/studies/reference-long8.yaml --keep
+	$(PY) -m studies.steadystart --runs reference/paper_sphere_norolldamp_8D/runs --runs reference/paper_sphere_norolldamp_long/runs \
+	  --out reference/paper_sphere_norolldamp_8D/steadystart
 
 ## validate: the sphere case in YADE and LIGGGHTS -> results/<p>/validation/report.md
 validate: config setup-liggghts

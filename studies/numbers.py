@@ -17,7 +17,7 @@ import pandas as pd
 
 from analysis.claims import CLAIMS
 from dragcore.files import write_text_atomic
-from studies import paperscene, scenes
+from studies import paperscene, scenes, steadystart
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 REF = os.path.join(ROOT, "reference")
@@ -115,7 +115,27 @@ def paperbox_block():
            f"{bot.min():,.0f}–{bot.max():,.0f} ×. YADE in the same box (the sphere at {tie.v:g} m/s, the same bed, start and law "
            f"as a LIGGGHTS run): {tie.F_d_b:,.0f} ± {tie.se_b:,.0f} N against LIGGGHTS' {tie.F_d_a:,.0f} ± {tie.se_a:,.0f} N, "
            f"{100 * tie.change:+.1f} ± {100 * tie.change_se:.1f} %.")
-    return txt
+    return txt + long_runs()
+
+
+def long_runs():
+    """The paper box driven far (studies.steadystart over the kept long runs): where each settles."""
+    p = os.path.join(REF, "paper_sphere_norolldamp_8D", "steadystart", "summary.csv")
+    if not os.path.isfile(p):
+        return ""
+    t = pd.read_csv(p)
+    t = t[t.travel_D >= steadystart.SHORTEST_D - 1e-9].sort_values("travel_D")
+    parts = []
+    for r in t.itertuples():
+        head = f"the {label(r.shape)} at {r.v:g} m/s driven {r.travel_D:.0f} D (window 0.4–1.2 D: {fmt_n(r.F_early)} N)"
+        if math.isnan(r.start_D):
+            parts.append(f"{head}: no steady state within {r.travel_D:.0f} D")
+        else:
+            parts.append(f"{head}: steady from {r.start_D:g} D at {fmt_n(r.F_steady)} ± {fmt_se(r.se_steady)} N "
+                         f"({100 * r.steady_over_early:+.0f} % on the early window; the top layer then at "
+                         f"{r.F_top_over_pA_steady:,.0f} × p Lx Ly)")
+    return (" Driven further, one run each (two consecutive 1 D windows agreeing within 2 combined SE and 5 %, "
+            "the rest of the run not trending: reference/paper_sphere_norolldamp_8D/steadystart/): " + "; ".join(parts) + ".")
 
 
 def rng(vals, fmt):

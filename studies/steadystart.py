@@ -16,6 +16,7 @@ p Lx Ly against x / D, the 1 D window means drawn as steps, the start marked).
 import argparse
 import math
 import os
+import re
 
 import numpy as np
 import pandas as pd
@@ -48,7 +49,9 @@ def read_one(d, early_D):
         top = steady_mean(x, h.F_top.to_numpy(float), w, [start * D, x.max()])[0] / load
         bottom = steady_mean(x, h.F_bottom.to_numpy(float), w, [start * D, x.max()])[0] / load
     label = os.path.relpath(d, ROOT)
-    row = {"run": label, "solver": m.get("solver", "yade"), "shape": shape_of(m), "v": float(m["velocity"]),
+    # a study's intruder is its shape meshed at h: sphere_m0.1.stl is the sphere
+    shape = re.sub(r"_m[0-9.]+$", "", shape_of(m))
+    row = {"run": label, "solver": m.get("solver", "yade"), "shape": shape, "v": float(m["velocity"]),
            "shift_x_dp": m.get("shift_dp", 0.0), "travel_D": float(x.max()) / D,
            "early_window_D": "%g-%g" % tuple(early_D), "F_early": e_mean, "se_early": e_se,
            "trend_early": e_tr, "steady_early": is_steady(e_tr, e_t),

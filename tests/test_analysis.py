@@ -101,7 +101,15 @@ def test_window_average_ignores_startup_peak():
     m, se, nb = steady_mean(x, F, w, (0.02, 0.06))
     assert nb == 5
     assert m == pytest.approx(5.0, abs=4 * 0.2 / math.sqrt(100))  # 100 rows in the window
-    assert se == pytest.approx(0.2 / math.sqrt(100), rel=0.8)
+    # the block SE by hand: the window's 101 rows in 5 contiguous blocks (21, 20, 20, 20, 20), SD of
+    # the block means / sqrt(5)
+    blocks = np.array([b.mean() for b in np.array_split(F[(x > 0.02) & (x <= 0.06)], 5)])
+    assert se == pytest.approx(blocks.std(ddof=1) / math.sqrt(5), rel=1e-12)
+    # and the estimator is unbiased for independent rows: over 400 histories the mean SE^2 is
+    # sigma^2 / 101 (its relative SD there is sqrt(2 / 4) / sqrt(400) = 3.5 %)
+    se2 = [steady_mean(x, 5.0 + np.random.default_rng(k).normal(0, 0.2, x.size), w, (0.02, 0.06))[1] ** 2
+           for k in range(400)]
+    assert np.mean(se2) == pytest.approx(0.2 ** 2 / 101, rel=0.12)
     assert steady_mean(x, F, w, (0.0595, 0.06))[2] == 0  # too few rows: no number invented
 
 

@@ -77,7 +77,10 @@ def test_study_runs_resumes_and_summarises(ci_inputs, tmp_path):
     assert b.F_d == pytest.approx(by.mean()["base"]) and t.F_d == pytest.approx(by.mean()["tile2x1"])
     assert b.F_d_se == pytest.approx(abs(np.diff(runs[runs.variant == "base"].F_d))[0] / 2)
     assert t.rel_change == pytest.approx(by.mean()["tile2x1"] / by.mean()["base"] - 1)
-    assert t.rel_change_se > 0
+    # the change's SE: the ratio's, each variant's SE the spread of its two runs
+    se_b, se_t = (abs(np.diff(runs[runs.variant == k].F_d))[0] / 2 for k in ("base", "tile2x1"))
+    ratio = by.mean()["tile2x1"] / by.mean()["base"]
+    assert t.rel_change_se == pytest.approx(ratio * math.hypot(se_t / by.mean()["tile2x1"], se_b / by.mean()["base"]))
     # the base used make's own ci bed; the tiled bed was made from it, not rebuilt
     assert not (d / "beds").exists() or not any((d / "beds").glob("*/bed.txt"))
     assert (d / "report.md").exists() and (d / "convergence.png").stat().st_size > 10000

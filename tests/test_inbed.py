@@ -76,6 +76,35 @@ def test_single_contact_matches_the_sphere_body_over_realisations(recomputed):
     assert c["within"], (c["rel_diff"], c["tolerance"], c["paired_rel"])
 
 
+def test_the_verdict_by_hand_from_the_kept_files():
+    """The check's numbers computed here from the kept files alone (each run's force.csv, its
+    window from its meta.json), without the study's code: the window mean of every run, their mean
+    and SE over the 8 realisations per variant, and the rule (within 3 % or 2 combined SE)."""
+    import glob
+    import math
+
+    import numpy as np
+    import pandas as pd
+    means = {}
+    for var in ("single", "sphere"):
+        got = []
+        for d in sorted(glob.glob(os.path.join(KEPT, "runs", var, "v1_*"))):
+            m = json.load(open(os.path.join(d, "meta.json")))
+            h = pd.read_csv(os.path.join(d, "force.csv"))
+            w = (h.x > m["window"][0]) & (h.x <= m["window"][1] * (1 + 1e-9))
+            got.append(float((h.F_d[w] * h.steps[w]).sum() / h.steps[w].sum()))
+        assert len(got) == 8, var
+        means[var] = (np.mean(got), np.std(got, ddof=1) / math.sqrt(len(got)))
+    (a, sa), (b, sb) = means["single"], means["sphere"]
+    kept = {(c["variant"], c["velocity"]): c for c in json.load(open(os.path.join(KEPT, "comparison.json")))}
+    c = kept[("single", 1.0)]
+    # force.csv holds 9 significant digits, meta.json the full means: agreement to 1e-6
+    assert c["F_d_mean"] == pytest.approx(a, rel=1e-6) and c["ref_mean"] == pytest.approx(b, rel=1e-6)
+    assert c["F_d_se"] == pytest.approx(sa, rel=1e-6) and c["ref_se"] == pytest.approx(sb, rel=1e-6)
+    within = abs(a - b) <= max(0.03 * b, 2 * math.hypot(sa, sb))
+    assert c["within"] == within and within
+
+
 def test_every_realisation_is_the_same_bed_and_start_for_every_variant(recomputed):
     """The check's grid: 3 variants x the 8 bed shifts at 1 m/s, one run each; in each realisation
     every variant lost the same number of spheres to the intruder (the same bed, start and sphere
