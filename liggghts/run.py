@@ -69,7 +69,10 @@ def rows_from(data, info, velocity):
 def command(exe, ranks):
     """LIGGGHTS itself, or under mpirun on `ranks` processes (a paper-size bed; LIGGGHTS splits the box)."""
     if ranks == 1:
-        return [exe]
+        # line-buffered: LIGGGHTS' stdout into a pipe is block-buffered, and the progress lines
+        # (read from its thermo output) would arrive 20,000 steps late
+        stdbuf = shutil.which("stdbuf")
+        return [stdbuf, "-oL", exe] if stdbuf else [exe]
     mpi = shutil.which("mpirun")
     if mpi is None:
         sys.exit("error: --ranks > 1 needs mpirun (apt-get install -y openmpi-bin)")

@@ -41,3 +41,27 @@ def test_the_rules_own_e_is_checked_against_table_1s():
     r = runs({("rule", 3.0): [10, 10.3, 9.9], ("hard", 3.0): [10.1, 10.2, 10.0], ("mid", 3.0): [8, 8, 8]})
     c = stiffness.check_pairs(r, E)
     assert c.E.tolist() == [2.25e9] and c.E_stiffer.tolist() == [1e10] and stiffness.passes(c.iloc[0])
+
+
+def test_the_quoted_changes_are_the_kept_tables():
+    """Every paired change quoted with its SE where the bands are chosen (docs/pressure-held.md's
+    stiffness paragraph, configs/held.yaml's comment) is a row of the kept stiffness table, to the
+    digits quoted: a number that drifted from the data fails here."""
+    import os
+    import re
+
+    import pandas as pd
+    from conftest import ROOT
+    t = pd.read_csv(os.path.join(ROOT, "reference", "stiffness_quick-held", "stiffness.csv")).dropna(subset=["change_se"])
+    doc = open(os.path.join(ROOT, "docs", "pressure-held.md"), encoding="utf-8").read()
+    para = doc[doc.index("**The stiffness a velocity needs.**"):doc.index("**Travel.**")]
+    held = open(os.path.join(ROOT, "configs", "held.yaml"), encoding="utf-8").read()
+    held = held[held.index("# E by velocity"):]          # the bands' comment (above it: the footprint's numbers)
+    quoted = re.findall(r"([+\-−]\d+(?:\.\d+)?) (?:±|\+-) (\d+(?:\.\d+)?) %", para + held)
+    assert len(quoted) >= 13
+    for m, se in quoted:
+        digits = len(m.split(".")[1]) if "." in m else 0
+        m = float(m.replace("−", "-"))
+        hit = [(r.velocity, r.E) for r in t.itertuples()
+               if round(100 * r.change, digits) == m and round(100 * r.change_se, digits) == float(se)]
+        assert hit, f"{m:+} ± {se} % is in no row of reference/stiffness_quick-held/stiffness.csv"
