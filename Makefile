@@ -37,7 +37,7 @@ JOBS       ?= $(shell n=$$(( $$(nproc) / $(THREADS) )); [ $$n -ge 1 ] && echo $$
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:
 .SECONDARY:
-.PHONY: claims numbers topinertia paperbox-long help setup setup-venv setup-liggghts setup-slurm config shapes figure2 bed runs seed keep figure3 figures scenes noise fields paperscene test test-fast benchmark convergence mesh travel reference validate inbed clean
+.PHONY: claims numbers topinertia paperbox-long help setup setup-venv setup-liggghts setup-slurm config shapes figure2 bed runs seed keep figure3 figures scenes noise fields paperscene test test-fast benchmark convergence mesh travel reference validate inbed edgesweep clean
 
 ## help: list the targets (default)
 help:
@@ -256,6 +256,11 @@ paperbox-long: setup-liggghts
 validate: config setup-liggghts
 	@$(SUB) $(BED) $(R)/shapes/sphere.stl
 	$(PY) -m studies.validate --profile $(PROFILE) --jobs $$(nproc)
+
+## edgesweep: one still sphere swept along a flat plate and the sphere intruder's mesh, the single contact against LIGGGHTS' mesh contact step by step (seconds) -> results/<p>/edgesweep/report.md (PROFILE=ci: the cross-check's law; kept in reference/edgesweep_ci)
+edgesweep: setup-venv
+	$(call need,liggghts,liggghts)
+	$(PY) -m studies.edgesweep --profile $(PROFILE) $(EDGESWEEP_ARGS)
 
 ## inbed: the facet intruder's contact against one YADE sphere body in the bed, over realisations -> results/<p>/inbed/report.md; INBED_ARGS="--keep reference/inbed_ci" keeps it (PROFILE=ci: what the tests read)
 inbed: setup config
