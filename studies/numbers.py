@@ -127,7 +127,8 @@ def long_runs():
     t = t[t.travel_D >= steadystart.SHORTEST_D - 1e-9].sort_values("travel_D")
     parts = []
     for r in t.itertuples():
-        head = f"the {label(r.shape)} at {r.v:g} m/s driven {r.travel_D:.0f} D (window {r.early_window_D.replace('-', '–')} D: {fmt_n(r.F_early)} N)"
+        early = r.early_window_D.replace("-", "–")
+        head = f"the {label(r.shape)} at {r.v:g} m/s driven {r.travel_D:.0f} D (window {early} D: {fmt_n(r.F_early)} N)"
         if math.isnan(r.start_D):
             parts.append(f"{head}: no steady state within {r.travel_D:.0f} D")
         else:
