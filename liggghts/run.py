@@ -116,7 +116,7 @@ def usable_restart(work, state):
     return (good[-1], os.path.join(work, f"drive.{good[-1]}.restart")) if good else (None, None)
 
 
-def run(cfg_path, bed, stl, velocity, out, law, shift_dp=0.0, progress=True, ranks=1, restart_every=0):
+def run(cfg_path, bed, stl, velocity, out, law, shift_dp=0.0, progress=True, ranks=1, restart_every=0, intruder="mesh"):
     exe = liggghts_binary()
     cfg = json.load(open(cfg_path))
     work = out + ".work"
@@ -125,13 +125,15 @@ def run(cfg_path, bed, stl, velocity, out, law, shift_dp=0.0, progress=True, ran
     # what a restart must share with this run (the ranks too: LIGGGHTS splits the box by them)
     key = {"config": cfg, "bed": os.path.abspath(bed), "stl": os.path.abspath(stl), "velocity": velocity,
            "law": law, "shift_dp": shift_dp, "ranks": ranks, "restart_every": restart_every}
+    if intruder != "mesh":   # a mesh run's key as before, so that its restart files stay usable
+        key["intruder"] = intruder
     state = json.load(open(state_path)) if os.path.isfile(state_path) else None
     step0 = restart = None
     if state is not None and state["key"] == key:
         step0, restart = usable_restart(work, state)
     if restart is None:
         shutil.rmtree(work, ignore_errors=True)
-        info = deck.make(cfg, bed, stl, velocity, law, work, shift_dp, restart_every=restart_every)
+        info = deck.make(cfg, bed, stl, velocity, law, work, shift_dp, restart_every=restart_every, intruder=intruder)
         state = {"key": key, "info": info, "legs": [{"from_step": -1, "force_file": deck.FORCE_FILE, "wall_s": 0.0,
                                                      "git_commit": commit, "git_dirty": dirty}]}
         deck_file = "in.drag"
@@ -196,7 +198,7 @@ def run(cfg_path, bed, stl, velocity, out, law, shift_dp=0.0, progress=True, ran
         for k in range(1, len(state["legs"]) + 1):
             fh.write(open(os.path.join(work, f"log.{k}.liggghts")).read())
     meta = {"solver": "liggghts", "law": law, "config": cfg, "bed": bed, "stl": stl, "velocity": velocity,
-            "shift_dp": shift_dp, "ranks": ranks,
+            "shift_dp": shift_dp, "ranks": ranks, "intruder": intruder,
             # the code of the first leg (the deck's); every leg's commit beside it
             "provenance": {"liggghts": liggghts_version(), "git_commit": state["legs"][0]["git_commit"],
                            "git_dirty": any(leg["git_dirty"] for leg in state["legs"]),
@@ -222,6 +224,8 @@ def main(argv=None):
     ap.add_argument("--ranks", type=int, default=1, help="MPI processes (default 1: no mpirun)")
     ap.add_argument("--restart-every", type=int, default=0,
                     help="drive steps between restart files (0: none); a killed run started again resumes")
+    ap.add_argument("--intruder", choices=deck.INTRUDERS, default="mesh",
+                    help="mesh: the STL as a moving mesh; sphere: one atom of diameter D (the cross-check's bed piece)")
     a = ap.parse_args(argv)
     if not 1 <= a.ranks <= 1024:
         sys.exit(f"error: --ranks {a.ranks} is out of range (allowed: 1 to 1024)")
@@ -232,7 +236,8 @@ def main(argv=None):
     if not os.path.isfile(a.stl):
         sys.exit(f"error: intruder STL {a.stl!r} does not exist (build it with `make shapes`)")
     try:
-        run(a.config, a.bed, a.stl, a.velocity, a.out, a.law, a.shift_dp, ranks=a.ranks, restart_every=a.restart_every)
+        run(a.config, a.bed, a.stl, a.velocity, a.out, a.law, a.shift_dp, ranks=a.ranks, restart_every=a.restart_every,
+            intruder=a.intruder)
     except deck.DeckError as e:
         sys.exit(f"error: {e}")
 

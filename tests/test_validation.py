@@ -43,6 +43,29 @@ def test_deck_is_generated_from_the_config_and_the_bed(ci_inputs, tmp_path):
     assert n_atoms == len(arr) - int(gone.sum()) and gone.sum() > 0
 
 
+def test_the_sphere_intruder_deck_is_one_frozen_atom_driven_at_v(ci_inputs, tmp_path):
+    cfg_path, bed, shapes = ci_inputs
+    cfg = json.load(open(cfg_path))
+    cfg["drag"]["settle_damping"] = 0.0
+    stl = os.path.join(shapes, "sphere.stl")
+    info = deck.make(cfg, bed, stl, 1.0, "matched", str(tmp_path), intruder="sphere")
+    text = (tmp_path / "in.drag").read_text()
+    assert "mesh/surface" not in text and "move/mesh" not in text
+    assert "velocity intr set 1.0 0.0 0.0 units box" in text and "variable Fx equal f_fint[1]" in text
+    # its force summed before gravity and the freeze (which zeroes it), frozen with the layers
+    lines = text.splitlines()
+    assert lines.index("fix fint intr setforce NULL NULL NULL") < next(i for i, x in enumerate(lines) if x.startswith("fix grav"))
+    assert "group frozen union fixed intr" in text and "fix frz frozen freeze" in text
+    rows = (tmp_path / "data.bed").read_text().splitlines()
+    n_atoms = int(rows[2].split()[0])
+    assert n_atoms == info["particles"] + 1                      # the bed as the mesh run's, and the intruder
+    last = rows[-1].split()
+    assert last[1] == "3" and float(last[2]) == cfg["derived"]["D"]
+    assert [float(x) for x in last[4:7]] == info["x0"]
+    with pytest.raises(deck.DeckError, match="allowed 0"):
+        deck.make(cfg, bed, stl, 1.0, "matched", str(tmp_path / "r"), restart_every=100, intruder="sphere")
+
+
 @pytest.mark.parametrize("change, words", [
     ({"law": "lennard-jones"}, ["lennard-jones", "allowed matched, matched_damped, hertz"]),
     ({"settle_damping": 0.5}, ["settle_damping = 0.5", "allowed: 0"]),

@@ -16,7 +16,7 @@ import numpy as np
 from yade import wrapper
 
 from dragcore.intruder_contact import NO_CONTACTS, SurfaceContact
-from yade_scripts.common import O, law_material, rolling_alpha
+from yade_scripts.common import O, law_material, matched_intruder_material, rolling_alpha
 
 FACET_SUM_EVERY = 10  # raw-facet mode: Python sum over thousands of facets, every 10th step only
 
@@ -161,6 +161,8 @@ class SphereBody(IntruderContact):
     """The intruder as a YADE sphere body of radius D/2 under the bed's own law."""
 
     def proxy(self, cfg, law_name, r_bound):
+        if law_name == "matched":   # the cross-check's law: the mesh's kn_wall, kt_wall for the pair
+            return matched_intruder_material(cfg), cfg["derived"]["R_eq"]
         pm = law_material(cfg, law=law_name)
         if law_name != "mindlin":
             pm.alphaKr = rolling_alpha(cfg, 0.5 * cfg["bed"]["d_p"], cfg["derived"]["R_eq"])  # EPSD kr of the pair

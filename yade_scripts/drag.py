@@ -142,8 +142,8 @@ class DragRun:
         self.cfg, self.a = cfg, args
         self.contact = args.contact or cfg["drag"]["intruder_contact"]
         self.law_name = args.law or cfg["drag"]["law"]
-        if self.law_name == "matched" and self.contact != "single":
-            sys.exit(f"error: --law matched needs --contact single (got {self.contact!r})")
+        if self.law_name == "matched" and self.contact not in ("single", "sphere"):
+            sys.exit(f"error: --law matched needs --contact single or sphere (got {self.contact!r})")
         self.mode = MODES[self.contact](self)   # the intruder's contact (yade_scripts/contacts.py)
         self.v = args.velocity
         d = cfg["derived"]
