@@ -55,3 +55,16 @@ def test_a_changed_number_in_a_block_is_caught(tmp_path):
     p.write_text(bad, encoding="utf-8")
     assert numbers.main(["--check", "--readme", str(p)]) == 1
     assert numbers.render(bad)[1] == ["paperbox"]
+
+
+def test_the_cross_checks_quoted_pieces_are_the_kept_ones():
+    """The README's and docs/validation.md's paired means of the 14-realisation pieces are the kept
+    comparison_a.json's (reference/validation_pieces_ci)."""
+    import json
+    readme = open(numbers.README, encoding="utf-8").read()
+    docs = open(os.path.join(ROOT, "docs", "validation.md"), encoding="utf-8").read()
+    for piece in ("mesh", "body"):
+        c = json.load(open(os.path.join(REF, "validation_pieces_ci", piece, "comparison_a.json")))[0]
+        quoted = f"{100 * c['paired_mean']:+.1f} ± {100 * c['paired_se']:.1f} %".replace("-", "−")
+        assert len(c["paired_rel_diffs"]) == 14
+        assert quoted in readme and quoted in docs, f"{piece}: {quoted} is not what README.md and docs/validation.md quote"
