@@ -15,6 +15,13 @@ from liggghts import deck
 pytestmark = pytest.mark.liggghts
 
 
+def PAIRED_BOUND(n):
+    """5 % + 4 sd of an n-pair mean, the sd of one pair from the kept 14 realisations (about 31 % for n = 3)."""
+    kept = json.load(open(os.path.join(ROOT, "reference", "validation_pieces_ci", "mesh", "comparison_a.json")))[0]
+    sd_pair = kept["paired_se"] * math.sqrt(len(kept["paired_rel_diffs"]))
+    return 0.05 + 4 * sd_pair / math.sqrt(n)
+
+
 def test_missing_liggghts_is_an_error_that_says_how_to_install(ci_inputs, tmp_path):
     cfg, bed, shapes = ci_inputs
     env = dict(os.environ, PATH=os.path.dirname(sys.executable))  # no /usr/bin: no liggghts
@@ -85,7 +92,8 @@ def test_bad_deck_inputs_are_refused(ci_inputs, tmp_path, change, words):
 
 def test_cross_solver_validation(ci_inputs, tmp_path):
     """A: YADE and LIGGGHTS solving the same equations agree (window mean over three
-    realisations within 5 % or 2 combined SE; every loading ramp, x <= 0.1 D, within 5 %).
+    realisations within 5 % or 2 combined SE; every loading ramp, x <= 0.1 D, within 5 %; the paired
+    mean within the bound the kept realisation spread gives, PAIRED_BOUND).
     B: the dashpot, the paper's laws (profile E) in LIGGGHTS and the project's YADE law are
     reported; their numbers must be finite, positive and grow with v."""
     out = tmp_path / "validation"
@@ -104,10 +112,10 @@ def test_cross_solver_validation(ci_inputs, tmp_path):
               f"{100 * c['paired_mean']:+.1f} +- {100 * c['paired_se']:.1f} %, loading ramps {c['ramp_rel_diffs']}")
         assert c["ramp_ok"], c
         assert c["window_ok"], c
-        # paired (same bed and start in both solvers), calibrated on the ten measured pairs at 1 m/s
-        # (docs/validation.md: +14 +- 6 %, so a pair's sd is 19 % and a 3-pair mean's 11 %): the known
-        # bias plus 4 such sd is 58 %. A solver disagreement of more than 60 % fails; less is reported.
-        assert abs(c["paired_mean"]) < 0.60, c
+        # paired (same bed and start in both solvers), against the spread measured over 14 realisations
+        # at 1 m/s (reference/validation_pieces_ci, the larger of the two velocities' spreads): the check's
+        # 5 % plus 4 sd of a mean over this run's realisations. More fails; less is reported.
+        assert abs(c["paired_mean"]) < PAIRED_BOUND(len(c["paired_rel_diffs"])), c
     summ = pd.read_csv(out / "summary.csv")
     assert sorted(map(tuple, summ[["solver", "law"]].drop_duplicates().to_numpy())) == [
         ("liggghts", "hertz"), ("liggghts", "hooke"), ("liggghts", "matched"), ("liggghts", "matched_damped"),
