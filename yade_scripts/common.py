@@ -66,28 +66,6 @@ def bed_material(cfg, young=None, friction=None):
         alphaKr=rolling_alpha(cfg, r, r), alphaKtw=0.0, label="bed")
 
 
-def matched_intruder_material(cfg):
-    """CohFrictMat of a sphere-body intruder (radius R = D/2) under the matched law, against grains of
-    E_i r_i = kn (drag.py): CohFrictMat's harmonic kn = 2 X kn / (X + kn) with X = E R is the mesh's
-    kn_wall when X = kn kn_wall / (2 kn - kn_wall), ks = (ks/kn) kn_wall, and the harmonic alphaKr
-    gives LIGGGHTS' epsd kr = 2.25 kn_wall mu_r^2 R*^2 of the pair (R* = r R / (r + R)). The rolling cap
-    is min(etaRoll_i r_i, etaRoll R) = mu_r r / 2 Fn (the grain's side), LIGGGHTS' mu_r R* Fn: 0.6 x
-    it at d_p 4 mm, D 20 mm; a measured limit of the piece, not matched."""
-    m, mt = cfg["material"], cfg["derived"]["matched"]
-    kn, knw = mt["kn"], mt["kn_wall"]
-    if not knw < 2 * kn:
-        raise ValueError(f"kn_wall = {knw:g} >= 2 kn = {2 * kn:g}: no intruder modulus gives it (allowed kn_wall < 2 kn)")
-    R, r = 0.5 * cfg["derived"]["D"], 0.5 * cfg["bed"]["d_p"]
-    X = kn * knw / (2 * kn - knw)
-    a_g = rolling_alpha(cfg, r, r)
-    rstar = r * R / (r + R)
-    a_t = 2.25 * m["rolling_friction"] ** 2 * rstar ** 2 / (r * R * m["ks_over_kn"])
-    a_i = a_t * a_g / (2 * a_g - a_t)
-    return wrapper.CohFrictMat(young=X / R, poisson=m["ks_over_kn"], density=m["density"],
-                               frictionAngle=math.atan(m["friction"]), isCohesive=False, momentRotationLaw=True,
-                               etaRoll=m["rolling_friction"], alphaKr=a_i, alphaKtw=0.0, label="intruder")
-
-
 def bed_law():
     return wrapper.Law2_ScGeom6D_CohFrictPhys_CohesionMoment(
         always_use_moment_law=True, useIncrementalForm=True, label="law")
