@@ -217,8 +217,10 @@ numbers: setup
 
 ## paperscene: the paper's claims in its own box from the kept LIGGGHTS references (PAPER_STUDIES: kept study folders), then beside the kept quick sweeps' -> reference/paperscene/summary.md, scenes.md
 PAPER_STUDIES ?= reference/paper_sphere_norolldamp $(wildcard reference/paper_df2.6_rr0.2_norolldamp)
+# the long runs' steady-start summary, once `make paperbox-long` has kept it
+PAPER_LONG ?= $(wildcard reference/paper_sphere_norolldamp_8D/steadystart/summary.csv)
 paperscene: setup
-	$(PY) -m studies.paperscene $(foreach s,$(PAPER_STUDIES),--study $(s)) --out reference/paperscene
+	$(PY) -m studies.paperscene $(foreach s,$(PAPER_STUDIES),--study $(s)) $(foreach f,$(PAPER_LONG),--long $(f)) --out reference/paperscene
 	$(PY) -m studies.scenes --scene "paper box (LIGGGHTS)=reference/paperscene" --scene "quick fixed layers=reference/quick-r2_figure3" \
 	  --scene "quick held=reference/quick-held_figure3" --out reference/paperscene/scenes.md
 

@@ -1,6 +1,6 @@
 """The paper's claims in the paper's own scene, from the kept LIGGGHTS reference studies.
 
-    python -m studies.paperscene --study reference/paper_sphere_norolldamp [--study DIR ...] [--out DIR]
+    python -m studies.paperscene --study reference/paper_sphere_norolldamp [--study DIR ...] [--long CSV ...] [--out DIR]
 
 Each DIR is a kept reference study (studies/reference.py --keep: study.yaml, summary.csv, runs.csv):
 the paper's box (60 x 50 x 30 d_p, fixed layers, Table 1, dt 1e-7 s) for one shape. From their
@@ -11,6 +11,11 @@ common velocity in combined SE; the box's layer loads over p Lx Ly where the run
 Written to --out (default results/paper/paperscene/): summary.md, whose claims table has the form
 and claim texts of analysis.figures' summary.md (so that `python -m studies.scenes` sets it beside
 the default's and the held scene's), paperscene.csv and paperscene.png.
+
+--long: a steady-start summary (studies/steadystart.py's summary.csv) of longer runs of the same
+points. Each point it covers gets its early window (the study's) and its steady window (where the
+rule found one, or "not steady within X D") in a table, and the claims are judged a second time with
+each such point's steady window in place of its early one (the others as before, said so).
 """
 import argparse
 import json
@@ -111,7 +116,49 @@ def claims_table(t, left_out):
     return L
 
 
-def summary(cfg, t, studies):
+def long_points(long_csvs):
+    """One row per (shape, v) of the longest run in the steady-start summaries; empty without any."""
+    if not long_csvs:
+        return pd.DataFrame()
+    lt = pd.concat([pd.read_csv(f) for f in long_csvs], ignore_index=True)
+    return lt.sort_values("travel_D").groupby(["shape", "v"], as_index=False).last()
+
+
+def long_section(t, lt):
+    """The early and steady windows of the points with a long run, and the claims judged with the
+    steady windows in their place."""
+    L = ["", "## Long runs: the early window and the steady one", "",
+         "Steady start by dragcore/steadystart.py's rule (two consecutive 1 D windows agreeing within 2 combined block "
+         "SE and 5 %, and the rest of the run passing the steadiness test); the steady window runs from there to the end "
+         "of the run.", "",
+         "| shape | v (m/s) | run | travel (D) | early window (D) | F_d early (N) | steady from (D) | F_d steady (N) | "
+         "steady / early − 1 | F_top / p Lx Ly, steady |", "|---|---|---|---|---|---|---|---|---|---|"]
+    steady_t = t.copy()
+    swapped = []
+    for r in lt.itertuples():
+        if math.isnan(r.start_D):
+            st = f"not steady within {r.travel_D:.3g} D"
+            L.append(f"| {r.shape} | {r.v:g} | {r.run} | {r.travel_D:.3g} | {r.early_window_D} | {r.F_early:.4g} ± {r.se_early:.2g} | "
+                     f"{st} | – | – | – |")
+            continue
+        L.append(f"| {r.shape} | {r.v:g} | {r.run} | {r.travel_D:.3g} | {r.early_window_D} | {r.F_early:.4g} ± {r.se_early:.2g} | "
+                 f"{r.start_D:.3g} | {r.F_steady:.4g} ± {r.se_steady:.2g} | {100 * r.steady_over_early:+.1f} % | "
+                 f"{r.F_top_over_pA_steady:.3g} |".replace("nan", "–"))
+        at = (steady_t["shape"] == r.shape) & np.isclose(steady_t["v"], r.v)
+        if at.any():
+            steady_t.loc[at, ["F_d", "F_d_se", "n", "se_kind", "steady", "not_steady", "trends"]] = \
+                [r.F_steady, r.se_steady, 1, "steady window block SE", True, 0, "steady window"]
+            swapped.append(f"{r.shape} {r.v:g} m/s")
+    if swapped:
+        used, left_out = claims.steady_points(steady_t)
+        L += ["", "The claims with the steady window in place of the early one at " + ", ".join(swapped)
+              + " (every other point on its early window, as above; one run's block SE there):", "",
+              claims.left_out_line(left_out), ""]
+        L += claims_table(used, left_out)
+    return L
+
+
+def summary(cfg, t, studies, long_t=None):
     rho, phi, g = cfg["material"]["density"], cfg["bed"]["phi"], cfg["gravity"]
     t = t.copy()
     t["C_d"] = fits.drag_coefficient(t.F_d, t.v, t.A_p, rho, phi)
@@ -152,6 +199,8 @@ def summary(cfg, t, studies):
     for s, f in fitted:
         L.append("")
         L.append(f"Eq. 3 for {s}: alpha_2 = {f[0]:.4g} ± {f[1]:.2g} N s^2/m^2 (F_0 = the {F0_AT:g} m/s point), R^2 = {f[2]:.4f}.")
+    if long_t is not None and len(long_t):
+        L += long_section(t, long_t)
     L.append("")
     return "\n".join(L), t
 
@@ -181,15 +230,19 @@ def figure(t, path):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--study", action="append", required=True)
+    ap.add_argument("--long", action="append", default=[], help="a steady-start summary.csv of longer runs (studies/steadystart.py)")
     ap.add_argument("--out")
     a = ap.parse_args(argv)
+    for f in a.long:
+        if not os.path.isfile(f):
+            sys.exit(f"error: --long {f}: no such steady-start summary (python -m studies.steadystart writes it)")
     cfg, parts = None, []
     for d in a.study:
         c, t = load_study(d)
         cfg = cfg or c
         parts.append(t)
     t = pd.concat(parts, ignore_index=True)
-    text, t = summary(cfg, t, [os.path.basename(os.path.normpath(d)) for d in a.study])
+    text, t = summary(cfg, t, [os.path.basename(os.path.normpath(d)) for d in a.study], long_points(a.long))
     out = a.out or os.path.join(results_root(), "paper", "paperscene")
     os.makedirs(out, exist_ok=True)
     write_text_atomic(os.path.join(out, "summary.md"), text)

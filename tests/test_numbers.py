@@ -32,7 +32,9 @@ def test_the_paper_boxs_claims_table_is_what_its_studies_give(tmp_path, monkeypa
     # the rough shape's A_p from the sidecar kept with its study, nothing from a checkout's results/
     monkeypatch.setenv("INTRUDER_RESULTS", str(tmp_path / "results"))
     studies = [os.path.join(REF, s) for s in ("paper_sphere_norolldamp", "paper_df2.6_rr0.2_norolldamp")]
-    paperscene.main([a for s in studies for a in ("--study", s)] + ["--out", str(tmp_path / "ps")])
+    long = os.path.join(REF, "paper_sphere_norolldamp_8D", "steadystart", "summary.csv")   # as the Makefile's PAPER_LONG
+    paperscene.main([a for s in studies for a in ("--study", s)] + (["--long", long] if os.path.isfile(long) else [])
+                    + ["--out", str(tmp_path / "ps")])
     for f in ("summary.md", "paperscene.csv"):
         kept = open(os.path.join(REF, "paperscene", f), encoding="utf-8").read()
         assert (tmp_path / "ps" / f).read_text(encoding="utf-8") == kept, f"reference/paperscene/{f} is stale: make claims"

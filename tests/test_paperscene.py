@@ -117,3 +117,30 @@ def test_two_realisations_give_their_spread_and_the_box_over_both(tmp_path):
     text, _ = paperscene.summary(cfg, t, ["two"])
     assert "their SD over one run's block SE (mean of theirs): sphere 3 m/s 2 (n = 3)." in text
     assert "| sphere | 3 | 3 | 300 | 10 | realisations | -50%, +25%, +0% | 0 |" in text
+
+
+def test_a_long_runs_steady_window_replaces_its_points_early_one(tmp_path):
+    """--long: the point's early and steady windows in a table, and the claims judged again with the steady
+    value in its place (a steady value planted 10 % below the early one shows in both)."""
+    import os
+
+    import pandas as pd
+
+    from studies import paperscene
+    ref = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "reference")
+    studies = [os.path.join(ref, s) for s in ("paper_sphere_norolldamp", "paper_df2.6_rr0.2_norolldamp")]
+    row = {"run": "x/v10_x0", "solver": "liggghts", "shape": "sphere", "v": 10.0, "shift_x_dp": 0.0, "travel_D": 8.0,
+           "early_window_D": "0.4-1.2", "F_early": 6341.0, "se_early": 316.0, "trend_early": -0.28, "steady_early": True,
+           "start_D": 3.0, "F_steady": 5706.9, "se_steady": 50.0, "steady_over_early": -0.1,
+           "F_top_over_pA_steady": 700.0, "F_bottom_over_pA_steady": 710.0, "wall_s": 1.0}
+    pd.DataFrame([row]).to_csv(tmp_path / "long.csv", index=False)
+    args = [a for s in studies for a in ("--study", s)]
+    paperscene.main(args + ["--long", str(tmp_path / "long.csv"), "--out", str(tmp_path / "ps")])
+    text = (tmp_path / "ps" / "summary.md").read_text(encoding="utf-8")
+    assert "| sphere | 10 | x/v10_x0 | 8 | 0.4-1.2 | 6341 ± 3.2e+02 | 3 | 5707 ± 50 | -10.0 % | 700 |" in text
+    second = text[text.index("The claims with the steady window in place of the early one at sphere 10 m/s"):]
+    assert "10 m/s: " in second and "|" in second                     # a claims table follows, with the swapped point
+    # the shape effect at 10 m/s from the steady sphere: 15,210 (the rough shape's) - 5,706.9 N
+    assert f"10 m/s: {15210 - 5706.9:+.3g} N" in second and f"10 m/s: {15210 - 5706.9:+.3g} N" not in text[:text.index("## Long")]
+    with pytest.raises(SystemExit, match="no such steady-start summary"):
+        paperscene.main(args + ["--long", str(tmp_path / "none.csv"), "--out", str(tmp_path / "bad")])
