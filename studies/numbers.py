@@ -66,7 +66,17 @@ def verdicts_block():
             if got:
                 parts.append(f"{say}: {', '.join(got)}")
         L.append(f"- **{label}** ({what}; {n_ok} of {n} points steady, the rest left out): " + "; ".join(parts) + ".")
+        steady = scenes.read_claims(folder, after=paperscene.STEADY_CLAIMS)
+        if steady:   # the paper box judged again with its long runs' steady windows (studies.paperscene --long)
+            parts = [f"{say}: {', '.join(got)}" for w, say in WORDS
+                     for got in [[BY_TEXT.get(c, c) for c, _, v in steady if word(v) == w]] if got]
+            L.append(f"  On the steady windows of its long runs in place of their early ones ({folder_rel(folder)}/summary.md): "
+                     + "; ".join(parts) + ".")
     return "\n".join(L)
+
+
+def folder_rel(folder):
+    return os.path.relpath(folder, ROOT)
 
 
 def fmt_n(x):

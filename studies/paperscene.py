@@ -34,6 +34,7 @@ from dragcore.files import write_text_atomic
 from dragcore.names import parse_shape_name
 
 F0_AT = 1.0      # m/s: the scene's slowest point, F_0 of Eq. 3
+STEADY_CLAIMS = "The claims with the steady window in place of the early one at"   # the second claims table's lead
 
 
 def projected_area(shape, cfg, study_dir):
@@ -151,7 +152,7 @@ def long_section(t, lt):
             swapped.append(f"{r.shape} {r.v:g} m/s")
     if swapped:
         used, left_out = claims.steady_points(steady_t)
-        L += ["", "The claims with the steady window in place of the early one at " + ", ".join(swapped)
+        L += ["", f"{STEADY_CLAIMS} " + ", ".join(swapped)
               + " (every other point on its early window, as above; one run's block SE there):", "",
               claims.left_out_line(left_out), ""]
         L += claims_table(used, left_out)
