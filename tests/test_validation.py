@@ -15,9 +15,21 @@ from liggghts import deck
 pytestmark = pytest.mark.liggghts
 
 
+def _kept_a():
+    return json.load(open(os.path.join(ROOT, "reference", "validation_pieces_ci", "mesh", "comparison_a.json")))[0]
+
+
+def RAMP_BOUNDS():
+    """The loading ramps' YADE / LIGGGHTS - 1 over the kept 14 realisations: their mean ± 4 sd (about -6.5 to +4.5 %)."""
+    import statistics
+    r = _kept_a()["ramp_rel_diffs"]
+    m, sd = statistics.mean(r), statistics.stdev(r)
+    return m - 4 * sd, m + 4 * sd
+
+
 def PAIRED_BOUND(n):
     """5 % + 4 sd of an n-pair mean, the sd of one pair from the kept 14 realisations (about 31 % for n = 3)."""
-    kept = json.load(open(os.path.join(ROOT, "reference", "validation_pieces_ci", "mesh", "comparison_a.json")))[0]
+    kept = _kept_a()
     sd_pair = kept["paired_se"] * math.sqrt(len(kept["paired_rel_diffs"]))
     return 0.05 + 4 * sd_pair / math.sqrt(n)
 
@@ -92,8 +104,8 @@ def test_bad_deck_inputs_are_refused(ci_inputs, tmp_path, change, words):
 
 def test_cross_solver_validation(ci_inputs, tmp_path):
     """A: YADE and LIGGGHTS solving the same equations agree (window mean over three
-    realisations within 5 % or 2 combined SE; every loading ramp, x <= 0.1 D, within 5 %; the paired
-    mean within the bound the kept realisation spread gives, PAIRED_BOUND).
+    realisations within 5 % or 2 combined SE; every loading ramp, x <= 0.1 D, and the paired mean
+    within the bounds the kept realisation spread gives, RAMP_BOUNDS and PAIRED_BOUND).
     B: the dashpot, the paper's laws (profile E) in LIGGGHTS and the project's YADE law are
     reported; their numbers must be finite, positive and grow with v."""
     out = tmp_path / "validation"
@@ -110,7 +122,11 @@ def test_cross_solver_validation(ci_inputs, tmp_path):
     for c in comp:
         print(f"v = {c['velocity']:g} m/s: YADE/LIGGGHTS - 1 paired over {len(c['paired_rel_diffs'])} realisations "
               f"{100 * c['paired_mean']:+.1f} +- {100 * c['paired_se']:.1f} %, loading ramps {c['ramp_rel_diffs']}")
-        assert c["ramp_ok"], c
+        # each loading ramp within 4 sd of the mean the kept 14 realisations measured (their mean -1.0 %, sd 1.4 %:
+        # LIGGGHTS' mesh contact is the stronger one on the curved mesh, docs/validation.md; with no mesh the
+        # ramps agree within 2 %): a wrong law or a wrong start is tens of per cent off
+        lo, hi = RAMP_BOUNDS()
+        assert all(lo <= x <= hi for x in c["ramp_rel_diffs"]), (c["ramp_rel_diffs"], lo, hi)
         assert c["window_ok"], c
         # paired (same bed and start in both solvers), against the spread measured over 14 realisations
         # at 1 m/s (reference/validation_pieces_ci, the larger of the two velocities' spreads): the check's
