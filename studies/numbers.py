@@ -140,7 +140,12 @@ def long_runs():
         early = r.early_window_D.replace("-", "–")
         head = f"the {label(r.shape)} at {r.v:g} m/s driven {r.travel_D:.0f} D (window {early} D: {fmt_n(r.F_early)} N)"
         if math.isnan(r.start_D):
-            parts.append(f"{head}: no steady state within {r.travel_D:.0f} D")
+            tail = ""
+            if math.isfinite(getattr(r, "F_last_D", math.nan)):
+                change = 100 * (r.F_last_D / r.F_early - 1)
+                tail = (f"; its last 1 D reads {fmt_n(r.F_last_D)} ± {fmt_se(r.se_last_D)} N ({change:+.0f} %), "
+                        f"the top layer at {r.F_top_over_pA_last_D:,.0f} × p Lx Ly, still falling")
+            parts.append(f"{head}: no steady state within {r.travel_D:.0f} D{tail}")
         else:
             parts.append(f"{head}: steady from {r.start_D:g} D at {fmt_n(r.F_steady)} ± {fmt_se(r.se_steady)} N "
                          f"({100 * r.steady_over_early:+.0f} % on the early window; the top layer then at "

@@ -139,6 +139,9 @@ def long_section(t, lt):
     for r in lt.itertuples():
         if math.isnan(r.start_D):
             st = f"not steady within {r.travel_D:.3g} D"
+            if math.isfinite(getattr(r, "F_last_D", math.nan)):
+                st += (f" (its last 1 D: {r.F_last_D:.4g} ± {r.se_last_D:.2g} N, {100 * (r.F_last_D / r.F_early - 1):+.0f} % on the "
+                       f"early window; the top layer at {r.F_top_over_pA_last_D:.3g} × p Lx Ly)")
             L.append(f"| {r.shape} | {r.v:g} | {r.run} | {r.travel_D:.3g} | {r.early_window_D} | {r.F_early:.4g} ± {r.se_early:.2g} | "
                      f"{st} | – | – | – |")
             continue

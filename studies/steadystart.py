@@ -48,6 +48,10 @@ def read_one(d, early_D):
     if not math.isnan(start) and "F_top" in h and h.F_top.notna().any():
         top = steady_mean(x, h.F_top.to_numpy(float), w, [start * D, x.max()])[0] / load
         bottom = steady_mean(x, h.F_bottom.to_numpy(float), w, [start * D, x.max()])[0] / load
+    # the last 1 D of the run: where a run that never settles has got to
+    last = [max(x.max() - D, 0.0), x.max()]
+    F_last, se_last, _ = steady_mean(x, F, w, last)
+    top_last = steady_mean(x, h.F_top.to_numpy(float), w, last)[0] / load if "F_top" in h and h.F_top.notna().any() else math.nan
     label = os.path.relpath(d, ROOT)
     # a study's intruder is its shape meshed at h: sphere_m0.1.stl is the sphere
     shape = re.sub(r"_m[0-9.]+$", "", shape_of(m))
@@ -57,7 +61,8 @@ def read_one(d, early_D):
            "trend_early": e_tr, "steady_early": is_steady(e_tr, e_t),
            "start_D": start, "F_steady": mean, "se_steady": se,
            "steady_over_early": mean / e_mean - 1 if e_mean else math.nan,
-           "F_top_over_pA_steady": top, "F_bottom_over_pA_steady": bottom, "wall_s": m.get("wall_time_s")}
+           "F_top_over_pA_steady": top, "F_bottom_over_pA_steady": bottom,
+           "F_last_D": F_last, "se_last_D": se_last, "F_top_over_pA_last_D": top_last, "wall_s": m.get("wall_time_s")}
     return row, [dict(run=label, **p) for p in pairs]
 
 
