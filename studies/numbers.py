@@ -22,6 +22,7 @@ from studies import paperscene, scenes, steadystart
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 REF = os.path.join(ROOT, "reference")
 README = os.path.join(ROOT, "README.md")
+LONG = os.path.join(REF, "paper_sphere_norolldamp_8D", "steadystart", "summary.csv")   # the paper box's long runs
 
 SHORT = {"transition": "a transition near 1 m/s", "r2": "R² > 0.98", "alpha1": "α1 rising with R_r",
          "alpha2": "α2 rising with R_r", "rr_over_df": "α2 more R_r's than D_f's",
@@ -72,6 +73,10 @@ def verdicts_block():
                      for got in [[BY_TEXT.get(c, c) for c, _, v in steady if word(v) == w]] if got]
             L.append(f"  On the steady windows of its long runs in place of their early ones ({folder_rel(folder)}/summary.md): "
                      + "; ".join(parts) + ".")
+        elif os.path.isfile(LONG) and "## Long runs" in open(os.path.join(folder, "summary.md"), encoding="utf-8").read():
+            early = ", ".join(sorted(set(pd.read_csv(LONG).early_window_D.str.replace("-", "–"))))
+            L.append(f"  These verdicts rest on the early windows ({early} D): no long run of this box found a steady state "
+                     f"to judge them on instead ({folder_rel(folder)}/summary.md, Long runs).")
     return "\n".join(L)
 
 
@@ -130,7 +135,7 @@ def paperbox_block():
 
 def long_runs():
     """The paper box driven far (studies.steadystart over the kept long runs): where each settles."""
-    p = os.path.join(REF, "paper_sphere_norolldamp_8D", "steadystart", "summary.csv")
+    p = LONG
     if not os.path.isfile(p):
         return ""
     t = pd.read_csv(p)
