@@ -136,6 +136,10 @@ def long_section(t, lt):
          "steady / early − 1 | F_top / p Lx Ly, steady |", "|---|---|---|---|---|---|---|---|---|---|"]
     steady_t = t.copy()
     swapped = []
+    have = {(r.shape, round(float(r.v), 9)) for r in lt.itertuples()}
+    for r in t.itertuples():   # every point without a long run: its early window only
+        if (r.shape, round(float(r.v), 9)) not in have:
+            L.append(f"| {r.shape} | {r.v:g} | (no long run) | – | the study's | {r.F_d:.4g} ± {r.F_d_se:.2g} | not measured | – | – | – |")
     for r in lt.itertuples():
         if math.isnan(r.start_D):
             st = f"not steady within {r.travel_D:.3g} D"
