@@ -131,6 +131,24 @@ MAX_PATCHES = 4     # patches per sphere; pairs beyond are counted in `dropped_p
 NO_CONTACTS = (np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0, int), np.zeros(0, bool), np.zeros(0))
 
 
+def surface_law(cfg, law_name):
+    """SurfaceContact's law dict for drag.law `law_name` from the effective config: CohFrictMat's rule
+    against the intruder as a sphere of R_eq; "matched" the cross-check's one kn_wall against a flat
+    wall (R* = r, as LIGGGHTS' mesh); "mindlin" Hertz-Mindlin with the config's beta and krot."""
+    m = cfg["material"]
+    law = {"young": m["young"], "ks_over_kn": m["ks_over_kn"], "friction": m["friction"],
+           "rolling_friction": m["rolling_friction"], "R_eq": cfg["derived"]["R_eq"], "density": m["density"],
+           "beta": 0.0}
+    if law_name == "matched":
+        law.update(kn=cfg["derived"]["matched"]["kn_wall"], R_eq=None)
+    elif law_name == "mindlin":
+        # Hertz-Mindlin against the intruder as a sphere of R_eq, as YADE's own Mindlin law
+        # would treat a sphere-body intruder
+        law.update(model="hertz", poisson=m["poisson"], beta=cfg["derived"]["mindlin"]["beta"],
+                   krot=cfg["derived"]["mindlin"]["krot"])
+    return law
+
+
 class SurfaceContact:
     """Single-contact sphere-intruder law on a rigid, translating triangle mesh.
 

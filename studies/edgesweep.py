@@ -37,7 +37,7 @@ from analysis.config import ConfigError, resolve, results_root
 from analysis.plotting import save_figure
 from dragcore.files import write_text_atomic
 from dragcore.gitinfo import git_commit
-from dragcore.intruder_contact import SurfaceContact
+from dragcore.intruder_contact import SurfaceContact, surface_law
 
 SPHERE_DEPTHS = (0.0005, 0.005, 0.05)   # the sphere case's overlaps at closest approach, of r (0.05 r: about the
 #                                        deepest intruder contact of a ci run at 1 m/s, 0.058 r; 0.0005 r: Table 1's E)
@@ -107,21 +107,13 @@ def steps_of(cfg, x0, x1, v):
     return int(math.ceil((x1 - x0) / (v * cfg["derived"]["dt"])))
 
 
-def law_of(cfg):
-    """The single contact's law dict for the cross-check's matched law (as yade_scripts/contacts.py)."""
-    m = cfg["material"]
-    return {"young": m["young"], "ks_over_kn": m["ks_over_kn"], "friction": m["friction"],
-            "rolling_friction": m["rolling_friction"], "R_eq": None, "density": m["density"], "beta": 0.0,
-            "kn": cfg["derived"]["matched"]["kn_wall"]}
-
-
 def project_side(cfg, tris, centre, x0, v, n, kernel="c"):
     """(n,3) force on the mesh at steps 1..n from the single-surface contact, the mesh's centroid at
     x0 + k v dt along x at step k (where LIGGGHTS' move/mesh has it when the step's forces are made)."""
     dt, r = cfg["derived"]["dt"], cfg["bed"]["d_p"] / 2
     skin = cfg["drag"]["skin_dp"] * cfg["bed"]["d_p"]
     big = 1e3   # no periodic image within reach
-    sc = SurfaceContact(tris, {0: r}, law_of(cfg), (big, big), skin, reach_limit=0.5 * (r + skin))
+    sc = SurfaceContact(tris, {0: r}, surface_law(cfg, "matched"), (big, big), skin, reach_limit=0.5 * (r + skin))
     sc.kernel = kernel
     zero = np.zeros((1, 3))
     out = np.zeros((n, 3))

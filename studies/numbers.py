@@ -73,7 +73,7 @@ def verdicts_block():
                      for got in [[BY_TEXT.get(c, c) for c, _, v in steady if word(v) == w]] if got]
             L.append(f"  On the steady windows of its long runs in place of their early ones ({folder_rel(folder)}/summary.md): "
                      + "; ".join(parts) + ".")
-        elif os.path.isfile(LONG) and "## Long runs" in open(os.path.join(folder, "summary.md"), encoding="utf-8").read():
+        elif os.path.isfile(LONG) and paperscene.LONG_HEADER in open(os.path.join(folder, "summary.md"), encoding="utf-8").read():
             early = ", ".join(sorted(set(pd.read_csv(LONG).early_window_D.str.replace("-", "–"))))
             L.append(f"  These verdicts rest on the early windows ({early} D): no long run of this box found a steady state "
                      f"to judge them on instead ({folder_rel(folder)}/summary.md, Long runs).")

@@ -34,6 +34,7 @@ from dragcore.files import write_text_atomic
 from dragcore.names import parse_shape_name
 
 F0_AT = 1.0      # m/s: the scene's slowest point, F_0 of Eq. 3
+LONG_HEADER = "## Long runs: the early window and the steady one"             # the long-run section's heading
 STEADY_CLAIMS = "The claims with the steady window in place of the early one at"   # the second claims table's lead
 
 
@@ -128,7 +129,7 @@ def long_points(long_csvs):
 def long_section(t, lt):
     """The early and steady windows of the points with a long run, and the claims judged with the
     steady windows in their place."""
-    L = ["", "## Long runs: the early window and the steady one", "",
+    L = ["", LONG_HEADER, "",
          "Steady start by dragcore/steadystart.py's rule (two consecutive 1 D windows agreeing within 2 combined block "
          "SE and 5 %, and the rest of the run passing the steadiness test); the steady window runs from there to the end "
          "of the run.", "",

@@ -19,7 +19,7 @@ def _kept_a():
     return json.load(open(os.path.join(ROOT, "reference", "validation_pieces_ci", "mesh", "comparison_a.json")))[0]
 
 
-def RAMP_BOUNDS():
+def ramp_bounds():
     """The loading ramps' YADE / LIGGGHTS - 1 over the kept 14 realisations: their mean ± 4 sd (about -6.5 to +4.5 %)."""
     import statistics
     r = _kept_a()["ramp_rel_diffs"]
@@ -27,7 +27,7 @@ def RAMP_BOUNDS():
     return m - 4 * sd, m + 4 * sd
 
 
-def PAIRED_BOUND(n):
+def paired_bound(n):
     """5 % + 4 sd of an n-pair mean, the sd of one pair from the kept 14 realisations (about 31 % for n = 3)."""
     kept = _kept_a()
     sd_pair = kept["paired_se"] * math.sqrt(len(kept["paired_rel_diffs"]))
@@ -105,7 +105,7 @@ def test_bad_deck_inputs_are_refused(ci_inputs, tmp_path, change, words):
 def test_cross_solver_validation(ci_inputs, tmp_path):
     """A: YADE and LIGGGHTS solving the same equations agree (window mean over three
     realisations within 5 % or 2 combined SE; every loading ramp, x <= 0.1 D, and the paired mean
-    within the bounds the kept realisation spread gives, RAMP_BOUNDS and PAIRED_BOUND).
+    within the bounds the kept realisation spread gives, ramp_bounds and paired_bound).
     B: the dashpot, the paper's laws (profile E) in LIGGGHTS and the project's YADE law are
     reported; their numbers must be finite, positive and grow with v."""
     out = tmp_path / "validation"
@@ -125,13 +125,13 @@ def test_cross_solver_validation(ci_inputs, tmp_path):
         # each loading ramp within 4 sd of the mean the kept 14 realisations measured (their mean -1.0 %, sd 1.4 %:
         # LIGGGHTS' mesh contact is the stronger one on the curved mesh, docs/validation.md; with no mesh the
         # ramps agree within 2 %): a wrong law or a wrong start is tens of per cent off
-        lo, hi = RAMP_BOUNDS()
+        lo, hi = ramp_bounds()
         assert all(lo <= x <= hi for x in c["ramp_rel_diffs"]), (c["ramp_rel_diffs"], lo, hi)
         assert c["window_ok"], c
         # paired (same bed and start in both solvers), against the spread measured over 14 realisations
         # at 1 m/s (reference/validation_pieces_ci, the larger of the two velocities' spreads): the check's
         # 5 % plus 4 sd of a mean over this run's realisations. More fails; less is reported.
-        assert abs(c["paired_mean"]) < PAIRED_BOUND(len(c["paired_rel_diffs"])), c
+        assert abs(c["paired_mean"]) < paired_bound(len(c["paired_rel_diffs"])), c
     summ = pd.read_csv(out / "summary.csv")
     assert sorted(map(tuple, summ[["solver", "law"]].drop_duplicates().to_numpy())) == [
         ("liggghts", "hertz"), ("liggghts", "hooke"), ("liggghts", "matched"), ("liggghts", "matched_damped"),

@@ -15,7 +15,7 @@ import math
 import numpy as np
 from yade import wrapper
 
-from dragcore.intruder_contact import NO_CONTACTS, SurfaceContact
+from dragcore.intruder_contact import NO_CONTACTS, SurfaceContact, surface_law
 from yade_scripts.common import O, law_material, rolling_alpha
 
 FACET_SUM_EVERY = 10  # raw-facet mode: Python sum over thousands of facets, every 10th step only
@@ -101,17 +101,7 @@ class SingleSurface(IntruderContact):
 
     def attach(self, tris):
         run, cfg = self.run, self.run.cfg
-        m = cfg["material"]
-        law = {"young": m["young"], "ks_over_kn": m["ks_over_kn"], "friction": m["friction"],
-               "rolling_friction": m["rolling_friction"], "R_eq": cfg["derived"]["R_eq"], "density": m["density"],
-               "beta": 0.0}
-        if run.law_name == "matched":
-            law.update(kn=cfg["derived"]["matched"]["kn_wall"], R_eq=None)
-        elif run.law_name == "mindlin":
-            # Hertz-Mindlin against the intruder as a sphere of R_eq, as YADE's own Mindlin law
-            # would treat a sphere-body intruder (intruder_contact.py)
-            law.update(model="hertz", poisson=m["poisson"], beta=cfg["derived"]["mindlin"]["beta"],
-                       krot=cfg["derived"]["mindlin"]["krot"])
+        law = surface_law(cfg, run.law_name)
         # every sphere, fixed ones too (a large shape may reach a fixed layer; YADE's own contacts would)
         self.surface = SurfaceContact(tris, dict(run.radius), law, run.cell, run.skin,
                                       reach_limit=0.5 * (cfg["derived"]["r_max"] + run.skin))
