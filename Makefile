@@ -37,7 +37,7 @@ JOBS       ?= $(shell n=$$(( $$(nproc) / $(THREADS) )); [ $$n -ge 1 ] && echo $$
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:
 .SECONDARY:
-.PHONY: claims numbers topinertia paperbox-long help setup setup-venv setup-liggghts setup-slurm config shapes figure2 bed runs seed keep figure3 figures scenes noise fields paperscene test test-fast benchmark convergence mesh travel reference validate inbed edgesweep clean
+.PHONY: claims numbers topinertia paperbox-long help setup setup-venv setup-liggghts setup-slurm config shapes figure2 bed runs seed keep figure3 figures scenes noise fields paperscene test test-fast benchmark convergence mesh travel paperbox validate inbed edgesweep clean
 
 ## help: list the targets (default)
 help:
@@ -62,7 +62,7 @@ setup-venv: $(VENV)/.installed
 	$(call need,cc,gcc libc6-dev)
 	@$(PY) -c "from dragcore import surface_kernel as k; k.build()"
 
-## setup-liggghts: LIGGGHTS and Open MPI (apt, when missing), for validate, benchmark and reference
+## setup-liggghts: LIGGGHTS and Open MPI (apt, when missing), for validate, benchmark and paperbox
 setup-liggghts: setup
 	$(call need,liggghts mpirun,liggghts openmpi-bin)
 
@@ -244,13 +244,13 @@ travel: setup config
 	@$(SUB) -j$(JOBS) $(RUN_METAS)
 	$(PY) -m studies.travel --config $(CONFIG) --runs reference --jobs $(JOBS) $(TRAVEL_ARGS)
 
-## reference: the sphere in the paper's scene, LIGGGHTS on 2 MPI ranks, hours (configs/studies/reference.yaml; REF_ARGS="--study configs/studies/reference-yade-matched.yaml" for YADE on the same bed; REF_ARGS=--keep stores it in reference/) -> results/paper/reference/<name>/report.md
-reference: setup-liggghts
-	$(PY) -m studies.reference $(REF_ARGS)
+## paperbox: the sphere in the paper's scene, LIGGGHTS on 2 MPI ranks, hours (configs/studies/paperbox.yaml; PAPERBOX_ARGS="--study configs/studies/paperbox-yade-matched.yaml" for YADE on the same bed; PAPERBOX_ARGS=--keep stores it in reference/) -> results/paper/reference/<name>/report.md
+paperbox: setup-liggghts
+	$(PY) -m studies.paperbox $(PAPERBOX_ARGS)
 
 ## paperbox-long: the paper's box driven 8 D (the sphere at 10 m/s, LIGGGHTS on 2 ranks, about an hour) and where its drag settles (studies/steadystart.py) -> reference/paper_sphere_norolldamp_8D/
 paperbox-long: setup-liggghts
-	$(PY) -m studies.reference --study configs/studies/reference-long8.yaml --keep
+	$(PY) -m studies.paperbox --study configs/studies/paperbox-long8.yaml --keep
 	$(PY) -m studies.steadystart --runs reference/paper_sphere_norolldamp_8D/runs --runs reference/paper_sphere_norolldamp_long/runs \
 	  --out reference/paper_sphere_norolldamp_8D/steadystart
 

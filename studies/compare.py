@@ -3,7 +3,7 @@
     python -m studies.compare A B --labels "0.2 d_p" "0.1 d_p" --out DIR [--paired]
 
 A and B are folders with a runs.csv as analysis.figures writes it (results/<p>/figures/ or a kept
-folder such as reference/quick_figure3/), or as studies.reference writes it (a kept reference such as
+folder such as reference/quick_figure3/), or as studies.paperbox writes it (a kept reference such as
 reference/paper_sphere_matched/: its columns are read under the sweep's names). Points are matched on (shape, v) and averaged over the
 realisations each sweep has there. Errors: the standard error over realisations where a point has
 two or more, else the run's block SE (which understates the realisation spread: docs/convergence.md);
@@ -39,7 +39,7 @@ from studies.pool import read_run
 
 
 def read_runs(path):
-    """A runs.csv, the reference's (velocity, F_d_block_se, run: studies.reference) under the sweep's
+    """A runs.csv, the reference's (velocity, F_d_block_se, run: studies.paperbox) under the sweep's
     names (v, F_d_se, run_dir) so both kinds compare."""
     runs = pd.read_csv(path)
     if "velocity" in runs and "v" not in runs:

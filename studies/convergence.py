@@ -318,7 +318,7 @@ def with_rates(s, df):
 
 def kept_scenes(kept, exclude):
     """The other kept LIGGGHTS scenes (reference/<name>/, not the reference itself) as front rows:
-    the same sphere at other boxes and laws, measured by studies.reference."""
+    the same sphere at other boxes and laws, measured by studies.paperbox."""
     rows = []
     for name in sorted(os.listdir(kept)) if os.path.isdir(kept) else []:
         d = os.path.join(kept, name)

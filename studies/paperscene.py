@@ -2,7 +2,7 @@
 
     python -m studies.paperscene --study reference/paper_sphere_norolldamp [--study DIR ...] [--long CSV ...] [--out DIR]
 
-Each DIR is a kept reference study (studies/reference.py --keep: study.yaml, summary.csv, runs.csv):
+Each DIR is a kept reference study (studies/paperbox.py --keep: study.yaml, summary.csv, runs.csv):
 the paper's box (60 x 50 x 30 d_p, fixed layers, Table 1, dt 1e-7 s) for one shape. From their
 points: F_d(v) with its error bars; the Eq. 3 fit above 1 m/s with F_0 the 1 m/s point (the
 scene has no point below it: stated as such), its R^2 and the local exponent d ln(F_d - F_0) / d ln v
@@ -44,7 +44,7 @@ def projected_area(shape, cfg, study_dir):
     if shape == "sphere":
         return math.pi * cfg["derived"]["R_eq"] ** 2
     study_name = os.path.basename(os.path.normpath(study_dir))
-    for d in (os.path.join(study_dir, "shapes"), os.path.join(results_root(), "paper", "reference", study_name, "shapes"),
+    for d in (os.path.join(study_dir, "shapes"), os.path.join(results_root(), "paper", "paperbox", study_name, "shapes"),
               os.path.join(results_root(), "paper", "shapes")):
         if os.path.isdir(d):
             for f in sorted(os.listdir(d)):
@@ -58,7 +58,7 @@ def projected_area(shape, cfg, study_dir):
 def load_study(d):
     for f in ("study.yaml", "summary.csv", "runs.csv"):
         if not os.path.isfile(os.path.join(d, f)):
-            sys.exit(f"error: {d} is not a kept reference study (no {f}; studies.reference --keep writes it)")
+            sys.exit(f"error: {d} is not a kept reference study (no {f}; studies.paperbox --keep writes it)")
     study = yaml.safe_load(open(os.path.join(d, "study.yaml")))
     try:
         cfg = resolve(study["profile"], overrides=study.get("overrides"))
@@ -66,7 +66,7 @@ def load_study(d):
         sys.exit(f"error: {d}/study.yaml: {e}")
     shape = study.get("shape", "sphere")
     t = pd.read_csv(os.path.join(d, "summary.csv"))
-    runs = pd.read_csv(os.path.join(d, "runs.csv"))     # per run: studies.reference's collect (box, trend, block SE)
+    runs = pd.read_csv(os.path.join(d, "runs.csv"))     # per run: studies.paperbox's collect (box, trend, block SE)
     A_p = projected_area(shape, cfg, d)
     rows = []
     for r in t.itertuples():

@@ -97,7 +97,7 @@ def test_paired_change_cancels_the_common_history(tmp_path, figures):
 
 
 def test_a_kept_reference_pairs_with_a_sweep(tmp_path):
-    """studies.reference's runs.csv (velocity, F_d_block_se, run: its folder) reads as a sweep's, and
+    """studies.paperbox's runs.csv (velocity, F_d_block_se, run: its folder) reads as a sweep's, and
     its run is found in its own folder when paired with a sweep laid out by analysis.figures."""
     import numpy as np
 

@@ -9,7 +9,7 @@ import yaml
 
 from studies import paperscene
 
-RUNS_HEAD = "velocity,shift_x_dp,F_d,F_d_block_se,trend_rel,F_top_over_pA,F_bottom_over_pA"   # studies.reference's runs.csv, in part
+RUNS_HEAD = "velocity,shift_x_dp,F_d,F_d_block_se,trend_rel,F_top_over_pA,F_bottom_over_pA"   # studies.paperbox's runs.csv, in part
 
 
 def _study(tmp_path, name, F, shape="sphere"):
@@ -105,7 +105,7 @@ def test_two_realisations_give_their_spread_and_the_box_over_both(tmp_path):
     rows = (d / "summary.csv").read_text().replace("3.0,1,300.0,3.0,one run's block SE (understates the spread)",
                                                    "3.0,3,300.0,10.0,realisations")
     (d / "summary.csv").write_text(rows)
-    # runs.csv as studies.reference writes it: the box over p Lx Ly, blank for a run from before it was recorded
+    # runs.csv as studies.paperbox writes it: the box over p Lx Ly, blank for a run from before it was recorded
     (d / "runs.csv").write_text(RUNS_HEAD + "\n1.0,0.0,100.0,1.0,-1.12,,\n3.0,0.0,290.0,4.0,-0.5,2.0,3.0\n"
                                 "3.0,7.5,310.0,6.0,0.25,4.0,5.0\n3.0,3.0,300.0,5.0,0.0,,\n")
     cfg, t = paperscene.load_study(str(d))

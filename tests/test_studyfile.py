@@ -7,13 +7,13 @@ import pytest
 from conftest import ROOT
 
 from analysis.config import resolve
-from studies import convergence, meshstudy, reference, studyfile, travel
+from studies import convergence, meshstudy, paperbox, studyfile, travel
 
 STUDIES = os.path.join(ROOT, "configs", "studies")
 
 
 def test_every_shipped_study_file_loads():
-    loaders = {"convergence": convergence.load_study, "reference": reference.load_study, "travel": travel.load_study,
+    loaders = {"convergence": convergence.load_study, "paperbox": paperbox.load_study, "travel": travel.load_study,
                "mesh": lambda f: meshstudy.load_study(f, resolve("quick"))}
     files = sorted(glob.glob(os.path.join(STUDIES, "*.yaml")))
     seen = set()

@@ -1,4 +1,4 @@
-# The paper box's long run (configs/studies/reference-long.yaml) read window by window: the first
+# The paper box's long run (configs/studies/paperbox-long.yaml) read window by window: the first
 # candidate is the 1.2 D runs' own, the others its continuation in steps of 0.6 D and the whole
 # travel after the peak. `python -m studies.travel --runs reference/paper_sphere_norolldamp_long
 # --study configs/studies/travel-long.yaml --out DIR`

@@ -1,5 +1,5 @@
 # The reference: the paper's scene for the sphere, the number every cheaper scene is
-# measured against. `make reference` (studies/reference.py); results under
+# measured against. `make paperbox` (studies/paperbox.py); results under
 # results/<profile>/reference/<name>/, kept in the repository under reference/<name>/ with `--keep`.
 #
 # Box: the paper's 60 x 50 x 30 d_p as a base bed of 15 x 12.5 x 30 d_p, compressed at 1 kPa under

@@ -1,11 +1,11 @@
 # Does the paper's box settle? The sphere at 10 m/s (the cheapest point: steps go as 1/v) driven
 # 3 D instead of 1.2 D, on the same base bed, tiles, law and start as configs/studies/
-# reference-norolldamp.yaml, whose 10 m/s run (0.4-1.2 D: 6,341 +- 316 N, trend -28 %) its first
+# paperbox-norolldamp.yaml, whose 10 m/s run (0.4-1.2 D: 6,341 +- 316 N, trend -28 %) its first
 # 1.2 D repeat. Its later windows (configs/studies/travel-long.yaml, `python -m studies.travel
 # --runs reference/paper_sphere_norolldamp_long --study configs/studies/travel-long.yaml --out DIR`)
 # say whether the drag's fall after its early peak levels off. Priced from the 10 m/s runs' 0.23 us
 # per particle-step (2 ranks): 62,000 steps x 101,042 spheres ~ 24 min.
-# `python -m studies.reference --study configs/studies/reference-long.yaml --keep`
+# `python -m studies.paperbox --study configs/studies/paperbox-long.yaml --keep`
 name: paper_sphere_norolldamp_long
 profile: paper
 overrides:

@@ -1,15 +1,14 @@
-# The law knob on the reference's base bed (LIGGGHTS, 3 m/s): see configs/studies/reference-base.yaml.
-# norolldamp: the dashpots of e = 0.9, without the EPSD rolling dashpot.
-name: paper_sphere_base_norolldamp
+# The law knob on the reference's base bed (LIGGGHTS, 3 m/s): see configs/studies/paperbox-base.yaml.
+# matched: the same springs without any dashpot (CohFrictMat term by term, as the YADE runs).
+name: paper_sphere_base_matched
 profile: paper
 overrides:
   bed.size_dp: [15, 12.5, 30]
   drag.settle_damping: 0.0     # LIGGGHTS has no Cundall damping: the settle phase is undamped
   drag.travel_D: 1.2
   drag.window_D: [0.4, 1.2]
-  validation.rolling_damping: 0.0   # no EPSD rolling dashpot (the dashpots of e = 0.9 kept)
 tiles: [1, 1]
-law: matched_damped
+law: matched
 velocities: [3.0]
 realisations:
   shifts_x_dp: [0.0]

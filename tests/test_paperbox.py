@@ -1,6 +1,6 @@
-"""The reference study's machinery on ci: the study validated before any work, the base bed
+"""The paper-box study's machinery on ci: the study validated before any work, the base bed
 tiled, LIGGGHTS runs kept as files (a rerun runs nothing), the summary, and --keep's copy with its
-provenance. The physics is `make reference`'s, not this test's."""
+provenance. The physics is `make paperbox`'s, not this test's."""
 import json
 import os
 import subprocess
@@ -26,7 +26,7 @@ restart_every_D: 0.1
 
 def ref(tmp_path, *extra, study=STUDY):
     (tmp_path / "study.yaml").write_text(study)
-    return subprocess.run([sys.executable, "-m", "studies.reference", "--study", str(tmp_path / "study.yaml"),
+    return subprocess.run([sys.executable, "-m", "studies.paperbox", "--study", str(tmp_path / "study.yaml"),
                            "--out", str(tmp_path / "ref"), "--keep-dir", str(tmp_path / "kept"), *extra],
                           cwd=ROOT, capture_output=True, text=True, timeout=3600)
 
@@ -54,14 +54,14 @@ def test_bad_study_is_refused_before_any_work(tmp_path, old, new, msg):
     assert not (tmp_path / "ref" / "runs").exists() and not (tmp_path / "kept").exists()
 
 
-def test_every_reference_study_file_is_valid():
+def test_every_paperbox_study_file_is_valid():
     """The study files the project ships load and resolve (no run): a shape of the grid's names,
     the profile with the overrides."""
     import glob
 
-    from studies.reference import load_study
-    files = sorted(glob.glob(os.path.join(ROOT, "configs", "studies", "reference*.yaml")))
-    assert any(f.endswith("reference-norolldamp-rough.yaml") for f in files)
+    from studies.paperbox import load_study
+    files = sorted(glob.glob(os.path.join(ROOT, "configs", "studies", "paperbox*.yaml")))
+    assert any(f.endswith("paperbox-norolldamp-rough.yaml") for f in files)
     for f in files:
         s = load_study(f)
         assert s["shape"] in ("sphere", "df2.6_rr0.2_s1"), f
@@ -71,7 +71,7 @@ def test_a_yade_study_runs_drag_py_on_the_same_bed_with_the_single_contact(tmp_p
     """solver: yade: one drag.py run per velocity and realisation on the study's tiled bed, the facet
     intruder through the single contact, the study's law and threads (the validation's command);
     a kept run is copied in only when it is of the study's solver (LIGGGHTS' runs name their version)."""
-    from studies import reference as r
+    from studies import paperbox as r
     (tmp_path / "y.yaml").write_text(STUDY.replace("law: matched_damped", "law: matched\nsolver: yade\nthreads: 2"))
     study = r.load_study(str(tmp_path / "y.yaml"))
     cfg, p = r.prepare(study, str(tmp_path / "ref"), str(tmp_path / "beds"))
@@ -89,7 +89,7 @@ def test_later_realisations_run_only_at_their_velocities(tmp_path):
     """realisations.velocities: the first shift runs every velocity, the later shifts only those
     listed (a second realisation where it is affordable), realisation-major; without it every shift
     runs every velocity."""
-    from studies import reference as r
+    from studies import paperbox as r
     (tmp_path / "s.yaml").write_text(STUDY.replace("velocities: [1.0]", "velocities: [5.0, 3.0, 1.0]")
                                      .replace("shifts_x_dp: [0.0, 3.0]}", "shifts_x_dp: [0.0, 3.0, 4.5], velocities: [3.0]}"))
     study = r.load_study(str(tmp_path / "s.yaml"))
@@ -110,7 +110,7 @@ def test_velocities_outside_the_study_are_refused(tmp_path):
 def test_keep_refuses_to_drop_a_kept_run_the_study_has_not_redone(tmp_path, capsys):
     """A kept run missing from this study's finished runs (a kept run of another config not rerun
     yet, or a point outside --velocities) is not lost by rewriting the kept folder: nothing is kept, and why is said."""
-    from studies import reference as r
+    from studies import paperbox as r
     base, kept = tmp_path / "ref", tmp_path / "kept"
     base.mkdir()
     (base / "runs.csv").write_text("run\nv3_x0\n")
@@ -131,7 +131,7 @@ def test_report_without_runs_is_an_error(tmp_path):
 
 @pytest.mark.yade
 @pytest.mark.liggghts
-def test_reference_runs_resumes_and_keeps(ci_inputs, tmp_path):
+def test_paperbox_runs_resumes_and_keeps(ci_inputs, tmp_path):
     p = ref(tmp_path, "--keep")
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
     runs = pd.read_csv(tmp_path / "ref" / "runs.csv")
@@ -156,7 +156,7 @@ def test_reference_runs_resumes_and_keeps(ci_inputs, tmp_path):
         assert meta["provenance"]["liggghts"] and meta["law"] == "matched_damped"
         rows = round(0.3 / meta["config"]["drag"]["record_interval_D"])   # 0.3 D of travel
         assert len(pd.read_csv(kept / "runs" / run / "force.csv")) == rows
-    from studies.reference import load_kept
+    from studies.paperbox import load_kept
     assert load_kept("ci_sphere", str(tmp_path / "kept")).F_d.iloc[0] == pytest.approx(s.F_d.iloc[0])
     p = ref(tmp_path)
     assert p.returncode == 0 and "0 to run" in p.stdout

@@ -1,7 +1,7 @@
 # The paper's scene for the roughest shape of the grid (D_f 2.6, R_r 0.2, meshed at Table 1's
-# 0.1 d_p as the YADE runs), beside the sphere's (configs/studies/reference-norolldamp.yaml): the
-# same box, base bed, tiles, law and start, so the two pair run by run. `python -m studies.reference
-# --study configs/studies/reference-norolldamp-rough.yaml [--keep]`
+# 0.1 d_p as the YADE runs), beside the sphere's (configs/studies/paperbox-norolldamp.yaml): the
+# same box, base bed, tiles, law and start, so the two pair run by run. `python -m studies.paperbox
+# --study configs/studies/paperbox-norolldamp-rough.yaml [--keep]`
 name: paper_df2.6_rr0.2_norolldamp
 profile: paper
 shape: df2.6_rr0.2_s1

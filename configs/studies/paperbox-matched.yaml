@@ -1,7 +1,7 @@
-# LIGGGHTS' side of the YADE tie in the paper's scene (configs/studies/reference-yade-matched.yaml):
+# LIGGGHTS' side of the YADE tie in the paper's scene (configs/studies/paperbox-yade-matched.yaml):
 # the sphere at 10 m/s, the same box, bed, start and overrides, the law without any dashpot
 # (`matched`: CohFrictMat's springs, as the YADE run). About 20 min on 2 ranks.
-# `make reference REF_ARGS="--study configs/studies/reference-matched.yaml --keep"`
+# `make paperbox PAPERBOX_ARGS="--study configs/studies/paperbox-matched.yaml --keep"`
 name: paper_sphere_matched
 profile: paper
 overrides:

@@ -1,9 +1,9 @@
 # YADE in the paper's scene: the sphere at 10 m/s (the cheapest point: steps go as 1/v) on the
 # kept paper bed, the facet intruder through the single contact, with the law LIGGGHTS' `matched`
-# is term by term (docs/validation.md); its partner is configs/studies/reference-matched.yaml, the
+# is term by term (docs/validation.md); its partner is configs/studies/paperbox-matched.yaml, the
 # same box, bed, start and law in LIGGGHTS. Measured: 4,119 s on 2 idle cores (1.58 us per
 # particle-step over the drive; reference/paper_sphere_yade_matched/, docs/benchmarks.md).
-# `make reference REF_ARGS="--study configs/studies/reference-yade-matched.yaml --keep"`
+# `make paperbox PAPERBOX_ARGS="--study configs/studies/paperbox-yade-matched.yaml --keep"`
 name: paper_sphere_yade_matched
 profile: paper
 overrides:

@@ -1,7 +1,7 @@
-"""The reference: the sphere (or another shape, the study's `shape`) in the paper's scene, computed by
+"""The paper box: the sphere (or another shape, the study's `shape`) in the paper's scene, computed by
 LIGGGHTS (the paper's solver), or by YADE on the same bed for the tie between the two (`solver: yade`).
 
-    python -m studies.reference [--study configs/studies/reference.yaml] [--report-only] [--keep]
+    python -m studies.paperbox [--study configs/studies/paperbox.yaml] [--report-only] [--keep]
 
 Steps, each a file that is skipped when it exists (a killed study resumes, a finished run is never
 redone): the study's config (the profile with the study's overrides, validated as a profile);
@@ -9,8 +9,8 @@ the base bed (yade_scripts/bed.py under that config); the base tiled to the pape
 (bedfile.tile_file); the sphere meshed at the profile's mesh; one run per velocity and
 realisation (the bed shifted in x): LIGGGHTS on `ranks` MPI processes, or YADE's drag.py with the
 single contact on `threads` threads (it checkpoints every drag.checkpoint_s and resumes). Written under
-results/<profile>/reference/<name>/: runs.csv (one row per run, window trend included), summary.csv
-(per velocity: mean over realisations and its standard error), report.md, reference.png.
+results/<profile>/paperbox/<name>/: runs.csv (one row per run, window trend included), summary.csv
+(per velocity: mean over realisations and its standard error), report.md, paperbox.png.
 
 `--keep` copies what the studies compare against into the repository, reference/<name>/: the
 summary, the runs, each run's force.csv and meta.json (config, solver version, git commit), the
@@ -43,7 +43,7 @@ from studies.inputs import mesh_stl
 from studies.machine import machine
 from studies.pool import KEPT, ROOT, read_run, run_all
 
-STUDY = os.path.join(ROOT, "configs", "studies", "reference.yaml")
+STUDY = os.path.join(ROOT, "configs", "studies", "paperbox.yaml")
 LAWS = ("matched", "matched_damped", "hertz", "hooke")     # liggghts.deck's
 YADE_LAWS = ("matched", "cohfrict", "mindlin")             # drag.py's --law: matched is LIGGGHTS' matched term by term
 RUN_FILES = {"liggghts": ("force.csv", "in.drag", "meta.json"), "yade": ("force.csv", "meta.json")}
@@ -111,7 +111,7 @@ def prepare(study, base, beds_root):
     try:
         cfg = resolve(study["profile"], overrides=study.get("overrides") or {})
     except ConfigError as e:
-        sys.exit(f"error: reference study: {e}")
+        sys.exit(f"error: paperbox study: {e}")
     p = paths(study, base, cfg, beds_root)
     os.makedirs(base, exist_ok=True)
     write_if_changed(p["config"], json.dumps(cfg, indent=1, sort_keys=True))
@@ -125,7 +125,7 @@ def seed_from_kept(study, cfg, p, kept=KEPT):
     if not os.path.isfile(os.path.join(p["base_bed"], "bed.txt")):
         src = copy_kept_bed(cfg, p["base_bed"], os.path.join(kept, "beds"))
         if src:
-            print(f"[reference] base bed {bed_key(cfg)} from {os.path.relpath(src, ROOT)} (kept, not rebuilt)")
+            print(f"[paperbox] base bed {bed_key(cfg)} from {os.path.relpath(src, ROOT)} (kept, not rebuilt)")
     runs = os.path.join(kept, study["name"], "runs")
     for sx, v in points(study):
         d, k = run_dir(p, v, sx), os.path.join(runs, os.path.basename(run_dir(p, v, sx)))
@@ -134,21 +134,21 @@ def seed_from_kept(study, cfg, p, kept=KEPT):
         with open(os.path.join(k, "meta.json")) as fh:
             m = json.load(fh)
         if not same_run_config(m.get("config") or {}, cfg) or m.get("law") != study["law"] or run_solver(m) != study["solver"]:
-            print(f"[reference] kept run {os.path.relpath(k, ROOT)} is of another config, law or solver: rerun")
+            print(f"[paperbox] kept run {os.path.relpath(k, ROOT)} is of another config, law or solver: rerun")
             continue
         folder.copy_run(k, d, RUN_FILES[study["solver"]])
-        print(f"[reference] run {os.path.basename(d)} from {os.path.relpath(k, ROOT)} (kept, not rerun)")
+        print(f"[paperbox] run {os.path.basename(d)} from {os.path.relpath(k, ROOT)} (kept, not rerun)")
 
 
 def build_bed(study, p):
     """The base bed (bed.py), then its tiles: the paper's footprint at the base's equilibrium."""
     if not os.path.isfile(os.path.join(p["base_bed"], "bed.txt")):
         cmd = solver.yade("yade_scripts/bed.py", [p["config"], p["base_bed"]], study["bed_threads"])
-        if run_all([("reference base bed", cmd, p["base_bed"])], 1, "reference bed", done_file="bed.txt"):
-            sys.exit(f"error: the reference's base bed failed (log {p['base_bed']}.log)")
+        if run_all([("paper box base bed", cmd, p["base_bed"])], 1, "paperbox bed", done_file="bed.txt"):
+            sys.exit(f"error: the paper box's base bed failed (log {p['base_bed']}.log)")
     summ = json.load(open(os.path.join(p["base_bed"], "bed_summary.json")))
     if summ.get("problems"):
-        sys.exit(f"error: the reference's base bed has problems: {summ['problems']}")
+        sys.exit(f"error: the paper box's base bed has problems: {summ['problems']}")
     if not os.path.isfile(p["bed"]):
         bedfile.tile_file(os.path.join(p["base_bed"], "bed.txt"), p["bed"], *study["tiles"])
     return summ
@@ -182,7 +182,7 @@ def tasks(study, cfg, p, stl, only=None):
             cmd = solver.liggghts_run([p["config"], p["bed"], stl, repr(float(v)), d, "--law", study["law"],
                                        "--shift-dp", repr(float(sx)), "--ranks", study["ranks"],
                                        "--restart-every", every])
-        out.append((f"reference v={v:g} shift {sx:g} d_p", cmd, d))
+        out.append((f"paperbox v={v:g} shift {sx:g} d_p", cmd, d))
     return out
 
 
@@ -244,7 +244,7 @@ def plot(path, study, p, df):
         box.set_ylabel("layer force / (p Lx Ly)")
         box.legend(fontsize=7)
         ax.set_ylabel("F_d (N)")
-        ax.set_title(f"reference, {study.get('shape', 'sphere')}, v = {v:g} m/s")
+        ax.set_title(f"paper box, {study.get('shape', 'sphere')}, v = {v:g} m/s")
         ax.legend(fontsize=7)
     fig.tight_layout()
     save_figure(fig, path, dpi=120)
@@ -284,7 +284,7 @@ def report(path, study, study_path, cfg, summ_bed, df, s, mach):
         lines.append(f"| {r.velocity:g} | {r.shift_x_dp:g} | {r.F_d:.4g} | {r.F_d_block_se:.2g} | {r.trend_rel:+.1%} "
                      f"(t = {r.trend_t:.1f}) | {'yes' if r.steady else 'no'} | {r.ranks if r.solver == 'liggghts' else r.threads} | "
                      f"{r.wall_time_s:.0f} | {box} |")
-    lines += ["", "Figure: reference.png (F_d against displacement, window shaded; below, the layers' forces over p Lx Ly)."]
+    lines += ["", "Figure: paperbox.png (F_d against displacement, window shaded; below, the layers' forces over p Lx Ly)."]
     write_if_changed(path, "\n".join(lines) + "\n")
 
 
@@ -297,17 +297,17 @@ def keep(study, study_path, cfg, p, base, kept=KEPT):
     if gone:
         # a kept run this study did not redo (another config not rerun yet, a velocity dropped):
         # rewriting the folder would lose it
-        print(f"[reference] not kept: {os.path.relpath(dest, ROOT)} holds runs this study has not finished "
+        print(f"[paperbox] not kept: {os.path.relpath(dest, ROOT)} holds runs this study has not finished "
               f"({', '.join(gone)}); run them (or remove them from the kept folder) and keep again")
         return False
-    # the base bed itself, once for every kept study on it (reference/beds/<bed key>/): the reference
+    # the base bed itself, once for every kept study on it (reference/beds/<bed key>/): the paper box
     # reruns without its build (copy it to results/beds/<key>/)
     key = bed_key(cfg)
     beds = os.path.join(kept, "beds", key)
     if not os.path.isfile(os.path.join(beds, "bed.txt")):
         folder.copy_run(p["base_bed"], beds, ("bed_summary.json", "bed.txt"), last="bed.txt")
     with folder.rewritten(dest) as tmp:
-        for f in ("summary.csv", "runs.csv", "report.md", "reference.png"):
+        for f in ("summary.csv", "runs.csv", "report.md", "paperbox.png"):
             shutil.copy(os.path.join(base, f), os.path.join(tmp, f))
         shutil.copy(os.path.join(p["base_bed"], "bed_summary.json"), os.path.join(tmp, "bed_summary.json"))
         with open(os.path.join(tmp, "bed_key"), "w") as fh:
@@ -315,18 +315,18 @@ def keep(study, study_path, cfg, p, base, kept=KEPT):
         shutil.copy(study_path, os.path.join(tmp, "study.yaml"))
         for run in runs:
             folder.copy_run(os.path.join(p["runs"], run), os.path.join(tmp, "runs", run), RUN_FILES[study["solver"]])
-    print(f"[reference] kept in {os.path.relpath(dest, ROOT)}")
+    print(f"[paperbox] kept in {os.path.relpath(dest, ROOT)}")
     return True
 
 
 def load_kept(name="paper_sphere", kept=KEPT):
-    """The kept reference's summary (velocity, n, F_d, F_d_se, ...), or None if none is kept."""
+    """The kept paper-box study's summary (velocity, n, F_d, F_d_se, ...), or None if none is kept."""
     path = os.path.join(kept, name, "summary.csv")
     return pd.read_csv(path) if os.path.isfile(path) else None
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description="the reference (LIGGGHTS, the paper's scene)")
+    ap = argparse.ArgumentParser(description="the paper box (LIGGGHTS, the paper's scene)")
     ap.add_argument("--study", default=STUDY)
     ap.add_argument("--report-only", action="store_true")
     ap.add_argument("--keep", action="store_true", help="copy the results into reference/<name>/ (tracked)")
@@ -341,7 +341,7 @@ def main(argv=None):
     bad = not_study_velocity(study, a.velocities, "--velocities {v:g}")
     if bad:
         sys.exit("error: " + bad)
-    base = a.out or os.path.join(results_root(), study["profile"], "reference", study["name"])
+    base = a.out or os.path.join(results_root(), study["profile"], "paperbox", study["name"])
     beds_root = os.path.join(a.out, "beds") if a.out else os.path.join(results_root(), "beds")
     cfg, p = prepare(study, base, beds_root)
     failed = 0
@@ -351,34 +351,34 @@ def main(argv=None):
         stl = mesh_stl(cfg, base, cfg["intruder"]["mesh_dp"], study["shape"])
         for task in tasks(study, cfg, p, stl, a.velocities):     # one run at a time: each has every core
             ran = not os.path.isfile(os.path.join(task[2], "meta.json"))
-            bad = run_all([task], 1, "reference")
+            bad = run_all([task], 1, "paperbox")
             failed += bad
             if a.keep and ran and not bad:
                 # kept as it finishes: a study of hours stopped part-way, or moved to another
                 # machine, loses at most the run in progress (its restart files are results/'s)
                 publish(study, a, cfg, p, base, keep_it=True)
     elif not os.path.isfile(os.path.join(p["base_bed"], "bed_summary.json")):
-        sys.exit("error: no reference bed yet: nothing to report (run without --report-only)")
+        sys.exit("error: no paper-box bed yet: nothing to report (run without --report-only)")
     if not publish(study, a, cfg, p, base, keep_it=a.keep, show=True):
         sys.exit("error: --keep kept nothing (above: why)")
     if failed:
-        sys.exit(f"error: {failed} reference runs failed (logs beside their folders under {p['runs']})")
+        sys.exit(f"error: {failed} paper-box runs failed (logs beside their folders under {p['runs']})")
     return 0
 
 
 def publish(study, a, cfg, p, base, keep_it=False, show=False):
-    """The report of the finished runs (runs.csv, summary.csv, report.md, reference.png), and with
+    """The report of the finished runs (runs.csv, summary.csv, report.md, paperbox.png), and with
     keep_it the kept copy in reference/<name>/."""
     summ_bed = json.load(open(os.path.join(p["base_bed"], "bed_summary.json")))
     df = collect(study, p)
     if df.empty:
-        sys.exit("error: no finished reference runs yet: nothing to report (run without --report-only)")
+        sys.exit("error: no finished paper-box runs yet: nothing to report (run without --report-only)")
     s = summarise(df)
     for name, frame in (("runs.csv", df), ("summary.csv", s)):
         write_text_atomic(os.path.join(base, name), frame.to_csv(index=False))
     mach = machine()
     report(os.path.join(base, "report.md"), study, a.study, cfg, summ_bed, df, s, f"{mach['cpu']}, {mach['cores']} cores")
-    plot(os.path.join(base, "reference.png"), study, p, df)
+    plot(os.path.join(base, "paperbox.png"), study, p, df)
     if show:
         print(open(os.path.join(base, "report.md")).read())
     return keep(study, a.study, cfg, p, base, a.keep_dir) if keep_it else True

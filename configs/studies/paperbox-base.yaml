@@ -1,7 +1,7 @@
 # The reference's base bed alone (15 x 12.5 x 30 d_p, untiled), the same law, solver and dt: the
-# footprint effect at Table 1's stiffness (against configs/studies/reference.yaml, 4 x 4 tiles), and
+# footprint effect at Table 1's stiffness (against configs/studies/paperbox.yaml, 4 x 4 tiles), and
 # the LIGGGHTS side of the YADE tie (the convergence study's paper_base variant runs YADE on this bed).
-# `python -m studies.reference --study configs/studies/reference-base.yaml`
+# `python -m studies.paperbox --study configs/studies/paperbox-base.yaml`
 name: paper_sphere_base
 profile: paper
 overrides:
