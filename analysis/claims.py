@@ -8,6 +8,8 @@ points the verdicts may use: points that fail the steadiness test are left out b
 (`steady_points`) unless it is told otherwise, and the summary says which.
 """
 import math
+import os
+import sys
 
 import numpy as np
 import pandas as pd
@@ -33,6 +35,10 @@ CLAIMS = {
     "cd_levels": f"C_d levels above Fr ~ {fits.CD_LEVEL_FR:g}",
     "inertial": "shape effect larger in the inertial regime",
 }
+
+# the paper-scene summary's headings (studies.paperscene writes them, studies.numbers reads after them)
+LONG_HEADER = "## Long runs: the early window and the steady one"             # the long-run section's heading
+STEADY_CLAIMS = "The claims with the steady window in place of the early one at"   # the second claims table's lead
 
 
 def row(key, numbers, verdict):
@@ -270,3 +276,38 @@ def trend_text(r):
     """A point's change over the window: its mean trend, or its runs' when the table lists them."""
     t = getattr(r, "trend_rel", None)
     return f"{t:+.0%}" if t is not None and math.isfinite(t) else str(getattr(r, "trends", "") or "–")
+
+
+HEADER = "| claim (paper) |"
+
+
+def read_claims(folder, after=None):
+    """[(claim, numbers, verdict)] of folder/summary.md's claims table, in its order: the first one, or
+    the first after the line that starts with `after` ([] when there is no such line)."""
+    path = os.path.join(folder, "summary.md")
+    if not os.path.isfile(path):
+        sys.exit(f"error: {path} does not exist (make figures PROFILE=... writes it)")
+    lines = open(path, encoding="utf-8").read().splitlines()
+    if after is not None:
+        at = [i for i, x in enumerate(lines) if x.startswith(after)]
+        if not at:
+            return []
+        lines = lines[at[0]:]
+    rows, inside = [], False
+    for line in lines:
+        line = line.rstrip("\n")
+        if line.startswith(HEADER):
+            inside = True
+            continue
+        if inside:
+            if not line.startswith("|"):
+                break
+            if set(line) <= set("|-: "):    # the header's rule
+                continue
+            cells = [c.strip() for c in line.strip().strip("|").split(" | ")]
+            if len(cells) != 3:
+                sys.exit(f"error: {path}: a claims row of {len(cells)} cells, not 3: {line!r}")
+            rows.append(tuple(cells))
+    if not rows:
+        sys.exit(f"error: {path} has no claims table (a line starting {HEADER!r})")
+    return rows

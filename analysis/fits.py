@@ -138,3 +138,21 @@ def cd_levels(cdt, fr_min=CD_LEVEL_FR, band=CD_LEVEL_BAND):
     None when no shape has two points there."""
     s = cd_slopes(cdt, fr_min)
     return s, (None if not s else bool(all(abs(x[3]) <= band for x in s)))
+
+
+def eq3_from(g, v0):
+    """Eq. 3 through the points of g (columns v, F_d, F_d_se) above v0, F_0 the v0 point: (alpha2,
+    sigma, R^2), or None without a v0 point and two above it."""
+    at = g[np.isclose(g.v, v0)]
+    up = g[g.v > v0 + 1e-9]
+    if at.empty or len(up) < 2:
+        return None
+    a, s, r2, _ = fit_prefactor(up.v, up.F_d, up.F_d_se, float(at.F_d.iloc[0]), float(at.F_d_se.iloc[0]), 2)
+    return a, s, r2
+
+
+def raw_exponents(g):
+    """[(v_lo, v_hi, d ln F_d / d ln v)] between neighbouring velocities, F_0 not taken off."""
+    g = g[g.F_d > 0].sort_values("v")
+    return [(v1, v2, math.log(f2 / f1) / math.log(v2 / v1))
+            for (v1, f1), (v2, f2) in zip(zip(g.v, g.F_d), list(zip(g.v, g.F_d))[1:])]

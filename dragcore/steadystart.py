@@ -14,6 +14,7 @@ from dragcore.steady import is_steady, steady_mean, window_trend
 # of their mean) and the rest of the run from a passes is_steady. One chance agreement during a
 # slow relaxation is caught by the last condition: the whole remainder must not trend.
 STEADY_FROM_D, STEADY_STEP_D, STEADY_WIDTH_D, STEADY_AGREE, STEADY_SE_K = 0.4, 0.2, 1.0, 0.05, 2.0
+SHORTEST_D = STEADY_FROM_D + 2 * STEADY_WIDTH_D     # the shortest run the rule reads one pair of
 
 
 def steady_start(x, F, weights, D, from_D=STEADY_FROM_D, step_D=STEADY_STEP_D, width_D=STEADY_WIDTH_D,

@@ -53,32 +53,8 @@ STUDY = os.path.join(ROOT, "configs", "studies", "convergence.yaml")
 DEFAULT_REFS = [os.path.join(KEPT, "paper_sphere_norolldamp", "summary.csv"), os.path.join(KEPT, "paper_sphere", "summary.csv")]
 
 
-SCHEMA = {"velocities": studyfile.VELOCITIES, "realisations.shifts_x_dp": studyfile.SHIFTS,
-          "realisations.shifts_y_dp": studyfile.SHIFTS}
-
-
-def load_study(path):
-    s = studyfile.load(path, SCHEMA, required=("velocities", "realisations.shifts_x_dp", "realisations.shifts_y_dp", "variants"),
-                       free=("variants", "references"))
-    if not isinstance(s["variants"], list) or not all(isinstance(v, dict) for v in s["variants"]):
-        studyfile.refuse(path, "variants: expected a list of {name, knob, value, overrides, tiles, bed_of}")
-    names = [v.get("name") for v in s["variants"]]
-    if len(set(names)) != len(names) or None in names:
-        studyfile.refuse(path, f"every variant needs a unique name (got {names})")
-    for var in s["variants"]:
-        unknown = set(var) - {"name", "knob", "value", "overrides", "tiles", "bed_of"}
-        if unknown:
-            studyfile.refuse(path, f"variant {var['name']}: unknown key {sorted(unknown)[0]!r} "
-                                   "(allowed: name, knob, value, overrides, tiles, bed_of)")
-        if var.get("bed_of") is not None:
-            other = [v for v in s["variants"] if v.get("name") == var["bed_of"]]
-            if not other or var["bed_of"] == var["name"] or other[0].get("bed_of") or var.get("tiles"):
-                studyfile.refuse(path, f"variant {var['name']}: bed_of = {var['bed_of']!r}: allowed: the name of another "
-                                       f"variant of this study that has its own bed ({', '.join(n for n in names if n != var['name'])}), "
-                                       "and no tiles beside it")
-        if var.get("tiles") is not None:
-            studyfile.check(path, f"variant {var['name']}: tiles", var["tiles"], studyfile.TILES)
-    return s
+# the study file: the variant format the stiffness study reads too (studies.studyfile)
+SCHEMA, load_study = studyfile.VARIANTS_SCHEMA, studyfile.load_variants
 
 
 def write_text(path, text):

@@ -15,9 +15,10 @@ import sys
 
 import pandas as pd
 
-from analysis.claims import CLAIMS
+from analysis import fits
+from analysis.claims import CLAIMS, LONG_HEADER, STEADY_CLAIMS, read_claims
 from dragcore.files import write_text_atomic
-from studies import paperscene, scenes, steadystart
+from dragcore.steadystart import SHORTEST_D
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 REF = os.path.join(ROOT, "reference")
@@ -59,7 +60,7 @@ def verdicts_block():
     L = []
     for label, name, what in SCENES:
         folder = os.path.join(REF, name)
-        rows = scenes.read_claims(folder)
+        rows = read_claims(folder)
         n_ok, n = steady_count(folder)
         parts = []
         for w, say in WORDS:
@@ -67,13 +68,13 @@ def verdicts_block():
             if got:
                 parts.append(f"{say}: {', '.join(got)}")
         L.append(f"- **{label}** ({what}; {n_ok} of {n} points steady, the rest left out): " + "; ".join(parts) + ".")
-        steady = scenes.read_claims(folder, after=paperscene.STEADY_CLAIMS)
+        steady = read_claims(folder, after=STEADY_CLAIMS)
         if steady:   # the paper box judged again with its long runs' steady windows (studies.paperscene --long)
             parts = [f"{say}: {', '.join(got)}" for w, say in WORDS
                      for got in [[BY_TEXT.get(c, c) for c, _, v in steady if word(v) == w]] if got]
             L.append(f"  On the steady windows of its long runs in place of their early ones ({folder_rel(folder)}/summary.md): "
                      + "; ".join(parts) + ".")
-        elif os.path.isfile(LONG) and paperscene.LONG_HEADER in open(os.path.join(folder, "summary.md"), encoding="utf-8").read():
+        elif os.path.isfile(LONG) and LONG_HEADER in open(os.path.join(folder, "summary.md"), encoding="utf-8").read():
             early = ", ".join(sorted(set(pd.read_csv(LONG).early_window_D.str.replace("-", "–"))))
             L.append(f"  These verdicts rest on the early windows ({early} D): no long run of this box found a steady state "
                      f"to judge them on instead ({folder_rel(folder)}/summary.md, Long runs).")
@@ -116,8 +117,9 @@ def paperbox_block():
         se = r * math.hypot(ro.F_d_se[v] / ro.F_d[v], sp.F_d_se[v] / sp.F_d[v])
         z = (ro.F_d[v] - sp.F_d[v]) / math.hypot(ro.F_d_se[v], sp.F_d_se[v])
         ratio.append(f"{r:.2f} ± {se:.2f}× at {v:g} m/s ({z:.1f} combined SE)")
-    raw = [e for _, g in t.groupby("shape", sort=False) for *_, e in paperscene.raw_exponents(g)]
-    fits = [(s, f) for s, g in t.groupby("shape", sort=False) for f in [paperscene.eq3(g)] if f]
+    raw = [e for _, g in t.groupby("shape", sort=False) for *_, e in fits.raw_exponents(g)]
+    v0 = float(t.v.min())     # F_0 of Eq. 3: the scene's slowest point, as studies.paperscene takes it
+    eq3 = [(s, f) for s, g in t.groupby("shape", sort=False) for f in [fits.eq3_from(g, v0)] if f]
     top, bot = t["F_top_over_pA"].dropna(), t["F_bottom_over_pA"].dropna()
     n_ok = int(t["steady"].astype(bool).sum())
     tie = pd.read_csv(os.path.join(REF, "paper_tie", "compare.csv")).iloc[0]
@@ -125,7 +127,7 @@ def paperbox_block():
            f"The rough shape over the sphere: {', '.join(ratio)}. "
            f"{n_ok} of {len(t)} points pass the steadiness test; the others fall through their windows. "
            f"The drag grows as v^{min(raw):.2f} to v^{max(raw):.2f} between neighbouring velocities, not as v²; "
-           "Eq. 3 through every point (F_0 the 1 m/s point): " + ", ".join(f"{label(s)} R² = {f[2]:.3f}" for s, f in fits) + ". "
+           f"Eq. 3 through every point (F_0 the {v0:g} m/s point): " + ", ".join(f"{label(s)} R² = {f[2]:.3f}" for s, f in eq3) + ". "
            f"The fixed top layer carries {top.min():,.0f}–{top.max():,.0f} × the 1 kPa load p Lx Ly, the bottom layer "
            f"{bot.min():,.0f}–{bot.max():,.0f} ×. YADE in the same box (the sphere at {tie.v:g} m/s, the same bed, start and law "
            f"as a LIGGGHTS run): {tie.F_d_b:,.0f} ± {tie.se_b:,.0f} N against LIGGGHTS' {tie.F_d_a:,.0f} ± {tie.se_a:,.0f} N, "
@@ -139,7 +141,7 @@ def long_runs():
     if not os.path.isfile(p):
         return ""
     t = pd.read_csv(p)
-    t = t[t.travel_D >= steadystart.SHORTEST_D - 1e-9].sort_values("travel_D")
+    t = t[t.travel_D >= SHORTEST_D - 1e-9].sort_values("travel_D")
     parts = []
     for r in t.itertuples():
         early = r.early_window_D.replace("-", "–")

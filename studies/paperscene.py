@@ -34,8 +34,6 @@ from dragcore.files import write_text_atomic
 from dragcore.names import parse_shape_name
 
 F0_AT = 1.0      # m/s: the scene's slowest point, F_0 of Eq. 3
-LONG_HEADER = "## Long runs: the early window and the steady one"             # the long-run section's heading
-STEADY_CLAIMS = "The claims with the steady window in place of the early one at"   # the second claims table's lead
 
 
 def projected_area(shape, cfg, study_dir):
@@ -84,28 +82,11 @@ def load_study(d):
     return cfg, pd.DataFrame(rows).sort_values("v")
 
 
-def eq3(g):
-    """Eq. 3 above F0_AT with F_0 the F0_AT point: (alpha2, sigma, R^2) or None."""
-    at = g[np.isclose(g.v, F0_AT)]
-    up = g[g.v > F0_AT + 1e-9]
-    if at.empty or len(up) < 2:
-        return None
-    a, s, r2, _ = fits.fit_prefactor(up.v, up.F_d, up.F_d_se, float(at.F_d.iloc[0]), float(at.F_d_se.iloc[0]), 2)
-    return a, s, r2
-
-
-def raw_exponents(g):
-    """[(v_lo, v_hi, d ln F_d / d ln v)] between neighbouring velocities, F_0 not taken off."""
-    g = g[g.F_d > 0].sort_values("v")
-    return [(v1, v2, math.log(f2 / f1) / math.log(v2 / v1))
-            for (v1, f1), (v2, f2) in zip(zip(g.v, g.F_d), list(zip(g.v, g.F_d))[1:])]
-
-
 def claims_table(t, left_out):
     """The claims table over the points t (analysis.claims' rules; left_out: the points set aside)."""
     L = ["| claim (paper) | this profile | agrees? (rule) |", "|---|---|---|",
          claims.row("transition", "no point below 1 m/s in this scene", claims.Verdict("n/a", ""))]
-    fitted = [(s, f) for s, gg in t.groupby("shape", sort=False) for f in [eq3(gg)] if f]
+    fitted = [(s, f) for s, gg in t.groupby("shape", sort=False) for f in [fits.eq3_from(gg, F0_AT)] if f]
     rule = f"every fit's R^2 above {claims.R2_MIN:g}, the paper's threshold; R^2 is a goodness of fit, no SE"
     if fitted:
         L.append(claims.row("r2", f"Eq. 3 above {F0_AT:g} m/s: " + ", ".join(f"{s} R^2 = {f[2]:.3f}" for s, f in fitted),
@@ -129,7 +110,7 @@ def long_points(long_csvs):
 def long_section(t, lt):
     """The early and steady windows of the points with a long run, and the claims judged with the
     steady windows in their place."""
-    L = ["", LONG_HEADER, "",
+    L = ["", claims.LONG_HEADER, "",
          "Steady start by dragcore/steadystart.py's rule (two consecutive 1 D windows agreeing within 2 combined block "
          "SE and 5 %, and the rest of the run passing the steadiness test); the steady window runs from there to the end "
          "of the run.", "",
@@ -160,7 +141,7 @@ def long_section(t, lt):
             swapped.append(f"{r.shape} {r.v:g} m/s")
     if swapped:
         used, left_out = claims.steady_points(steady_t)
-        L += ["", f"{STEADY_CLAIMS} " + ", ".join(swapped)
+        L += ["", f"{claims.STEADY_CLAIMS} " + ", ".join(swapped)
               + " (every other point on its early window, as above; one run's block SE there):", "",
               claims.left_out_line(left_out), ""]
         L += claims_table(used, left_out)
@@ -190,7 +171,7 @@ def summary(cfg, t, studies, long_t=None):
     L += ["", "The same claims with the points that fail the steadiness test included (--include-transients: these "
           "verdicts rest on windows the drag falls through, so they are not this scene's steady state):", ""]
     L += claims_table(t, None)
-    fitted = [(s, f) for s, gg in used.groupby("shape", sort=False) for f in [eq3(gg)] if f]
+    fitted = [(s, f) for s, gg in used.groupby("shape", sort=False) for f in [fits.eq3_from(gg, F0_AT)] if f]
     L += ["", "The change over the window is each run's F_d trend across it (a line through its block means, as a "
           "fraction of the mean; `not steady` past the reference's threshold): negative where the drag falls "
           "from an early peak through the window.", "",
@@ -200,7 +181,7 @@ def summary(cfg, t, studies, long_t=None):
         L.append(f"| {r.shape} | {r.v:g} | {r.n} | {r.F_d:.4g} | {r.F_d_se:.2g} | {r.se_kind} | {r.trends or '–'} | "
                  f"{r.not_steady} | {r.C_d:.3g} | {r.Fr:.3g} | "
                  f"{r.F_top_over_pA:.3g} | {r.F_bottom_over_pA:.3g} |".replace("nan", "–"))
-    raw = [(s, raw_exponents(gg)) for s, gg in t.groupby("shape", sort=False)]
+    raw = [(s, fits.raw_exponents(gg)) for s, gg in t.groupby("shape", sort=False)]
     if any(e for _, e in raw):
         L += ["", "The drag's own exponent d ln F_d / d ln v between neighbouring velocities (no F_0 taken off; "
               "2 where the drag is all inertial): " + "; ".join(
@@ -222,7 +203,7 @@ def figure(t, path):
     for s, g in t.groupby("shape", sort=False):
         st = shape_style(s)
         ax[0].errorbar(g.v, g.F_d, yerr=g.F_d_se, fmt=st["marker"], color=st["color"], capsize=3, label=st["label"])
-        f = eq3(g)
+        f = fits.eq3_from(g, F0_AT)
         if f:
             at = float(g[np.isclose(g.v, F0_AT)].F_d.iloc[0])
             vv = np.linspace(F0_AT, g.v.max(), 100)

@@ -13,41 +13,8 @@ import os
 import re
 import sys
 
+from analysis.claims import read_claims
 from dragcore.files import write_text_atomic
-
-HEADER = "| claim (paper) |"
-
-
-def read_claims(folder, after=None):
-    """[(claim, numbers, verdict)] of folder/summary.md's claims table, in its order: the first one, or
-    the first after the line that starts with `after` ([] when there is no such line)."""
-    path = os.path.join(folder, "summary.md")
-    if not os.path.isfile(path):
-        sys.exit(f"error: {path} does not exist (make figures PROFILE=... writes it)")
-    lines = open(path, encoding="utf-8").read().splitlines()
-    if after is not None:
-        at = [i for i, x in enumerate(lines) if x.startswith(after)]
-        if not at:
-            return []
-        lines = lines[at[0]:]
-    rows, inside = [], False
-    for line in lines:
-        line = line.rstrip("\n")
-        if line.startswith(HEADER):
-            inside = True
-            continue
-        if inside:
-            if not line.startswith("|"):
-                break
-            if set(line) <= set("|-: "):    # the header's rule
-                continue
-            cells = [c.strip() for c in line.strip().strip("|").split(" | ")]
-            if len(cells) != 3:
-                sys.exit(f"error: {path}: a claims row of {len(cells)} cells, not 3: {line!r}")
-            rows.append(tuple(cells))
-    if not rows:
-        sys.exit(f"error: {path} has no claims table (a line starting {HEADER!r})")
-    return rows
 
 
 def holds(verdict):

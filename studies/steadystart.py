@@ -24,10 +24,8 @@ import pandas as pd
 from analysis.plotting import save_figure
 from dragcore.files import write_text_atomic
 from dragcore.steady import confining_load, is_steady, steady_mean, window_trend
-from dragcore.steadystart import STEADY_AGREE, STEADY_FROM_D, STEADY_SE_K, STEADY_STEP_D, STEADY_WIDTH_D, steady_start
+from dragcore.steadystart import SHORTEST_D, STEADY_AGREE, STEADY_FROM_D, STEADY_SE_K, STEADY_STEP_D, STEADY_WIDTH_D, steady_start
 from studies.pool import ROOT, found_runs, read_run, shape_of
-
-SHORTEST_D = STEADY_FROM_D + 2 * STEADY_WIDTH_D     # the shortest run the rule reads one pair of
 
 
 def run_D(m):

@@ -22,7 +22,7 @@ import pandas as pd
 from analysis.config import resolve
 from analysis.plotting import save_figure
 from dragcore.files import write_text_atomic
-from studies.convergence import load_study
+from studies.studyfile import load_variants
 
 TOL = 0.10            # |change| + SE at most this: 10 %, the stiffness rule
 TABLE1_E = 1.0e10     # Table 1's E, the price the chosen E is set against
@@ -151,7 +151,7 @@ def main(argv=None):
     csv = os.path.join(a.results, "convergence.csv")
     if not os.path.isfile(csv):
         sys.exit(f"error: {csv} does not exist (make convergence PROFILE={a.profile} CONV_ARGS=\"--study {a.study} ...\" writes it)")
-    study = load_study(a.study)
+    study = load_variants(a.study)
     runs = pd.read_csv(csv)
     t = pairs(runs, young_of(study, a.profile))
     checks = check_pairs(runs, young_of(study, a.profile))

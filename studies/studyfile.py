@@ -63,3 +63,32 @@ def check(path, key, value, spec):
         check_value(key, value, spec)
     except ConfigError as e:
         refuse(path, str(e))
+
+
+VARIANTS_SCHEMA = {"velocities": VELOCITIES, "realisations.shifts_x_dp": SHIFTS, "realisations.shifts_y_dp": SHIFTS}
+
+
+def load_variants(path):
+    """A study of variants (studies.convergence's format: a base and named variants, each with its
+    overrides, tiles or the bed of another), every value checked."""
+    s = load(path, VARIANTS_SCHEMA, required=("velocities", "realisations.shifts_x_dp", "realisations.shifts_y_dp", "variants"),
+                       free=("variants", "references"))
+    if not isinstance(s["variants"], list) or not all(isinstance(v, dict) for v in s["variants"]):
+        refuse(path, "variants: expected a list of {name, knob, value, overrides, tiles, bed_of}")
+    names = [v.get("name") for v in s["variants"]]
+    if len(set(names)) != len(names) or None in names:
+        refuse(path, f"every variant needs a unique name (got {names})")
+    for var in s["variants"]:
+        unknown = set(var) - {"name", "knob", "value", "overrides", "tiles", "bed_of"}
+        if unknown:
+            refuse(path, f"variant {var['name']}: unknown key {sorted(unknown)[0]!r} "
+                                   "(allowed: name, knob, value, overrides, tiles, bed_of)")
+        if var.get("bed_of") is not None:
+            other = [v for v in s["variants"] if v.get("name") == var["bed_of"]]
+            if not other or var["bed_of"] == var["name"] or other[0].get("bed_of") or var.get("tiles"):
+                refuse(path, f"variant {var['name']}: bed_of = {var['bed_of']!r}: allowed: the name of another "
+                                       f"variant of this study that has its own bed ({', '.join(n for n in names if n != var['name'])}), "
+                                       "and no tiles beside it")
+        if var.get("tiles") is not None:
+            check(path, f"variant {var['name']}: tiles", var["tiles"], TILES)
+    return s

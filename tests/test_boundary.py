@@ -115,3 +115,44 @@ def test_no_path_hacks_outside_the_yade_scripts(root):
         n = f.read_text().count("sys.path." + "insert")   # split: this file names the call
         expected = 1 if f.parts[-2] == "yade_scripts" and f.name in ("bed.py", "drag.py") or f.name == "yade_probe.py" else 0
         assert n == expected, f"{f.relative_to(root)}: {n} sys.path insertions (expected {expected})"
+
+
+# the studies' shared helpers: what one study may take from studies/ (never another study's own module)
+STUDY_HELPERS = {"studies.pool", "studies.machine", "studies.inputs", "studies.studyfile"}
+
+
+def project_imports(root):
+    """{module: the project's modules it imports} for every module of the packages above."""
+    import ast
+    import pathlib
+    mods = {f"{f.parent.name}.{f.stem}": f for f in pathlib.Path(root).glob("*/*.py")
+            if f.parent.name in ("dragcore", "analysis", "kept", "shapegen", "studies", "liggghts")}
+    out = {}
+    for m, f in mods.items():
+        deps = set()
+        for node in ast.walk(ast.parse(f.read_text())):
+            if isinstance(node, ast.ImportFrom):
+                base = f"{f.parent.name}" if node.level else node.module
+                names = [f"{base}.{a.name}" for a in node.names] + ([node.module] if node.module else [])
+                if node.level and node.module:
+                    names.append(f"{f.parent.name}.{node.module}")
+                deps |= {n for n in names if n in mods}
+            elif isinstance(node, ast.Import):
+                deps |= {a.name for a in node.names if a.name in mods}
+        out[m] = deps - {m}
+    return out
+
+
+def test_studies_stand_on_helpers_not_on_each_other(root):
+    """A study imports the shared helpers, the pipeline, the kept-data tools and the core, never
+    another study; so no chain of imports from a study is more than three deep."""
+    deps = project_imports(root)
+    for m, d in deps.items():
+        if m.startswith("studies.") and m not in STUDY_HELPERS:
+            other = sorted(x for x in d if x.startswith("studies.") and x not in STUDY_HELPERS)
+            assert not other, f"{m} imports the study {other[0]} (move what it shares to a helper: {sorted(STUDY_HELPERS)})"
+
+    def depth(m, seen=()):
+        return max((1 + depth(d, seen + (m,)) for d in deps[m] if d not in seen), default=0)
+    deepest = max((depth(m), m) for m in deps if m.startswith("studies."))
+    assert deepest[0] <= 3, f"{deepest[1]}: a chain of {deepest[0]} imports"

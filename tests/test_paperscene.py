@@ -7,6 +7,7 @@ import pandas as pd
 import pytest
 import yaml
 
+from analysis import fits
 from studies import paperscene
 
 RUNS_HEAD = "velocity,shift_x_dp,F_d,F_d_block_se,trend_rel,F_top_over_pA,F_bottom_over_pA"   # studies.paperbox's runs.csv, in part
@@ -33,11 +34,11 @@ def test_an_exact_eq3_above_1_m_s_is_judged_quadratic(tmp_path):
     F0, a2 = 500.0, 60.0
     F = {1.0: F0, **{v: F0 + a2 * v ** 2 for v in (3.0, 5.0, 10.0)}}
     cfg, t = paperscene.load_study(_study(tmp_path, "quad", F))
-    a, s, r2 = paperscene.eq3(t)
+    a, s, r2 = fits.eq3_from(t, paperscene.F0_AT)
     assert a == pytest.approx(a2, rel=1e-9) and r2 == pytest.approx(1.0)
     # the drag's own exponent, F_0 left in: below 2 by F_0's share
     want = [math.log(F[b] / F[a]) / math.log(b / a) for a, b in ((1.0, 3.0), (3.0, 5.0), (5.0, 10.0))]
-    assert [e[2] for e in paperscene.raw_exponents(t)] == pytest.approx(want)
+    assert [e[2] for e in fits.raw_exponents(t)] == pytest.approx(want)
     text, _ = paperscene.summary(cfg, t, ["quad"])
     assert "sphere 3-5 m/s: 2.00 ± " in text and "sphere 5-10 m/s: 2.00 ± " in text and "| yes (every exponent within 1.6-2.4" in text
     assert "sphere " + ", ".join(f"{a:g}-{b:g} m/s {e:.2f}" for a, b, e in zip((1, 3, 5), (3, 5, 10), want)) + "." in text
