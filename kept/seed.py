@@ -22,10 +22,11 @@ import json
 import os
 import sys
 
-from analysis.config import run_list, same_run_config
+from analysis.config import run_list
 from dragcore.bands import for_velocity
 from dragcore.files import write_text_atomic
 from kept import folder
+from kept.identity import differs
 
 BED_FIELDS = ("particles", "phi_interior", "max_overlap_dp", "height_dp", "cell", "fixed")
 
@@ -48,10 +49,8 @@ def plan(cfg, results, src):
             continue
         with open(os.path.join(kept, "meta.json")) as fh:
             m = json.load(fh)
-        same = (same_run_config(m.get("config") or {}, for_velocity(cfg, v), stage="runs")
-                and m.get("shape", {}).get("name") == shape and float(m.get("velocity", -1)) == float(v)
-                and float(m.get("shift_dp", -1)) == float(sx) and float(m.get("shift_y_dp", -1)) == float(sy))
-        out.append((rid, kept, m, None if same else "kept run of another config: rerun"))
+        why = differs(m, for_velocity(cfg, v), stage="runs", shape__name=shape, velocity=v, shift_dp=sx, shift_y_dp=sy)
+        out.append((rid, kept, m, None if why is None else f"kept run of {why}: rerun"))
     return out
 
 

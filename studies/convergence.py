@@ -33,7 +33,7 @@ import pandas as pd
 import yaml
 
 from analysis import solver
-from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root, same_run_config, shape_names
+from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root, shape_names
 from analysis.plotting import save_figure
 from dragcore import bedfile
 from dragcore.bands import for_velocity
@@ -41,6 +41,7 @@ from dragcore.files import write_if_changed, write_json_atomic, write_text_atomi
 from dragcore.steady import CLIMB, CLIMB_T, box_means, is_steady, mean_se, over_realisations, window_trend
 from kept import folder
 from kept.bedseed import copy_kept_bed
+from kept.identity import differs, fields_differ
 from kept.seed import BED_FIELDS
 from studies import studyfile
 from studies.machine import machine
@@ -158,13 +159,11 @@ def seed_from_kept(prepared, study, base, src):
             m = json.load(fh)
         with open(os.path.join(kept, "variant.json")) as fh:
             kv = json.load(fh)
-        same = (kv.get("tiles") == var.get("tiles") and kv.get("bed_of") == var.get("bed_of") and m.get("contact") == "sphere"
-                and float(m.get("velocity", -1)) == float(v) and float(m.get("shift_dp", -1)) == float(sx)
-                and float(m.get("shift_y_dp", -1)) == float(sy)
-                and same_run_config(m.get("config") or {}, for_velocity(cfg, v), stage="runs"))
-        if not same:
+        why = (differs(m, for_velocity(cfg, v), stage="runs", contact="sphere", velocity=v, shift_dp=sx, shift_y_dp=sy)
+               or fields_differ(kv, tiles=var.get("tiles"), bed_of=var.get("bed_of")))
+        if why:
             other += 1
-            print(f"[convergence] kept {os.path.relpath(kept, ROOT)} is of another config or variant: rerun")
+            print(f"[convergence] kept {os.path.relpath(kept, ROOT)} is of {why}: rerun")
             continue
         folder.copy_run(kept, dst, KEPT_RUN_FILES)
         copied += 1

@@ -30,7 +30,7 @@ import sys
 import pandas as pd
 
 from analysis import solver
-from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root, same_run_config
+from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root
 from analysis.plotting import save_figure
 from dragcore import bedfile
 from dragcore.files import write_if_changed, write_text_atomic
@@ -38,6 +38,7 @@ from dragcore.names import ShapeNameError, parse_shape_name
 from dragcore.steady import CLIMB, CLIMB_T, box_means, confining_load, is_steady, over_realisations, window_trend
 from kept import folder
 from kept.bedseed import copy_kept_bed
+from kept.identity import differs
 from studies import studyfile
 from studies.inputs import mesh_stl
 from studies.machine import machine
@@ -133,8 +134,9 @@ def seed_from_kept(study, cfg, p, kept=KEPT):
             continue
         with open(os.path.join(k, "meta.json")) as fh:
             m = json.load(fh)
-        if not same_run_config(m.get("config") or {}, cfg) or m.get("law") != study["law"] or run_solver(m) != study["solver"]:
-            print(f"[paperbox] kept run {os.path.relpath(k, ROOT)} is of another config, law or solver: rerun")
+        why = differs(m, cfg, law=study["law"]) or (None if run_solver(m) == study["solver"] else f"another solver ({run_solver(m)})")
+        if why:
+            print(f"[paperbox] kept run {os.path.relpath(k, ROOT)} is of {why}: rerun")
             continue
         folder.copy_run(k, d, RUN_FILES[study["solver"]])
         print(f"[paperbox] run {os.path.basename(d)} from {os.path.relpath(k, ROOT)} (kept, not rerun)")

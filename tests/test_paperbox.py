@@ -169,7 +169,7 @@ def test_paperbox_runs_resumes_and_keeps(ci_inputs, tmp_path):
     other.write_text(json.dumps(meta))
     p = ref(tmp_path)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
-    assert p.stdout.count("(kept, not rerun)") == 1 and "of another config, law or solver: rerun" in p.stdout
+    assert p.stdout.count("(kept, not rerun)") == 1 and "is of another config: rerun" in p.stdout
     assert "1 to run" in p.stdout
     again = pd.read_csv(tmp_path / "ref" / "runs.csv")
     assert again.F_d.iloc[0] == pytest.approx(runs.F_d.iloc[0], rel=1e-12)

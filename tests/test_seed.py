@@ -107,3 +107,23 @@ def test_two_kept_folders_fill_the_two_realisations(tmp_path):
     log = {row["run"]: row["bed"] for row in csv.DictReader(open(os.path.join(res, "runs", "seeded.csv")))}
     assert len(log) == 36
     assert log["sphere/v1/x0_y0"] == "this bed" and log["sphere/v1/x10_y0"] == "another build of this bed config"
+
+
+def test_the_identity_check_names_what_differs():
+    """kept.identity: the one check of a kept run against the run a config would make."""
+    from kept.identity import differs, fields_differ
+    cfg = resolve("quick")
+    meta = {"config": copy.deepcopy(cfg), "velocity": 2, "shift_dp": 0.0, "shape": {"name": "sphere"}, "law": "hertz"}
+    assert differs(meta, cfg, velocity=2.0, shift_dp=0, shape__name="sphere", law="hertz") is None   # 2 is 2.0
+    assert differs(meta, cfg, velocity=3.0) == "another velocity (2, not 3.0)"
+    assert differs(meta, cfg, shape__name="df2.6_rr0.2_s1") == "another shape.name ('sphere', not 'df2.6_rr0.2_s1')"
+    assert differs(meta, cfg, contact="sphere") == "another contact (None, not 'sphere')"   # not recorded: not the same
+    other = copy.deepcopy(cfg)
+    other["material"]["young"] *= 10
+    assert differs(meta, other, velocity=2.0) == "another config"
+    # only the keys a stage reads: the profile's name is not one of them
+    renamed = copy.deepcopy(cfg)
+    renamed["profile"] = "quick-r2"
+    assert differs(meta, renamed, stage="runs") is None and differs(meta, renamed) == "another config"
+    assert fields_differ({"tiles": [2, 2], "bed_of": None}, tiles=[2, 2], bed_of=None) is None
+    assert fields_differ({"tiles": [2, 2]}, tiles=[1, 1]) == "another tiles ([2, 2], not [1, 1])"
