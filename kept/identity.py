@@ -1,5 +1,6 @@
 """Is a kept run the run this config would make? The one check every reader of kept runs uses
-(kept.seed for a profile's sweep, studies.convergence and studies.paperbox for their studies).
+(kept.seed for a profile's sweep, studies.convergence and studies.paperbox for their studies),
+and of a kept bed against another build (same_bed).
 
 A kept run is its meta.json: the run's effective config, its velocity, shifts, shape, contact and
 law. It is the same run when the config keys that matter are equal (analysis.config
@@ -9,6 +10,7 @@ is the one wanted; a field that the kept run does not record is not the one want
 from analysis.config import same_run_config
 
 NUMBERS = (int, float)
+BED_FIELDS = ("particles", "phi_interior", "max_overlap_dp", "height_dp", "cell", "fixed")
 
 
 def field(meta, dotted):
@@ -43,3 +45,8 @@ def fields_differ(record, **want):
         if not same:
             return f"another {dotted} ({got!r}, not {value!r})"
     return None
+
+
+def same_bed(kept_summary, summary):
+    """Whether two bed summaries describe the same bed (the fields bed.py derives from the spheres)."""
+    return all(kept_summary.get(k) == summary.get(k) for k in BED_FIELDS)

@@ -26,7 +26,7 @@ from datetime import datetime, timezone
 from analysis.config import run_list, same_run_config
 from dragcore.gitinfo import git_commit
 from kept import folder
-from kept.seed import same_bed
+from kept.identity import same_bed
 
 OUTPUTS = ([os.path.join("figures", f"figure{n}.{ext}") for n in (3, 4, 5) for ext in ("png", "csv")]
            + [os.path.join("figures", "runs.csv"), "summary.md"])

@@ -26,14 +26,7 @@ from analysis.config import run_list
 from dragcore.bands import for_velocity
 from dragcore.files import write_text_atomic
 from kept import folder
-from kept.identity import differs
-
-BED_FIELDS = ("particles", "phi_interior", "max_overlap_dp", "height_dp", "cell", "fixed")
-
-
-def same_bed(kept_summary, summary):
-    """Whether two bed summaries describe the same bed (the fields bed.py derives from the spheres)."""
-    return all(kept_summary.get(k) == summary.get(k) for k in BED_FIELDS)
+from kept.identity import differs, same_bed
 
 
 def plan(cfg, results, src):

@@ -34,7 +34,7 @@ from analysis.plotting import save_figure, shape_style
 from dragcore.files import write_text_atomic
 from dragcore.names import run_id
 from dragcore.steady import BLOCKS, mean_se
-from kept.seed import BED_FIELDS, same_bed
+from kept.identity import BED_FIELDS, same_bed
 from studies.pool import read_run
 
 

@@ -41,8 +41,7 @@ from dragcore.files import write_if_changed, write_json_atomic, write_text_atomi
 from dragcore.steady import CLIMB, CLIMB_T, box_means, is_steady, mean_se, over_realisations, window_trend
 from kept import folder
 from kept.bedseed import copy_kept_bed
-from kept.identity import differs, fields_differ
-from kept.seed import BED_FIELDS
+from kept.identity import BED_FIELDS, differs, fields_differ
 from studies import studyfile
 from studies.machine import machine
 from studies.pool import KEPT, ROOT, read_run, run_all

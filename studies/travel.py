@@ -19,7 +19,6 @@ summary.csv (per candidate and velocity), report.md (with an estimate of the pro
 at each candidate: the measured run walls scaled, scheduled --jobs at a time, longest first),
 travel.png.
 """
-import argparse
 import heapq
 import json
 import math
@@ -30,9 +29,8 @@ import pandas as pd
 
 from analysis.config import POS, run_list
 from analysis.plotting import save_figure
-from dragcore.files import write_text_atomic
 from dragcore.steady import is_steady, rows_through, steady_mean, window_trend
-from studies import studyfile
+from studies import skeleton, studyfile
 from studies.pool import ROOT, found_runs, read_run, shape_of
 
 STUDY = os.path.join(ROOT, "configs", "studies", "travel.yaml")
@@ -190,16 +188,15 @@ def report(df, s, missing, cfg, jobs):
     return "\n".join(L) + "\n"
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+NAME, FLAGS, JOBS = "travel", ("study", "out", "jobs"), 2
+
+
+def arguments(ap):
     ap.add_argument("--config", help="the profile's effective config (results/<p>/config.json); without it only --runs is read")
     ap.add_argument("--runs", action="append", default=[], help="a further folder of finished runs (e.g. reference)")
-    ap.add_argument("--study", default=STUDY)
-    ap.add_argument("--out")
-    ap.add_argument("--jobs", type=int, default=2)
-    a = ap.parse_args(argv)
-    if a.jobs < 1:
-        sys.exit(f"error: --jobs {a.jobs} (allowed: integers >= 1)")
+
+
+def run(a):
     cands = load_study(a.study)
     if a.config is None and not (a.runs and a.out):
         sys.exit("error: without --config (a profile's runs) give --runs DIR and --out DIR (kept runs only)")
@@ -228,14 +225,11 @@ def main(argv=None):
                  + (f"make runs PROFILE={cfg['profile']} first)" if a.config else f"--runs {a.runs})"))
     df = pd.DataFrame(rows)
     s = summarise(df)
-    os.makedirs(out, exist_ok=True)
-    for name, frame in (("travel.csv", df), ("summary.csv", s)):
-        write_text_atomic(os.path.join(out, name), frame.to_csv(index=False))
-    plot(os.path.join(out, "travel.png"), df)
-    write_text_atomic(os.path.join(out, "report.md"), report(df, s, missing, cfg, a.jobs))
-    print(f"[travel] {df.run.nunique()} runs x {len(cands)} candidates -> {out}/report.md"
-          + (f" ({len(missing)} profile runs not finished)" if missing else ""))
+    return skeleton.Outputs(out, tables={"travel.csv": df, "summary.csv": s}, figures={"travel.png": lambda p: plot(p, df)},
+                            reports={"report.md": report(df, s, missing, cfg, a.jobs)},
+                            message=f"{df.run.nunique()} runs x {len(cands)} candidates -> {out}/report.md"
+                                    + (f" ({len(missing)} profile runs not finished)" if missing else ""))
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(skeleton.main(sys.modules[__name__]))

@@ -14,7 +14,7 @@ import pytest
 from conftest import ROOT, cut_travel, run_yade
 
 from analysis.config import bed_key, resolve, same_run_config
-from kept.seed import same_bed
+from kept.identity import same_bed
 
 KEPT = os.path.join(ROOT, "reference", "quick_figure3")
 RUN = os.path.join("df2.6_rr0.2_s1", "v3", "x0_y0")   # the roughest shape: mesh, single contact, bed

@@ -10,7 +10,7 @@ import pytest
 from conftest import ROOT
 
 from dragcore.steady import FORCE_COLUMNS
-from studies import travel
+from studies import skeleton, travel
 
 D = 0.02
 
@@ -71,7 +71,7 @@ def test_report_lists_unfinished_runs_and_reads_extra_folders(tmp_path, figures)
     fake_run(res / "runs" / "sphere" / "v1" / "x0_y0")                        # v = 3 not finished
     fake_run(tmp_path / "kept" / "study" / "runs" / "v3_x0", v=3.0, travel_D=1.2, window_D=(0.4, 1.2))
     figs = figures(travel)
-    travel.main(["--config", str(res / "config.json"), "--runs", str(tmp_path / "kept")])
+    skeleton.main(travel, ["--config", str(res / "config.json"), "--runs", str(tmp_path / "kept")])
     rep = (res / "travel" / "report.md").read_text()
     assert "1 of the profile's runs are not finished" in rep and "sphere/v3/x0_y0" in rep
     s = pd.read_csv(res / "travel" / "summary.csv")

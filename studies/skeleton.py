@@ -1,0 +1,129 @@
+"""The skeleton every study fills in: its command line, its inputs checked, its outputs written.
+
+A study is a module that defines
+
+    NAME                 its tag in the log ([NAME] ...)
+    FLAGS                the shared flags it takes (below), e.g. ("profile", "jobs", "out")
+    arguments(ap)        optional: its own flags
+    run(a) -> Outputs    the work: read the inputs, make the runs (studies.pool.run_all), collect them
+
+and ends with `if __name__ == "__main__": sys.exit(skeleton.main(sys.modules[__name__]))`. The
+skeleton parses the command line, checks the shared flags, calls run and writes what it returns.
+
+The shared flags mean one thing in every study:
+    --profile P      a profile of configs/ (resolved and checked by profile() below)
+    --study FILE     the study file (default: the module's STUDY)
+    --jobs N         runs at once, N >= 1 (default: the module's JOBS, else 1)
+    --out DIR        the folder the outputs go to (default: the study's own, under results/)
+    --report-only    no new run: the report from the runs already finished
+    --keep DIR       copy the finished study into DIR, a tracked kept folder (reference/<name>);
+                     nothing is kept when a run failed
+
+Outputs are written into their folder tables first (CSV and JSON), then figures, then the
+reports, each file atomically: a report on disk means its tables are there. A run that failed
+is said after everything that could be written was, and the study exits 1 without keeping.
+"""
+import argparse
+import dataclasses
+import json
+import os
+import sys
+from typing import Callable, Optional
+
+from analysis.config import ConfigError, resolve
+from dragcore.files import write_text_atomic
+
+SHARED = {
+    "profile": (("--profile",), dict(help="a profile of configs/ (e.g. quick, ci, paper)")),
+    "study": (("--study",), dict(help="the study file (configs/studies/*.yaml)")),
+    "jobs": (("--jobs",), dict(type=int, help="runs at once (>= 1)")),
+    "out": (("--out",), dict(help="the folder the outputs go to")),
+    "report-only": (("--report-only",), dict(action="store_true", help="no new run: report the finished runs")),
+    "keep": (("--keep",), dict(metavar="DIR", help="copy the finished study into DIR, a tracked kept folder (reference/<name>)")),
+}
+
+
+@dataclasses.dataclass
+class Outputs:
+    """What a study's run returns for the skeleton to write into `out`."""
+    out: str
+    tables: dict = dataclasses.field(default_factory=dict)     # file name -> DataFrame (CSV, no index)
+    json: dict = dataclasses.field(default_factory=dict)       # file name -> a JSON-able object
+    figures: dict = dataclasses.field(default_factory=dict)    # file name -> fn(path) drawing it
+    reports: dict = dataclasses.field(default_factory=dict)    # file name -> markdown text
+    message: str = ""                                          # the closing line ([NAME] message)
+    failed: int = 0                                            # runs that failed (their logs are beside them)
+    keep: Optional[Callable[[str], None]] = None               # fn(dest): the study kept in dest
+    echo: bool = False                                         # print the first report too
+    code: int = 0                                              # the exit code when nothing failed
+
+
+def parser(study):
+    ap = argparse.ArgumentParser(prog=f"python -m studies.{study.__name__.split('.')[-1]}", description=study.__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    for flag in study.FLAGS:
+        if flag not in SHARED:
+            raise ValueError(f"{study.__name__}: unknown shared flag {flag!r} (allowed: {', '.join(SHARED)})")
+        names, kw = SHARED[flag]
+        kw = dict(kw)
+        if flag == "study":
+            kw["default"] = getattr(study, "STUDY", None)
+            kw["required"] = kw["default"] is None
+        elif flag == "jobs":
+            kw["default"] = getattr(study, "JOBS", 1)
+        elif flag == "profile":
+            kw["required"] = getattr(study, "PROFILE", None) is None
+            kw["default"] = getattr(study, "PROFILE", None)
+        ap.add_argument(*names, **kw)
+    if hasattr(study, "arguments"):
+        study.arguments(ap)
+    return ap
+
+
+def profile(name, overrides=None):
+    """The checked config of a profile, or an exit naming the profile and what is wrong."""
+    try:
+        return resolve(name, overrides=overrides)
+    except ConfigError as e:
+        sys.exit(f"config error in profile {name!r}: {e}")
+
+
+def need(path, how):
+    """An input the study reads: its absence exits saying how to make it."""
+    if not os.path.exists(path):
+        sys.exit(f"error: {path} does not exist ({how})")
+    return path
+
+
+def write(o):
+    os.makedirs(o.out, exist_ok=True)
+    for name, frame in o.tables.items():
+        write_text_atomic(os.path.join(o.out, name), frame.to_csv(index=False))
+    for name, obj in o.json.items():
+        write_text_atomic(os.path.join(o.out, name), json.dumps(obj, indent=1, default=float))
+    for name, draw in o.figures.items():
+        draw(os.path.join(o.out, name))
+    for name, text in o.reports.items():
+        write_text_atomic(os.path.join(o.out, name), text)
+
+
+def main(study, argv=None):
+    """Parse, check, run, write; the exit code (0, or 1 when a run failed)."""
+    ap = parser(study)
+    a = ap.parse_args(argv)
+    if "jobs" in study.FLAGS and a.jobs < 1:
+        ap.error(f"--jobs {a.jobs} (allowed: integers >= 1)")
+    if getattr(a, "keep", None) and getattr(a, "report_only", False) and not getattr(study, "KEEP_REPORT_ONLY", True):
+        ap.error("--keep with --report-only: nothing new to keep")
+    o = study.run(a)
+    write(o)
+    if o.echo and o.reports:
+        print(next(iter(o.reports.values())))
+    if o.message:
+        print(f"[{study.NAME}] {o.message}", flush=True)
+    if o.failed:
+        print(f"error: {o.failed} {study.NAME} run(s) failed (logs beside their folders): nothing kept", file=sys.stderr)
+        return 1
+    if getattr(a, "keep", None) and o.keep is not None:
+        o.keep(os.path.abspath(a.keep))
+    return o.code
