@@ -17,7 +17,6 @@ and runs/. For each velocity where both shapes have runs:
 Written: noise.csv, noise.md, noise.png. A study of the data the sweep holds: more realisations
 change its numbers, that is its point.
 """
-import argparse
 import json
 import math
 import os
@@ -28,7 +27,7 @@ import pandas as pd
 
 from analysis.plotting import save_figure, shape_style
 from analysis.results import load
-from dragcore.files import write_text_atomic
+from studies import skeleton
 
 # the window route is taken as open when one run's block SE and the realisation spread agree within
 # this factor: realisations then differ by what the window's own fluctuations say
@@ -132,13 +131,16 @@ def figure(t, runs, a, b, sigmas, path):
     save_figure(fig, path)
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+NAME, FLAGS = "noise", ("out",)
+
+
+def arguments(ap):
     ap.add_argument("--results", required=True, help="a sweep folder with config.json and runs/")
     ap.add_argument("--shapes", nargs=2, metavar=("A", "B"), help="default: the sphere and the largest-R_r shape")
     ap.add_argument("--sigmas", type=float, default=3.0)
-    ap.add_argument("--out")
-    a = ap.parse_args(argv)
+
+
+def run(a):
     if not (a.sigmas > 0):
         sys.exit(f"error: --sigmas {a.sigmas} is out of range (allowed: > 0)")
     cfg_p = os.path.join(a.results, "config.json")
@@ -163,12 +165,10 @@ def main(argv=None):
     if t.empty:
         sys.exit(f"error: {sa} and {sb} share no velocity in {a.results}")
     out = a.out or os.path.join(a.results, "noise")
-    os.makedirs(out, exist_ok=True)
-    write_text_atomic(os.path.join(out, "noise.csv"), t.to_csv(index=False))
-    write_text_atomic(os.path.join(out, "noise.md"), report(t, sa, sb, a.sigmas, a.results))
-    figure(t, runs, sa, sb, a.sigmas, os.path.join(out, "noise.png"))
-    print(f"[noise] {sa} against {sb} at {len(t)} velocities -> {out}/noise.md")
+    return skeleton.Outputs(out, tables={"noise.csv": t}, figures={"noise.png": lambda p: figure(t, runs, sa, sb, a.sigmas, p)},
+                            reports={"noise.md": report(t, sa, sb, a.sigmas, a.results)},
+                            message=f"{sa} against {sb} at {len(t)} velocities -> {out}/noise.md")
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(skeleton.main(sys.modules[__name__]))

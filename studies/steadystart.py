@@ -13,18 +13,18 @@ of every run), summary.csv and report.md (per run: the early window, the start, 
 +- its block SE, and the box's load there), steadystart.png (F_d and the fixed layers' forces over
 p Lx Ly against x / D, the 1 D window means drawn as steps, the start marked).
 """
-import argparse
 import math
 import os
 import re
+import sys
 
 import numpy as np
 import pandas as pd
 
 from analysis.plotting import save_figure
-from dragcore.files import write_text_atomic
 from dragcore.steady import confining_load, is_steady, steady_mean, window_trend
 from dragcore.steadystart import SHORTEST_D, STEADY_AGREE, STEADY_FROM_D, STEADY_SE_K, STEADY_STEP_D, STEADY_WIDTH_D, steady_start
+from studies import skeleton
 from studies.pool import ROOT, found_runs, read_run, shape_of
 
 
@@ -101,7 +101,7 @@ def plot(path, df):
     save_figure(fig, path, dpi=120)
 
 
-def report(path, df, runs_dirs):
+def report(df, runs_dirs):
     lines = ["# Where the drag settles: long runs read window by window", "",
              f"Runs below: {', '.join(os.path.relpath(r, ROOT) for r in runs_dirs)}.", "",
              f"Rule (dragcore.steadystart.steady_start): the steady state starts at the first a = {STEADY_FROM_D:g} D + "
@@ -122,30 +122,33 @@ def report(path, df, runs_dirs):
         lines.append(f"| {r.run} | {r.v:g} | {r.travel_D:.3g} | {r.early_window_D} | {r.F_early:.4g} +- {r.se_early:.2g} "
                      f"(trend {r.trend_early:+.0%}) | {'yes' if r.steady_early else 'no'} | {st} | {fs} | {rel} | {box} |")
     lines += ["", "Every candidate start with its two windows: pairs.csv. Figure: steadystart.png.", ""]
-    write_text_atomic(path, "\n".join(lines))
+    return "\n".join(lines)
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+NAME, FLAGS = "steadystart", ("out",)
+
+
+def arguments(ap):
     ap.add_argument("--runs", action="append", required=True, help="a folder holding finished runs (repeatable)")
-    ap.add_argument("--out", required=True)
     ap.add_argument("--early", type=float, nargs=2, default=[0.4, 1.2], metavar=("FROM_D", "TO_D"),
                     help="the early window in D (default 0.4 1.2, the 1.2 D runs')")
-    a = ap.parse_args(argv)
+
+
+def run(a):
+    if a.out is None:
+        sys.exit("error: --out DIR is required (the folder of pairs.csv, summary.csv, report.md)")
     if not 0.0 <= a.early[0] < a.early[1] <= 100.0:
-        ap.error(f"--early {a.early[0]:g} {a.early[1]:g}: allowed 0 <= FROM_D < TO_D <= 100")
+        sys.exit(f"error: --early {a.early[0]:g} {a.early[1]:g}: allowed 0 <= FROM_D < TO_D <= 100")
     dirs = [d for r in a.runs for d in found_runs(r)]
     if not dirs:
-        ap.error(f"no finished run (meta.json and force.csv) below {a.runs}")
+        sys.exit(f"error: no finished run (meta.json and force.csv) below {a.runs}")
     rows, pairs = zip(*(read_one(d, a.early) for d in dirs))
     df = pd.DataFrame(list(rows)).sort_values(["v", "run"])
-    os.makedirs(a.out, exist_ok=True)
-    pd.DataFrame([p for ps in pairs for p in ps]).to_csv(os.path.join(a.out, "pairs.csv"), index=False)
-    df.to_csv(os.path.join(a.out, "summary.csv"), index=False)
-    plot(os.path.join(a.out, "steadystart.png"), df)
-    report(os.path.join(a.out, "report.md"), df, a.runs)
-    print(f"[steadystart] {len(df)} runs -> {os.path.join(a.out, 'report.md')}")
+    return skeleton.Outputs(a.out, tables={"pairs.csv": pd.DataFrame([p for ps in pairs for p in ps]), "summary.csv": df},
+                            figures={"steadystart.png": lambda p: plot(p, df)},
+                            reports={"report.md": report(df, a.runs)},
+                            message=f"{len(df)} runs -> {os.path.join(a.out, 'report.md')}")
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(skeleton.main(sys.modules[__name__]))

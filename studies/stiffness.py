@@ -11,7 +11,6 @@ the measured pairs passes, or none is measured, says so. Rigid-grain limits scal
 its time step per decade: what that saves is priced from the runs' measured wall times.
 Written: stiffness.csv (one row per velocity and pair), stiffness.md, stiffness.png.
 """
-import argparse
 import math
 import os
 import sys
@@ -21,7 +20,7 @@ import pandas as pd
 
 from analysis.config import resolve
 from analysis.plotting import save_figure
-from dragcore.files import write_text_atomic
+from studies import skeleton
 from studies.studyfile import load_variants
 
 TOL = 0.10            # |change| + SE at most this: 10 %, the stiffness rule
@@ -141,13 +140,15 @@ def figure(t, path):
     save_figure(fig, path)
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+NAME, FLAGS = "stiffness", ("study", "profile", "out")
+STUDY, PROFILE = "configs/studies/convergence-stiffness-held.yaml", "quick-held"
+
+
+def arguments(ap):
     ap.add_argument("--results", required=True, help="the stiffness study's folder (convergence.csv)")
-    ap.add_argument("--study", default="configs/studies/convergence-stiffness-held.yaml")
-    ap.add_argument("--profile", default="quick-held")
-    ap.add_argument("--out")
-    a = ap.parse_args(argv)
+
+
+def run(a):
     csv = os.path.join(a.results, "convergence.csv")
     if not os.path.isfile(csv):
         sys.exit(f"error: {csv} does not exist (make convergence PROFILE={a.profile} CONV_ARGS=\"--study {a.study} ...\" writes it)")
@@ -158,16 +159,10 @@ def main(argv=None):
     if t.empty:
         sys.exit(f"error: {csv} has no E with a ten times stiffer partner on the same bed build yet")
     chosen = choose(t, study["velocities"])
-    out = a.out or a.results
-    os.makedirs(out, exist_ok=True)
     both = pd.concat([t.assign(kind="ten times stiffer"), checks.assign(kind="the rule's E against Table 1's")])
-    write_text_atomic(os.path.join(out, "stiffness.csv"), both.to_csv(index=False))
-    text = report(t, chosen, a.study, a.results, checks)
-    write_text_atomic(os.path.join(out, "stiffness.md"), text)
-    figure(t, os.path.join(out, "stiffness.png"))
-    print(text)
-    return 0
+    return skeleton.Outputs(a.out or a.results, tables={"stiffness.csv": both}, figures={"stiffness.png": lambda p: figure(t, p)},
+                            reports={"stiffness.md": report(t, chosen, a.study, a.results, checks)}, echo=True)
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(skeleton.main(sys.modules[__name__]))

@@ -4,7 +4,7 @@ import math
 import pandas as pd
 import pytest
 
-from studies import noise
+from studies import noise, skeleton
 
 
 def _runs(Fa, Fb, steady=True, block_se=1.0, v=1.0):
@@ -56,8 +56,8 @@ def test_one_realisation_a_shape_gives_no_number(tmp_path):
 
 def test_a_folder_without_a_sweep_is_refused(tmp_path):
     with pytest.raises(SystemExit) as e:
-        noise.main(["--results", str(tmp_path)])
+        skeleton.main(noise, ["--results", str(tmp_path)])
     assert "config.json" in str(e.value)
     with pytest.raises(SystemExit) as e:
-        noise.main(["--results", str(tmp_path), "--sigmas", "0"])
+        skeleton.main(noise, ["--results", str(tmp_path), "--sigmas", "0"])
     assert "--sigmas 0.0 is out of range" in str(e.value)

@@ -53,7 +53,7 @@ def test_a_run_shorter_than_two_windows_has_no_pair():
 
 
 def test_study_reads_a_run_folder(tmp_path):
-    from studies import steadystart
+    from studies import skeleton, steadystart
     run = tmp_path / "runs" / "v10_x0"
     run.mkdir(parents=True)
     F = noisy(np.where(X <= 2.0 * D, 300.0, 150.0), 3.0)
@@ -64,7 +64,7 @@ def test_study_reads_a_run_folder(tmp_path):
     json.dump({"config": cfg, "velocity": 10.0, "stl": "sphere.stl", "solver": "liggghts", "cell": [0.1, 0.1, 0.1]},
               open(run / "meta.json", "w"))
     out = tmp_path / "out"
-    steadystart.main(["--runs", str(tmp_path / "runs"), "--out", str(out)])
+    skeleton.main(steadystart, ["--runs", str(tmp_path / "runs"), "--out", str(out)])
     s = __import__("pandas").read_csv(out / "summary.csv")
     assert s.start_D.iloc[0] == pytest.approx(2.0)
     assert s.steady_over_early.iloc[0] == pytest.approx(-0.5, abs=0.02)
