@@ -187,7 +187,7 @@ $(R)/summary.md: $(RUN_METAS) $(R)/figures/figure2.png $(wildcard analysis/*.py)
 ## scenes: the paper's claims in the pressure-held and the fixed-layer scenes side by side (SCENES: LABEL=folder pairs, each folder with a summary.md; labels without spaces) -> $(RESULTS)/scenes.md
 SCENES ?= held=reference/quick-held_figure3 fixed-layers=reference/quick-r2_figure3
 scenes: setup
-	$(PY) -m studies.scenes $(foreach s,$(SCENES),--scene $(s)) --out $(RESULTS)/scenes.md
+	$(PY) -m studies.scenes $(foreach s,$(SCENES),--scene $(s)) --out $(RESULTS)
 
 ## topinertia: the sphere's drag against the top boundary's inertia, free surface to fixed layer, from the kept quick, quick-held and quick-layer convergence studies -> reference/topinertia/topinertia.md
 topinertia: setup
@@ -209,7 +209,7 @@ claims: setup
 	$(foreach s,$(CLAIMS_SWEEPS),$(PY) -m kept.claims $(s) &&) true
 	$(PY) -m kept.claims reference/quick-r2_figure3 --also reference/quick_figure3
 	@$(MAKE) --no-print-directory paperscene
-	$(PY) -m studies.scenes $(foreach s,$(SCENES),--scene $(s)) --out reference/quick-held_figure3/scenes.md
+	$(PY) -m studies.scenes $(foreach s,$(SCENES),--scene $(s)) --out reference/quick-held_figure3
 
 ## numbers: the README's numbers about kept results rewritten from the kept files (studies/numbers.py; make claims first when the rules changed)
 numbers: setup
@@ -222,7 +222,7 @@ PAPER_LONG ?= $(wildcard reference/paper_sphere_norolldamp_8D/steadystart/summar
 paperscene: setup
 	$(PY) -m studies.paperscene $(foreach s,$(PAPER_STUDIES),--study $(s)) $(foreach f,$(PAPER_LONG),--long $(f)) --out reference/paperscene
 	$(PY) -m studies.scenes --scene "paper box (LIGGGHTS)=reference/paperscene" --scene "quick fixed layers=reference/quick-r2_figure3" \
-	  --scene "quick held=reference/quick-held_figure3" --out reference/paperscene/scenes.md
+	  --scene "quick held=reference/quick-held_figure3" --out reference/paperscene
 
 ## benchmark: the performance table (bed alone, sphere body, single contact at 0.2/0.1/0.05 d_p, raw facets, LIGGGHTS; default and tiled bed; 1-2 threads) -> results/<p>/benchmark/table.md
 benchmark: config setup-liggghts

@@ -21,7 +21,6 @@ understates the realisation spread. Written beside: paired.csv, paired.png, and 
 both histories (histories.png: F_d, and the top layer's force where both runs record it, against
 x/D) and their means in bands of 0.1 D over the whole travel (bands.csv): where the two part.
 """
-import argparse
 import json
 import math
 import os
@@ -31,10 +30,10 @@ import numpy as np
 import pandas as pd
 
 from analysis.plotting import save_figure, shape_style
-from dragcore.files import write_text_atomic
 from dragcore.names import run_id
 from dragcore.steady import BLOCKS, mean_se
 from kept.identity import BED_FIELDS, same_bed
+from studies import skeleton
 from studies.pool import read_run
 
 
@@ -260,13 +259,19 @@ def plot(path, m, labels):
     save_figure(fig, path, dpi=120)
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("a"); ap.add_argument("b")
+NAME, FLAGS = "compare", ("out",)
+
+
+def arguments(ap):
+    ap.add_argument("a")
+    ap.add_argument("b")
     ap.add_argument("--labels", nargs=2, default=["A", "B"])
-    ap.add_argument("--out", required=True)
     ap.add_argument("--paired", action="store_true", help="run by run, on the same bed build (module doc)")
-    a = ap.parse_args(argv)
+
+
+def run(a):
+    if a.out is None:
+        sys.exit("error: --out DIR is required (the folder of compare.csv, compare.md and the figures)")
     frames = []
     for d in (a.a, a.b):
         p = os.path.join(d, "runs.csv")
@@ -278,25 +283,24 @@ def main(argv=None):
         pairs = twins(a.a, a.b, *frames) if a.paired else None
     except ValueError as e:
         sys.exit(f"error: {a.a} and {a.b}: {e}")
-    os.makedirs(a.out, exist_ok=True)
-    write_text_atomic(os.path.join(a.out, "compare.csv"), m.to_csv(index=False))
-    plot(os.path.join(a.out, "compare.png"), m, a.labels)
+    o = skeleton.Outputs(a.out, tables={"compare.csv": m}, figures={"compare.png": lambda path: plot(path, m, a.labels)}, echo=True)
     cols = ["shape", "v", "F_d_a", "se_a", "n_a", "F_d_b", "se_b", "n_b", "change", "change_se", "effect_a", "effect_b"]
-    print(m[cols].to_string(index=False, float_format=lambda x: f"{x:.3g}"))
+    text = [f"# {a.labels[0]} = `{a.a}` against {a.labels[1]} = `{a.b}`", "",
+            m[cols].to_string(index=False, float_format=lambda x: f"{x:.3g}")]
     if pairs is not None:
         p = paired_table(pairs)
-        write_text_atomic(os.path.join(a.out, "paired.csv"), p.to_csv(index=False))
-        plot_paired(os.path.join(a.out, "paired.png"), p, a.labels)
+        o.tables["paired.csv"] = p
+        o.figures["paired.png"] = lambda path: plot_paired(path, p, a.labels)
         b = bands(pairs)
         if not b.empty:                 # no bands where the runs do not record D
-            write_text_atomic(os.path.join(a.out, "bands.csv"), b.to_csv(index=False))
-        plot_histories(os.path.join(a.out, "histories.png"), pairs, a.labels)
-        print("\npaired, run by run:")
-        print(p.to_string(index=False, float_format=lambda x: f"{x:.3g}"))
+            o.tables["bands.csv"] = b
+        o.figures["histories.png"] = lambda path: plot_histories(path, pairs, a.labels)
         w = p[["wall_a", "wall_b"]].sum()
-        print(f"run time: {w.wall_a:.0f} s ({a.labels[0]}) against {w.wall_b:.0f} s ({a.labels[1]})")
-    return 0
+        text += ["", "paired, run by run:", p.to_string(index=False, float_format=lambda x: f"{x:.3g}"),
+                 f"run time: {w.wall_a:.0f} s ({a.labels[0]}) against {w.wall_b:.0f} s ({a.labels[1]})"]
+    o.reports["compare.md"] = "\n".join(text) + "\n"
+    return o
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(skeleton.main(sys.modules[__name__]))

@@ -10,7 +10,6 @@ sees) and over the window, the intruder's Python share of each, and the interact
 ones at those two places; the settle and set-up (wall time outside the drive). Written:
 runcost.csv, runcost.md, runcost.png. Runs older than the row_cost record are skipped (named).
 """
-import argparse
 import json
 import os
 import sys
@@ -19,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.plotting import save_figure
-from dragcore.files import write_text_atomic
+from studies import skeleton
 
 
 def read_run(meta_path):
@@ -50,35 +49,8 @@ def read_run(meta_path):
             "wall_s": m["wall_time_s"], "particles": m["particles"]}
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--results", required=True, help="a sweep folder holding runs/")
-    ap.add_argument("--out")
-    a = ap.parse_args(argv)
-    runs_dir = os.path.join(a.results, "runs")
-    if not os.path.isdir(runs_dir):
-        sys.exit(f"error: --results {a.results!r} has no runs/ folder "
-                 "(allowed: a sweep folder, results/<profile> or reference/<name>_figure3)")
-    out = a.out or os.path.join(a.results, "runcost")
-    got, skipped = [], []
-    for root, _, files in sorted(os.walk(runs_dir)):
-        if "meta.json" in files:
-            r = read_run(os.path.join(root, "meta.json"))
-            rel = os.path.relpath(root, runs_dir)
-            if r is None:
-                skipped.append(rel)
-            else:
-                r["run"] = rel
-                r["shape"] = rel.split(os.sep)[0]
-                got.append(r)
-    if not got:
-        sys.exit(f"error: no run under {runs_dir} records row_cost (runs of older code); nothing written")
-    os.makedirs(out, exist_ok=True)
-    keys = ["run", "shape", "v", "particles", "us_first", "us_window", "us_run", "python_first", "python_window",
-            "interactions_first", "interactions_window", "real_first", "real_window", "settle_setup_s", "wall_s"]
-    t = pd.DataFrame([{k: r[k] for k in keys} for r in got]).sort_values(["shape", "v", "run"])
-    write_text_atomic(os.path.join(out, "runcost.csv"), t.to_csv(index=False))
-    L = [f"# Where a run's time goes along its travel: `{a.results}`", "",
+def report(t, got, skipped, src):
+    L = [f"# Where a run's time goes along its travel: `{src}`", "",
          "Per run, from meta.json's row_cost: µs per particle-step over the first tenth of the rows (what a "
          "benchmark of the drive's first steps sees) and over the window; the intruder's Python step's share "
          "of each; the interactions (real ones: touching) at both; the settle and set-up's wall time.", "",
@@ -103,7 +75,10 @@ def main(argv=None):
             L.append(f"| {r['run']} | " + " | ".join(f"{a:.3g} -> {b:.3g}" for a, b in r["engines"].values()) + " |")
     if skipped:
         L += ["", f"Skipped (no row_cost record, older code): {', '.join(skipped)}."]
-    write_text_atomic(os.path.join(out, "runcost.md"), "\n".join(L) + "\n")
+    return "\n".join(L) + "\n"
+
+
+def figure(got, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -127,10 +102,41 @@ def main(argv=None):
         ax.set_xlabel("x / D")
     axes[0].legend(fontsize=8)
     fig.tight_layout()
-    save_figure(fig, os.path.join(out, "runcost.png"))
-    print(open(os.path.join(out, "runcost.md")).read())
-    return 0
+    save_figure(fig, path)
+
+
+NAME, FLAGS = "runcost", ("out",)
+KEYS = ["run", "shape", "v", "particles", "us_first", "us_window", "us_run", "python_first", "python_window",
+        "interactions_first", "interactions_window", "real_first", "real_window", "settle_setup_s", "wall_s"]
+
+
+def arguments(ap):
+    ap.add_argument("--results", required=True, help="a sweep folder holding runs/")
+
+
+def run(a):
+    runs_dir = os.path.join(a.results, "runs")
+    if not os.path.isdir(runs_dir):
+        sys.exit(f"error: --results {a.results!r} has no runs/ folder "
+                 "(allowed: a sweep folder, results/<profile> or reference/<name>_figure3)")
+    out = a.out or os.path.join(a.results, "runcost")
+    got, skipped = [], []
+    for root, _, files in sorted(os.walk(runs_dir)):
+        if "meta.json" in files:
+            r = read_run(os.path.join(root, "meta.json"))
+            rel = os.path.relpath(root, runs_dir)
+            if r is None:
+                skipped.append(rel)
+            else:
+                r["run"] = rel
+                r["shape"] = rel.split(os.sep)[0]
+                got.append(r)
+    if not got:
+        sys.exit(f"error: no run under {runs_dir} records row_cost (runs of older code); nothing written")
+    t = pd.DataFrame([{k: r[k] for k in KEYS} for r in got]).sort_values(["shape", "v", "run"])
+    return skeleton.Outputs(out, tables={"runcost.csv": t}, figures={"runcost.png": lambda p: figure(got, p)},
+                            reports={"runcost.md": report(t, got, skipped, a.results)}, echo=True)
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(skeleton.main(sys.modules[__name__]))

@@ -8,13 +8,11 @@ numbers, agrees?). The claims are matched by their text; a claim one scene lacks
 Written: a markdown table with a column of numbers and a verdict per scene, and the claims
 that hold in every scene, in none, or in some only.
 """
-import argparse
-import os
 import re
 import sys
 
 from analysis.claims import read_claims
-from dragcore.files import write_text_atomic
+from studies import skeleton
 
 
 def holds(verdict):
@@ -53,11 +51,16 @@ def table(scenes):
     return L
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description="the paper's claims in several scenes, side by side")
+NAME, FLAGS = "scenes", ("out",)
+
+
+def arguments(ap):
     ap.add_argument("--scene", action="append", required=True, help="LABEL=FOLDER (a folder with summary.md)")
-    ap.add_argument("--out", required=True)
-    a = ap.parse_args(argv)
+
+
+def run(a):
+    if a.out is None:
+        sys.exit("error: --out DIR is required (the folder of scenes.md)")
     named = []
     for s in a.scene:
         if "=" not in s:
@@ -66,11 +69,8 @@ def main(argv=None):
     scenes = [(label, read_claims(folder)) for label, folder in named]
     lines = ["# The paper's claims, scene by scene", "",
              "From: " + ", ".join(f"{label} = `{folder}`" for label, folder in named) + ".", ""] + table(scenes)
-    os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)   # results/ on a fresh clone
-    write_text_atomic(a.out, "\n".join(lines) + "\n")
-    print("\n".join(lines))
-    return 0
+    return skeleton.Outputs(a.out, reports={"scenes.md": "\n".join(lines) + "\n"}, echo=True)
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(skeleton.main(sys.modules[__name__]))

@@ -11,7 +11,6 @@ every one. Written: topinertia.csv (a row per point and velocity), topinertia.md
 topinertia.png (F_d against the inertia, one line per boundary and velocity, the free surface at
 the left edge and the fixed layer at the right).
 """
-import argparse
 import math
 import os
 import sys
@@ -19,7 +18,7 @@ import sys
 import pandas as pd
 
 from analysis.plotting import save_figure
-from dragcore.files import write_text_atomic
+from studies import skeleton
 from studies.pool import ROOT
 
 FREE, FIXED = 0.0, math.inf
@@ -121,25 +120,25 @@ def plot(path, df):
     save_figure(fig, path, dpi=130)
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description="the drag against the top boundary's inertia")
+NAME, FLAGS = "topinertia", ("out",)
+OUT = os.path.join(ROOT, "reference", "topinertia")
+
+
+def arguments(ap):
     ap.add_argument("--point", action="append", help="LABEL=DIR:VARIANT:MASS (default: the kept quick, quick-held, quick-layer studies)")
-    ap.add_argument("--out", default=os.path.join(ROOT, "reference", "topinertia"))
-    a = ap.parse_args(argv)
+
+
+def run(a):
     df = collect([parse_point(p) for p in a.point] if a.point else POINTS)
-    os.makedirs(a.out, exist_ok=True)
-    write_text_atomic(os.path.join(a.out, "topinertia.csv"), df.to_csv(index=False))
     text = ["# The drag against the top boundary's inertia", "",
             "The sphere as one YADE sphere body on quick's kept bed (20 × 14 × 20 d_p), the top of the bed held "
             "at 1 kPa by a lid or a granular layer of the given inertia (units of the free bed's mass; the top "
             "layer's own spheres weigh 0.11 of it), left free (a free surface) or fixed (the paper's scene). "
             "Mean ± SE over realisations (n) from the kept convergence studies named in topinertia.csv. "
             "`python -m studies.topinertia` rebuilds it.", ""] + table(df) + ["", "![F_d against the top's inertia](topinertia.png)", ""]
-    write_text_atomic(os.path.join(a.out, "topinertia.md"), "\n".join(text))
-    plot(os.path.join(a.out, "topinertia.png"), df)
-    print("\n".join(text))
-    return 0
+    return skeleton.Outputs(a.out or OUT, tables={"topinertia.csv": df}, figures={"topinertia.png": lambda p: plot(p, df)},
+                            reports={"topinertia.md": "\n".join(text)}, echo=True)
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(skeleton.main(sys.modules[__name__]))

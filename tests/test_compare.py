@@ -72,9 +72,9 @@ def test_paired_change_cancels_the_common_history(tmp_path, figures):
     assert p.change == pytest.approx(0.05, abs=0.01) and p.change_se < 0.02 and p.wall_b == 50.0
     # both histories drawn, and their means in 0.1 D bands over the whole travel (x up to 5 D here)
     out = tmp_path / "twins"
-    from studies import compare
+    from studies import compare, skeleton
     figs = figures(compare)
-    assert compare.main([str(a), str(b), "--paired", "--out", str(out)]) in (0, None)
+    assert skeleton.main(compare, [str(a), str(b), "--paired", "--out", str(out)]) == 0
     bands = pd.read_csv(out / "bands.csv")
     x = np.linspace(0.001, 0.02, 200) / 0.004
     # histories.png draws both histories against x / D, A's dashed and B's solid, as the runs recorded them

@@ -5,7 +5,7 @@ import pandas as pd
 import pytest
 from conftest import drawn
 
-from studies import runcost
+from studies import runcost, skeleton
 
 
 def write_meta(d, rows, steps=1000, particles=500, travel=0.02, D=0.02, window=(0.008, 0.02), row_cost=True):
@@ -23,7 +23,7 @@ def test_first_tenth_and_window_from_known_rows(tmp_path, figures):
     write_meta(tmp_path / "runs" / "sphere" / "v1" / "x0_y0", rows)
     write_meta(tmp_path / "runs" / "sphere" / "v3" / "x0_y0", rows, row_cost=False)
     figs = figures(runcost)
-    assert runcost.main(["--results", str(tmp_path)]) == 0
+    assert skeleton.main(runcost, ["--results", str(tmp_path)]) == 0
     t = pd.read_csv(tmp_path / "runcost" / "runcost.csv")
     assert len(t) == 1   # the run without the record is skipped, and named
     r = t.iloc[0]
@@ -46,6 +46,6 @@ def test_first_tenth_and_window_from_known_rows(tmp_path, figures):
 def test_no_record_anywhere_is_an_error_and_writes_nothing(tmp_path):
     write_meta(tmp_path / "runs" / "sphere" / "v1" / "x0_y0", [], row_cost=False)
     with pytest.raises(SystemExit) as e:
-        runcost.main(["--results", str(tmp_path)])
+        skeleton.main(runcost, ["--results", str(tmp_path)])
     assert "row_cost" in str(e.value)
     assert not (tmp_path / "runcost").exists()

@@ -1,7 +1,7 @@
 """studies.scenes: the claims of two sweeps' summary.md side by side, matched by claim text."""
 import pytest
 
-from studies import scenes
+from studies import scenes, skeleton
 
 A = """# Summary
 
@@ -30,9 +30,9 @@ def _folder(tmp_path, name, text):
 
 def test_claims_are_matched_by_text_and_sorted_by_where_they_hold(tmp_path):
     a, b = _folder(tmp_path, "a", A), _folder(tmp_path, "b", B)
-    out = tmp_path / "results" / "s.md"        # its folder made when missing (results/ on a fresh clone)
-    scenes.main(["--scene", f"held={a}", "--scene", f"fixed={b}", "--out", str(out)])
-    text = out.read_text()
+    out = tmp_path / "results" / "s"           # its folder made when missing (results/ on a fresh clone)
+    skeleton.main(scenes, ["--scene", f"held={a}", "--scene", f"fixed={b}", "--out", str(out)])
+    text = (out / "scenes.md").read_text()
     assert "| R^2 > 0.98 in all fits | min R^2 = 0.5 | **no** | min R^2 = 0.99 | yes |" in text
     assert "| only here |  |  | x | **no** |" in text           # a claim one scene lacks: blank there
     assert "Holds in every scene (held, fixed): alpha1 rises with R_r." in text
@@ -44,7 +44,7 @@ def test_claims_are_matched_by_text_and_sorted_by_where_they_hold(tmp_path):
 def test_a_summary_without_claims_is_refused(tmp_path):
     d = _folder(tmp_path, "c", "# Summary\n\nno table\n")
     with pytest.raises(SystemExit, match="no claims table"):
-        scenes.main(["--scene", f"x={d}", "--out", str(tmp_path / "o.md")])
+        skeleton.main(scenes, ["--scene", f"x={d}", "--out", str(tmp_path / "o")])
 
 
 @pytest.mark.parametrize("verdict,want", [("yes", True), ("**no**", False), ("**no** (0.5-2 m/s)", False),
