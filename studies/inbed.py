@@ -20,7 +20,6 @@ effective config.json. --keep DIR writes those, the bed (bed.txt, bed_summary.js
 finished run (force.csv, meta.json) into DIR (tracked), whole, by the kept-result protocol
 (kept/folder.py): one bed build's check, which the tests recompute and reproduce from.
 """
-import argparse
 import json
 import math
 import os
@@ -32,12 +31,13 @@ import numpy as np
 import pandas as pd
 
 from analysis import solver
-from analysis.config import ConfigError, resolve, results_root
+from analysis.config import results_root
 from analysis.plotting import save_figure
-from dragcore.files import write_if_changed, write_json_atomic, write_text_atomic
+from dragcore.files import write_if_changed, write_json_atomic
 from dragcore.gitinfo import git_commit
 from dragcore.steady import LOADING_D, loading_mean, mean_se, over_realisations
 from kept import folder
+from studies import skeleton
 from studies.inputs import bed_tag, mesh_stl
 from studies.pool import ROOT, read_run, run_all
 
@@ -208,7 +208,7 @@ def figure(cfg, df, summ, hist, path):
     save_figure(fig, path, dpi=130)
 
 
-def report(cfg, df, summ, comp, path, failed):
+def report(cfg, df, summ, comp, failed):
     ib = cfg["inbed"]
     L = ["# In-bed check of the intruder contact", "",
          f"Profile `{cfg['profile']}`, mesh {cfg['intruder']['mesh_dp']:g} d_p, law {cfg['drag']['law']}, "
@@ -236,8 +236,7 @@ def report(cfg, df, summ, comp, path, failed):
     for r in df.sort_values(["velocity", "variant", "shift_y_dp", "shift_x_dp"]).itertuples():
         L.append(f"| {r.velocity:g} | {r.variant} | {r.shift_x_dp:g}, {r.shift_y_dp:g} | {r.F_d_mean:.4g} | {r.F_d_stderr:.2g} | "
                  f"{r.loading_mean:.4g} | {r.removed} | {r.us_per_particle_step:.3g} |")
-    with open(path, "w") as fh:
-        fh.write("\n".join(L) + "\n")
+    return "\n".join(L) + "\n"
 
 
 OUTPUTS = ("inbed.csv", "summary.csv", "comparison.json", "report.md", "inbed.png", "config.json")
@@ -275,22 +274,17 @@ def _override(cfg, key, val, lo, hi, what, lo_incl=False):
     cfg["inbed"][key] = val
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--profile", required=True)
-    ap.add_argument("--jobs", type=int, default=1)
-    ap.add_argument("--report-only", action="store_true")
+NAME, FLAGS = "inbed", ("profile", "jobs", "report-only", "keep", "out")
+
+
+def arguments(ap):
     ap.add_argument("--velocities", type=float, nargs="+", help="override inbed.velocities (recorded in config.json)")
     ap.add_argument("--study-velocities", type=float, nargs="*", help="override inbed.study_velocities")
     ap.add_argument("--mesh-dp", type=float, nargs="*", help="override inbed.mesh_dp")
-    ap.add_argument("--keep", metavar="DIR", help="keep the check (report, bed, runs) in DIR, e.g. reference/inbed_ci")
-    ap.add_argument("--out", help="folder of the report and the check's config.json (default results/<profile>/inbed; "
-                                  "the runs stay under results/<profile>/inbed/bed-<checksum>/, shared)")
-    a = ap.parse_args(argv)
-    try:
-        cfg = resolve(a.profile)
-    except ConfigError as e:
-        sys.exit(f"config error in profile {a.profile!r}: {e}")
+
+
+def run(a):
+    cfg = skeleton.profile(a.profile)
     if a.velocities:
         _override(cfg, "velocities", a.velocities, 0, 100, "v")
     if a.study_velocities is not None:
@@ -298,10 +292,8 @@ def main(argv=None):
     if a.mesh_dp is not None:
         _override(cfg, "mesh_dp", a.mesh_dp, 0.01, 1, "mesh edge (d_p)", lo_incl=True)
     res = os.path.join(results_root(), a.profile)
-    bed, stl = os.path.join(res, "bed", "bed.txt"), os.path.join(res, "shapes", "sphere.stl")
-    for p, how in ((bed, "make bed"), (stl, "make shapes")):
-        if not os.path.isfile(p):
-            sys.exit(f"error: {p} is missing (build it with `{how} PROFILE={a.profile}`)")
+    bed = skeleton.need(os.path.join(res, "bed", "bed.txt"), f"build it with `make bed PROFILE={a.profile}`")
+    stl = skeleton.need(os.path.join(res, "shapes", "sphere.stl"), f"build it with `make shapes PROFILE={a.profile}`")
     base = os.path.join(res, "inbed", bed_tag(bed))
     out = os.path.abspath(a.out) if a.out else os.path.join(res, "inbed")
     os.makedirs(base, exist_ok=True)
@@ -320,18 +312,12 @@ def main(argv=None):
         sys.exit(f"error: no finished runs under {base}")
     summ = summarise(df)
     comp = compare(df, summ)
-    for name, frame in (("inbed.csv", df), ("summary.csv", summ)):
-        write_text_atomic(os.path.join(out, name), frame.to_csv(index=False))
-    with open(os.path.join(out, "comparison.json"), "w") as fh:
-        json.dump(comp, fh, indent=1, default=float)
-    figure(cfg, df, summ, hist, os.path.join(out, "inbed.png"))
-    report(cfg, df, summ, comp, os.path.join(out, "report.md"), failed)
-    print(f"[inbed] wrote {out}/report.md, inbed.csv, summary.csv, comparison.json, inbed.png", flush=True)
-    if failed:
-        sys.exit(f"error: {failed} in-bed run(s) failed (logs beside their folders in {base}): nothing kept")
-    if a.keep:
-        keep(cfg, bed, base, out, os.path.abspath(a.keep))
+    return skeleton.Outputs(out, tables={"inbed.csv": df, "summary.csv": summ}, json={"comparison.json": comp},
+                            figures={"inbed.png": lambda p: figure(cfg, df, summ, hist, p)},
+                            reports={"report.md": report(cfg, df, summ, comp, failed)}, failed=failed,
+                            message=f"wrote {out}/report.md, inbed.csv, summary.csv, comparison.json, inbed.png",
+                            keep=lambda dest: keep(cfg, bed, base, out, dest))
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(skeleton.main(sys.modules[__name__]))
