@@ -22,7 +22,6 @@ largest step difference, and the steps on which only one side has a contact. Wri
 version) into the output folder (default results/<profile>/edgesweep/); a case's LIGGGHTS run is
 redone only when its deck or mesh changes. Seconds per case: no bed, one sphere.
 """
-import argparse
 import hashlib
 import json
 import math
@@ -33,11 +32,11 @@ import sys
 import numpy as np
 import pandas as pd
 
-from analysis.config import ConfigError, resolve, results_root
+from analysis.config import results_root
 from analysis.plotting import save_figure
-from dragcore.files import write_text_atomic
 from dragcore.gitinfo import git_commit
 from dragcore.intruder_contact import SurfaceContact, surface_law
+from studies import skeleton
 
 SPHERE_DEPTHS = (0.0005, 0.005, 0.05)   # the sphere case's overlaps at closest approach, of r (0.05 r: about the
 #                                        deepest intruder contact of a ci run at 1 m/s, 0.058 r; 0.0005 r: Table 1's E)
@@ -210,7 +209,7 @@ def figure(cfg, cases, path):
     plt.close(fig)
 
 
-def report(cfg, summ, v, curvature, path):
+def report(cfg, summ, v, curvature):
     L = ["# One sphere swept along a mesh: the intruder contact in both solvers", "",
          f"A still sphere (r = {cfg['bed']['d_p'] / 2 * 1e3:g} mm) and a mesh sliding past it at {v:g} m/s, dt = "
          f"{cfg['derived']['dt']:.3g} s, the matched law (kn_wall = {cfg['derived']['matched']['kn_wall']:.4g} N/m, "
@@ -227,29 +226,28 @@ def report(cfg, summ, v, curvature, path):
                  f"{r.one_side_only_steps} | {100 * r.Jx_ratio_minus_1:+.2f} % | {100 * r.Jn_ratio_minus_1:+.2f} % | "
                  f"{100 * r.max_step_diff_x_of_peak:.2f} % | {100 * r.share_x1:.0f} / {100 * r.share_x2:.0f} / "
                  f"{100 * r.share_x3:.0f} % | {r.ratio_max:.2f} |")
-    write_text_atomic(path, "\n".join(L) + "\n")
+    return "\n".join(L) + "\n"
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--profile", required=True)
-    ap.add_argument("--out")
+NAME, FLAGS = "edgesweep", ("profile", "out")
+
+
+def arguments(ap):
     ap.add_argument("--velocity", type=float, default=1.0, help="the mesh's speed (m/s), > 0")
     ap.add_argument("--cases", nargs="+", default=list(CASES), choices=CASES)
     ap.add_argument("--curvature", type=float, help="LIGGGHTS' mesh curvature keyword (deg, 0-60): faces closer in angle are one "
                     "surface, their shared edges inactive (default: LIGGGHTS' own, a small fraction of a degree)")
-    a = ap.parse_args(argv)
+
+
+def run(a):
     if not (math.isfinite(a.velocity) and 0 < a.velocity <= 100):
         sys.exit(f"error: --velocity {a.velocity}: allowed 0 < v <= 100 m/s")
     if a.curvature is not None and not (0 < a.curvature <= 60):
         sys.exit(f"error: --curvature {a.curvature}: allowed 0 < curvature <= 60 degrees (LIGGGHTS' range)")
-    try:
-        cfg = resolve(a.profile, overrides={"drag.settle_damping": 0.0})
-    except ConfigError as e:
-        sys.exit(f"config error in profile {a.profile!r}: {e}")
+    cfg = skeleton.profile(a.profile, overrides={"drag.settle_damping": 0.0})
     out = os.path.abspath(a.out) if a.out else os.path.join(results_root(), a.profile, "edgesweep")
     os.makedirs(out, exist_ok=True)
-    rows, frames = [], []
+    rows, frames, tables = [], [], {}
     for case in a.cases:
         tris, centre, x0, x1 = case_geometry(cfg, case)
         n = steps_of(cfg, x0, x1, a.velocity)
@@ -259,20 +257,20 @@ def main(argv=None):
         t = pd.DataFrame({"step": k, "x": k * a.velocity * cfg["derived"]["dt"],
                           **{f"F{c}_project": yade[:, i] for i, c in enumerate("xyz")},
                           **{f"F{c}_liggghts": lig[:, i] for i, c in enumerate("xyz")}})
-        write_text_atomic(os.path.join(out, f"sweep_{case}.csv"), t.to_csv(index=False, float_format="%.9g"))
+        tables[f"sweep_{case}.csv"] = t.to_csv(index=False, float_format="%.9g")
         rows.append({"case": case, "triangles": len(tris), **compare(cfg, yade, lig, a.velocity)})
         frames.append((case, t))
         print(f"[edgesweep] {case}: J_x single / LIGGGHTS - 1 = {100 * rows[-1]['Jx_ratio_minus_1']:+.2f} %", flush=True)
     summ = pd.DataFrame(rows)
+    tables["summary.csv"] = summ.to_csv(index=False, float_format="%.6g")
     commit, dirty = git_commit()
-    write_text_atomic(os.path.join(out, "provenance.json"), json.dumps(
-        {"profile": a.profile, "velocity": a.velocity, "cases": a.cases, "curvature": a.curvature, "git_commit": commit, "git_dirty": dirty,
-         "liggghts": version, "config": cfg}, indent=1, sort_keys=True, default=float))
-    write_text_atomic(os.path.join(out, "summary.csv"), summ.to_csv(index=False, float_format="%.6g"))
-    figure(cfg, frames, os.path.join(out, "edgesweep.png"))
-    report(cfg, summ, a.velocity, a.curvature, os.path.join(out, "report.md"))
-    print(f"[edgesweep] wrote {out}/report.md, summary.csv, edgesweep.png", flush=True)
+    prov = json.dumps({"profile": a.profile, "velocity": a.velocity, "cases": a.cases, "curvature": a.curvature, "git_commit": commit,
+                       "git_dirty": dirty, "liggghts": version, "config": cfg}, indent=1, sort_keys=True, default=float)
+    return skeleton.Outputs(out, tables=tables, json={"provenance.json": prov},
+                            figures={"edgesweep.png": lambda p: figure(cfg, frames, p)},
+                            reports={"report.md": report(cfg, summ, a.velocity, a.curvature)},
+                            message=f"wrote {out}/report.md, summary.csv, edgesweep.png")
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(skeleton.main(sys.modules[__name__]))

@@ -1,7 +1,7 @@
 """Local fields around the intruder: `make fields PROFILE=P` (configs' profile P).
 
     python -m studies.fields --profile P [--shapes A B] [--velocities 0.1 1 3] [--every-D 0.05]
-                             [--width-dp 0.5] [--jobs N] [--beside Q] [--analyse-only]
+                             [--width-dp 0.5] [--jobs N] [--beside Q] [--report-only]
 
 Runs the profile's first realisation (or --realisations N) of the sphere and its roughest shape (or --shapes) at 0.1, 1
 and 3 m/s (those of them the profile has, or --velocities) with field snapshots every --every-D
@@ -19,7 +19,6 @@ Written under results/P/fields/: fields.csv (one row per run), fields.md, fields
 planes), split.png (the region split), box.png, cut_<run>.png (the bed cut through the intruder,
 spheres coloured by speed), <run>_xz.vtk and <run>_xy.vtk (ParaView), <run>_planes.npz.
 """
-import argparse
 import json
 import math
 import os
@@ -30,11 +29,12 @@ import pandas as pd
 
 from analysis import fields as F
 from analysis import solver
-from analysis.config import ConfigError, resolve, results_root, run_id
+from analysis.config import results_root, run_id
 from analysis.plotting import save_figure, shape_style
-from dragcore.files import write_if_changed, write_text_atomic
+from dragcore.files import write_if_changed
 from dragcore.names import parse_shape_name
 from dragcore.steady import box_means, confining_load, over_realisations
+from studies import skeleton
 from studies.pool import read_run, run_all
 
 REGIMES = (0.1, 1.0, 3.0)
@@ -280,26 +280,24 @@ def report(table, p, w, every):
     return "\n".join(L).replace("nan", "–")
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description="local fields around the intruder")
-    ap.add_argument("--profile", required=True)
+NAME, FLAGS = "fields", ("profile", "jobs", "report-only")
+
+
+def arguments(ap):
     ap.add_argument("--shapes", nargs="*")
     ap.add_argument("--velocities", nargs="*", type=float)
     ap.add_argument("--every-D", type=float, default=0.05)
     ap.add_argument("--width-dp", type=float, default=0.5)
-    ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--realisations", type=int, default=1, help="the profile's first N starts, averaged")
     ap.add_argument("--beside", help="another profile whose fields runs exist: its box drawn beside")
-    ap.add_argument("--analyse-only", action="store_true")
-    a = ap.parse_args(argv)
+
+
+def run(a):
     if not (0 < a.every_D <= 1):
         sys.exit(f"error: --every-D {a.every_D} is out of range (allowed: 0 < x <= 1)")
     if not (0.1 <= a.width_dp <= 5):
         sys.exit(f"error: --width-dp {a.width_dp} is out of range (allowed: 0.1 to 5 d_p)")
-    try:
-        cfg = resolve(a.profile)
-    except ConfigError as e:
-        sys.exit(f"error: {e}")
+    cfg = skeleton.profile(a.profile)
     shapes, vs = choose(cfg, a.shapes, a.velocities)
     if not 1 <= a.realisations <= len(starts_of(cfg)):
         sys.exit(f"error: --realisations {a.realisations} is out of range (allowed: 1 to {len(starts_of(cfg))}, the profile's starts)")
@@ -308,7 +306,7 @@ def main(argv=None):
     cfg_path = os.path.join(out, "config.json")
     write_if_changed(cfg_path, json.dumps(cfg, indent=1, sort_keys=True))
     todo = tasks(a.profile, cfg, cfg_path, shapes, vs, a.every_D, a.realisations)
-    if not a.analyse_only:
+    if not a.report_only:
         failed = run_all([(f"{s} v={v:g}", cmd, d) for s, v, d, cmd in todo], a.jobs, "fields")
         if failed:
             sys.exit(f"error: {failed} fields runs failed (logs beside their folders under {out}/runs); nothing analysed")
@@ -316,7 +314,7 @@ def main(argv=None):
     points = {}
     for s, v, d, _ in todo:
         if read_run(d) is None:
-            sys.exit(f"error: {d} is not finished (run without --analyse-only)")
+            sys.exit(f"error: {d} is not finished (run without --report-only)")
         points.setdefault((s, v), []).append(d)
     for (s, v), dirs in points.items():
         print(f"[fields] coarse-graining {s} at {v:g} m/s ({len(dirs)} realisation(s))", flush=True)
@@ -330,13 +328,9 @@ def main(argv=None):
                             **{f"xy_{k}": x for k, x in xy.items()}, xz_u=ax_xz[0], xz_z=ax_xz[1], xy_u=ax_xy[0], xy_y=ax_xy[1], z_c=z_c)
         cut_figure(snaps[len(snaps) // 2], row, cfg, os.path.join(out, f"cut_{nm}.png"))
     table = pd.DataFrame(rows)
-    write_text_atomic(os.path.join(out, "fields.csv"), table.to_csv(index=False))
-    write_text_atomic(os.path.join(out, "fields.md"), report(table, a.profile, a.width_dp, a.every_D))
-    plane_figure(planes, cfg, os.path.join(out, "fields.png"))
-    split_figure(table, os.path.join(out, "split.png"))
     groups = [(a.profile, hists)]
     if a.beside:
-        cb = resolve(a.beside)
+        cb = skeleton.profile(a.beside)
         other = []
         for s, v in points:
             r = read_run(os.path.join(results_root(), a.beside, "fields", "runs",
@@ -346,10 +340,11 @@ def main(argv=None):
         if not other:
             sys.exit(f"error: --beside {a.beside}: no fields run of it exists (make fields PROFILE={a.beside})")
         groups.append((a.beside, other))
-    box_figure(groups, cfg, os.path.join(out, "box.png"))
-    print(open(os.path.join(out, "fields.md")).read())
-    return 0
+    return skeleton.Outputs(out, tables={"fields.csv": table},
+                            figures={"fields.png": lambda p: plane_figure(planes, cfg, p), "split.png": lambda p: split_figure(table, p),
+                                     "box.png": lambda p: box_figure(groups, cfg, p)},
+                            reports={"fields.md": report(table, a.profile, a.width_dp, a.every_D)}, echo=True)
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(skeleton.main(sys.modules[__name__]))

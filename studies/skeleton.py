@@ -47,8 +47,8 @@ SHARED = {
 class Outputs:
     """What a study's run returns for the skeleton to write into `out`."""
     out: str
-    tables: dict = dataclasses.field(default_factory=dict)     # file name -> DataFrame (CSV, no index)
-    json: dict = dataclasses.field(default_factory=dict)       # file name -> a JSON-able object
+    tables: dict = dataclasses.field(default_factory=dict)     # file name -> DataFrame (CSV, no index) or its CSV text
+    json: dict = dataclasses.field(default_factory=dict)       # file name -> a JSON-able object or its JSON text
     figures: dict = dataclasses.field(default_factory=dict)    # file name -> fn(path) drawing it
     reports: dict = dataclasses.field(default_factory=dict)    # file name -> markdown text
     message: str = ""                                          # the closing line ([NAME] message)
@@ -98,9 +98,9 @@ def need(path, how):
 def write(o):
     os.makedirs(o.out, exist_ok=True)
     for name, frame in o.tables.items():
-        write_text_atomic(os.path.join(o.out, name), frame.to_csv(index=False))
+        write_text_atomic(os.path.join(o.out, name), frame if isinstance(frame, str) else frame.to_csv(index=False))
     for name, obj in o.json.items():
-        write_text_atomic(os.path.join(o.out, name), json.dumps(obj, indent=1, default=float))
+        write_text_atomic(os.path.join(o.out, name), obj if isinstance(obj, str) else json.dumps(obj, indent=1, default=float))
     for name, draw in o.figures.items():
         draw(os.path.join(o.out, name))
     for name, text in o.reports.items():

@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 from analysis.config import resolve
-from studies import edgesweep
+from studies import edgesweep, skeleton
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 KEPT = os.path.join(ROOT, "reference", "edgesweep_ci")
@@ -37,7 +37,7 @@ def test_the_single_contact_on_a_flat_plate_is_coulombs_law(cfg):
 @pytest.mark.liggghts
 def test_both_contacts_agree_on_a_plate_and_the_kept_sweep_is_what_the_code_gives(cfg, tmp_path):
     cases = ["flat2", "sphere_0.005r"]
-    edgesweep.main(["--profile", "ci", "--out", str(tmp_path), "--cases", *cases])
+    skeleton.main(edgesweep, ["--profile", "ci", "--out", str(tmp_path), "--cases", *cases])
     t = pd.read_csv(tmp_path / "sweep_flat2.csv")
     for c in "xyz":                                               # the same law on a flat plate, step by step
         assert np.allclose(t[f"F{c}_project"], t[f"F{c}_liggghts"], rtol=1e-5, atol=1e-9)
@@ -56,5 +56,5 @@ def test_both_contacts_agree_on_a_plate_and_the_kept_sweep_is_what_the_code_give
 
 def test_a_bad_velocity_is_refused_with_its_range(tmp_path):
     with pytest.raises(SystemExit, match="allowed 0 < v"):
-        edgesweep.main(["--profile", "ci", "--out", str(tmp_path), "--velocity", "-1"])
+        skeleton.main(edgesweep, ["--profile", "ci", "--out", str(tmp_path), "--velocity", "-1"])
     assert not any(tmp_path.iterdir())

@@ -164,12 +164,13 @@ def test_a_runs_snapshots_hold_what_the_run_computed(ci_inputs, tmp_path):
 
 def test_the_fields_study_refuses_bad_input_before_any_run():
     from studies import fields as study
+    from studies import skeleton
     for args, text in ((["--realisations", "0"], "--realisations 0 is out of range (allowed: 1 to 1"),
                        (["--every-D", "0"], "--every-D 0.0 is out of range"),
                        (["--width-dp", "9"], "--width-dp 9.0 is out of range"),
                        (["--velocities", "0.7"], "velocities [0.7] are not of this profile")):
         with pytest.raises(SystemExit) as e:
-            study.main(["--profile", "ci", "--analyse-only"] + args)
+            skeleton.main(study, ["--profile", "ci", "--report-only"] + args)
         assert text in str(e.value)
 
 
