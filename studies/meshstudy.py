@@ -16,7 +16,6 @@ Outputs under results/<p>/mesh/ (resumable: a run is done when its meta.json exi
 (one row per run), summary.csv (per shape, mesh and velocity, with the paired change against the
 finest mesh), report.md, mesh.png.
 """
-import argparse
 import json
 import os
 import subprocess
@@ -28,10 +27,11 @@ import pandas as pd
 from analysis import solver
 from analysis.config import POS, ConfigError, bed_key, resolve, results_root
 from analysis.plotting import save_figure, shape_style
-from dragcore.files import write_if_changed, write_text_atomic
+from dragcore.files import write_if_changed
 from dragcore.names import parse_shape_name
 from dragcore.steady import loading_mean, mean_se, steady_mean
-from studies import studyfile
+from studies import skeleton, studyfile
+from studies.machine import machine
 from studies.pool import ROOT, read_run, run_all
 
 STUDY = os.path.join(ROOT, "configs", "studies", "mesh.yaml")
@@ -178,7 +178,7 @@ def pm(x, se, fmt="{:.3g}"):
     return fmt.format(x) + ("" if se is None or not np.isfinite(se) else " ± " + fmt.format(se))
 
 
-def report(path, s, df, profile, study_path, finest, mach):
+def report(s, df, profile, study_path, finest, mach):
     L = [f"# Mesh study - profile `{profile}`", "",
          f"Study: `{os.path.relpath(study_path, ROOT)}`. Machine: {mach}. Single-surface contact, one thread per run, "
          f"{df.shift_x_dp.nunique()} realisation(s) (bed shifts {', '.join(f'{x:g}' for x in sorted(df.shift_x_dp.unique()))} d_p). "
@@ -204,7 +204,7 @@ def report(path, s, df, profile, study_path, finest, mach):
     bad = df[(~df.finite) | (df.missed > 0) | (df.dropped_pairs > 0)]
     L += ["", f"Stability: {len(df)} runs, {len(bad)} with a non-finite force, a missed sphere or a dropped pair"
           + (": " + ", ".join(f"{r.shape} {r.mesh_dp:g} v={r.v:g}" for r in bad.itertuples()) if len(bad) else "") + "."]
-    write_text_atomic(path, "\n".join(L) + "\n")
+    return "\n".join(L) + "\n"
 
 
 def plot(path, s):
@@ -230,22 +230,14 @@ def plot(path, s):
     save_figure(fig, path, dpi=120)
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--profile", required=True)
-    ap.add_argument("--study", default=STUDY)
-    ap.add_argument("--out", default=None, help="default: results/<p>/mesh")
-    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
-    a = ap.parse_args(argv)
-    try:
-        base_cfg = resolve(a.profile)
-    except ConfigError as e:
-        sys.exit(f"error: profile {a.profile!r}: {e}")
+NAME, FLAGS, JOBS = "mesh", ("profile", "study", "out", "jobs"), os.cpu_count() or 1
+
+
+def run(a):
+    base_cfg = skeleton.profile(a.profile)
     study = load_study(a.study, base_cfg)
     base = a.out or os.path.join(results_root(), a.profile, "mesh")
-    bed = os.path.join(results_root(), a.profile, "bed", "bed.txt")
-    if not os.path.isfile(bed):
-        sys.exit(f"error: {bed} does not exist (make bed PROFILE={a.profile})")
+    bed = skeleton.need(os.path.join(results_root(), a.profile, "bed", "bed.txt"), f"make bed PROFILE={a.profile}")
     prepared = prepare(a.profile, study, base)
     assert all(bed_key(cfg) == bed_key(base_cfg) for _, cfg, _, _ in prepared)   # the mesh is not a bed key
     failed = run_all(tasks(prepared, study, base, bed), a.jobs, "mesh")
@@ -254,15 +246,11 @@ def main(argv=None):
         sys.exit("error: no finished mesh run")
     finest = min(study["meshes_dp"])
     s = summarise(df, finest)
-    write_text_atomic(os.path.join(base, "mesh.csv"), df.to_csv(index=False))
-    write_text_atomic(os.path.join(base, "summary.csv"), s.to_csv(index=False))
-    from studies.machine import machine
     mach = machine()
-    report(os.path.join(base, "report.md"), s, df, a.profile, a.study, finest, f"{mach['cpu']}, {mach['cores']} cores")
-    plot(os.path.join(base, "mesh.png"), s)
-    print(f"[mesh] {len(df)} runs; report {os.path.relpath(os.path.join(base, 'report.md'), ROOT)}")
-    return 1 if failed else 0
+    return skeleton.Outputs(base, tables={"mesh.csv": df, "summary.csv": s}, figures={"mesh.png": lambda p: plot(p, s)},
+                            reports={"report.md": report(s, df, a.profile, a.study, finest, f"{mach['cpu']}, {mach['cores']} cores")},
+                            failed=failed, message=f"{len(df)} runs; report {os.path.relpath(os.path.join(base, 'report.md'), ROOT)}")
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(skeleton.main(sys.modules[__name__]))
