@@ -220,7 +220,7 @@ PAPER_STUDIES ?= reference/paper_sphere_norolldamp $(wildcard reference/paper_df
 # the long runs' steady-start summary, once `make paperbox-long` has kept it
 PAPER_LONG ?= $(wildcard reference/paper_sphere_norolldamp_8D/steadystart/summary.csv)
 paperscene: setup
-	$(PY) -m studies.paperscene $(foreach s,$(PAPER_STUDIES),--study $(s)) $(foreach f,$(PAPER_LONG),--long $(f)) --out reference/paperscene
+	$(PY) -m studies.paperscene $(foreach s,$(PAPER_STUDIES),--from $(s)) $(foreach f,$(PAPER_LONG),--long $(f)) --out reference/paperscene
 	$(PY) -m studies.scenes --scene "paper box (LIGGGHTS)=reference/paperscene" --scene "quick fixed layers=reference/quick-r2_figure3" \
 	  --scene "quick held=reference/quick-held_figure3" --out reference/paperscene
 

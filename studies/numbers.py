@@ -7,7 +7,6 @@ A generated block sits between `<!-- numbers:NAME -->` and `<!-- /numbers:NAME -
 between is replaced. The blocks read the kept sweeps' summary.md (written from their runs by
 `make claims`), the paper box's paperscene.csv, the tie's compare.csv and the kept studies' CSVs.
 """
-import argparse
 import math
 import os
 import re
@@ -17,8 +16,8 @@ import pandas as pd
 
 from analysis import fits
 from analysis.claims import CLAIMS, LONG_HEADER, STEADY_CLAIMS, read_claims
-from dragcore.files import write_text_atomic
 from dragcore.steadystart import SHORTEST_D
+from studies import skeleton
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 REF = os.path.join(ROOT, "reference")
@@ -201,24 +200,26 @@ def render(text):
     return text, changed
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+NAME, FLAGS = "numbers", ()
+
+
+def arguments(ap):
     ap.add_argument("--check", action="store_true", help="exit 1 when a block differs from what the kept data gives")
     ap.add_argument("--readme", default=README)
-    a = ap.parse_args(argv)
+
+
+def run(a):
     old = open(a.readme, encoding="utf-8").read()
     new, changed = render(old)
+    folder, name = os.path.split(os.path.abspath(a.readme))
     if a.check:
         if changed:
             print(f"error: {a.readme}: stale generated blocks {', '.join(changed)} (make numbers rewrites them)", file=sys.stderr)
-            return 1
-        print(f"[numbers] {a.readme}: every generated block is what the kept data gives")
-        return 0
-    if changed:
-        write_text_atomic(a.readme, new)
-    print(f"[numbers] {a.readme}: {len(changed)} block(s) rewritten: {', '.join(changed) or 'none'}")
-    return 0
+            return skeleton.Outputs(folder, code=1)
+        return skeleton.Outputs(folder, message=f"{a.readme}: every generated block is what the kept data gives")
+    return skeleton.Outputs(folder, reports={name: new} if changed else {},
+                            message=f"{a.readme}: {len(changed)} block(s) rewritten: {', '.join(changed) or 'none'}")
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(skeleton.main(sys.modules[__name__]))

@@ -1,6 +1,6 @@
 """The paper's claims in the paper's own scene, from the kept LIGGGHTS reference studies.
 
-    python -m studies.paperscene --study reference/paper_sphere_norolldamp [--study DIR ...] [--long CSV ...] [--out DIR]
+    python -m studies.paperscene --from reference/paper_sphere_norolldamp [--from DIR ...] [--long CSV ...] [--out DIR]
 
 Each DIR is a kept reference study (studies/paperbox.py --keep: study.yaml, summary.csv, runs.csv):
 the paper's box (60 x 50 x 30 d_p, fixed layers, Table 1, dt 1e-7 s) for one shape. From their
@@ -17,7 +17,6 @@ points. Each point it covers gets its early window (the study's) and its steady 
 rule found one, or "not steady within X D") in a table, and the claims are judged a second time with
 each such point's steady window in place of its early one (the others as before, said so).
 """
-import argparse
 import json
 import math
 import os
@@ -30,8 +29,8 @@ import yaml
 from analysis import claims, fits
 from analysis.config import ConfigError, resolve, results_root
 from analysis.plotting import save_figure, shape_style
-from dragcore.files import write_text_atomic
 from dragcore.names import parse_shape_name
+from studies import skeleton
 
 F0_AT = 1.0      # m/s: the scene's slowest point, F_0 of Eq. 3
 
@@ -217,30 +216,30 @@ def figure(t, path):
     save_figure(fig, path)
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--study", action="append", required=True)
+NAME, FLAGS = "paperscene", ("out",)
+
+
+def arguments(ap):
+    ap.add_argument("--from", dest="studies", action="append", required=True, metavar="DIR",
+                    help="a kept paper-box study (reference/paper_*, studies.paperbox --keep writes it); repeatable")
     ap.add_argument("--long", action="append", default=[], help="a steady-start summary.csv of longer runs (studies/steadystart.py)")
-    ap.add_argument("--out")
-    a = ap.parse_args(argv)
+
+
+def run(a):
     for f in a.long:
         if not os.path.isfile(f):
             sys.exit(f"error: --long {f}: no such steady-start summary (python -m studies.steadystart writes it)")
     cfg, parts = None, []
-    for d in a.study:
+    for d in a.studies:
         c, t = load_study(d)
         cfg = cfg or c
         parts.append(t)
     t = pd.concat(parts, ignore_index=True)
-    text, t = summary(cfg, t, [os.path.basename(os.path.normpath(d)) for d in a.study], long_points(a.long))
+    text, t = summary(cfg, t, [os.path.basename(os.path.normpath(d)) for d in a.studies], long_points(a.long))
     out = a.out or os.path.join(results_root(), "paper", "paperscene")
-    os.makedirs(out, exist_ok=True)
-    write_text_atomic(os.path.join(out, "summary.md"), text)
-    write_text_atomic(os.path.join(out, "paperscene.csv"), t.to_csv(index=False))
-    figure(t, os.path.join(out, "paperscene.png"))
-    print(text)
-    return 0
+    return skeleton.Outputs(out, tables={"paperscene.csv": t}, figures={"paperscene.png": lambda p: figure(t, p)},
+                            reports={"summary.md": text}, echo=True)
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(skeleton.main(sys.modules[__name__]))

@@ -7,7 +7,7 @@ import shutil
 import pytest
 
 from kept import claims as kept_claims
-from studies import numbers, paperscene
+from studies import numbers, paperscene, skeleton
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 REF = os.path.join(ROOT, "reference")
@@ -33,7 +33,7 @@ def test_the_paper_boxs_claims_table_is_what_its_studies_give(tmp_path, monkeypa
     monkeypatch.setenv("INTRUDER_RESULTS", str(tmp_path / "results"))
     studies = [os.path.join(REF, s) for s in ("paper_sphere_norolldamp", "paper_df2.6_rr0.2_norolldamp")]
     long = os.path.join(REF, "paper_sphere_norolldamp_8D", "steadystart", "summary.csv")   # as the Makefile's PAPER_LONG
-    paperscene.main([a for s in studies for a in ("--study", s)] + (["--long", long] if os.path.isfile(long) else [])
+    skeleton.main(paperscene, [a for s in studies for a in ("--from", s)] + (["--long", long] if os.path.isfile(long) else [])
                     + ["--out", str(tmp_path / "ps")])
     for f in ("summary.md", "paperscene.csv"):
         kept = open(os.path.join(REF, "paperscene", f), encoding="utf-8").read()
@@ -55,7 +55,7 @@ def test_a_changed_number_in_a_block_is_caught(tmp_path):
     bad = text[:i] + str((int(text[i]) + 1) % 10) + text[i + 1:]
     p = tmp_path / "README.md"
     p.write_text(bad, encoding="utf-8")
-    assert numbers.main(["--check", "--readme", str(p)]) == 1
+    assert skeleton.main(numbers, ["--check", "--readme", str(p)]) == 1
     assert numbers.render(bad)[1] == ["paperbox"]
 
 

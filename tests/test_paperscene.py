@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 from analysis import fits
-from studies import paperscene
+from studies import paperscene, skeleton
 
 RUNS_HEAD = "velocity,shift_x_dp,F_d,F_d_block_se,trend_rel,F_top_over_pA,F_bottom_over_pA"   # studies.paperbox's runs.csv, in part
 
@@ -76,7 +76,7 @@ def test_a_rough_shape_without_its_area_is_refused(tmp_path, monkeypatch):
 
 def test_a_folder_that_is_no_kept_study_is_refused(tmp_path):
     with pytest.raises(SystemExit) as e:
-        paperscene.main(["--study", str(tmp_path)])
+        skeleton.main(paperscene, ["--from", str(tmp_path)])
     assert "not a kept reference study" in str(e.value)
 
 
@@ -127,7 +127,7 @@ def test_a_long_runs_steady_window_replaces_its_points_early_one(tmp_path):
 
     import pandas as pd
 
-    from studies import paperscene
+    from studies import paperscene, skeleton
     ref = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "reference")
     studies = [os.path.join(ref, s) for s in ("paper_sphere_norolldamp", "paper_df2.6_rr0.2_norolldamp")]
     row = {"run": "x/v10_x0", "solver": "liggghts", "shape": "sphere", "v": 10.0, "shift_x_dp": 0.0, "travel_D": 8.0,
@@ -135,8 +135,8 @@ def test_a_long_runs_steady_window_replaces_its_points_early_one(tmp_path):
            "start_D": 3.0, "F_steady": 5706.9, "se_steady": 50.0, "steady_over_early": -0.1,
            "F_top_over_pA_steady": 700.0, "F_bottom_over_pA_steady": 710.0, "wall_s": 1.0}
     pd.DataFrame([row]).to_csv(tmp_path / "long.csv", index=False)
-    args = [a for s in studies for a in ("--study", s)]
-    paperscene.main(args + ["--long", str(tmp_path / "long.csv"), "--out", str(tmp_path / "ps")])
+    args = [a for s in studies for a in ("--from", s)]
+    skeleton.main(paperscene, args + ["--long", str(tmp_path / "long.csv"), "--out", str(tmp_path / "ps")])
     text = (tmp_path / "ps" / "summary.md").read_text(encoding="utf-8")
     assert "| sphere | 10 | x/v10_x0 | 8 | 0.4-1.2 | 6341 ± 3.2e+02 | 3 | 5707 ± 50 | -10.0 % | 700 |" in text
     second = text[text.index("The claims with the steady window in place of the early one at sphere 10 m/s"):]
@@ -144,4 +144,4 @@ def test_a_long_runs_steady_window_replaces_its_points_early_one(tmp_path):
     # the shape effect at 10 m/s from the steady sphere: 15,210 (the rough shape's) - 5,706.9 N
     assert f"10 m/s: {15210 - 5706.9:+.3g} N" in second and f"10 m/s: {15210 - 5706.9:+.3g} N" not in text[:text.index("## Long")]
     with pytest.raises(SystemExit, match="no such steady-start summary"):
-        paperscene.main(args + ["--long", str(tmp_path / "none.csv"), "--out", str(tmp_path / "bad")])
+        skeleton.main(paperscene, args + ["--long", str(tmp_path / "none.csv"), "--out", str(tmp_path / "bad")])
