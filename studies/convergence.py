@@ -21,7 +21,6 @@ velocity and start are this study's is copied in before anything runs (meta.json
 variant's bed is built only when it still has runs to do. Bed builds are not bitwise reproducible,
 so runs are paired against the base only on the same build (the bed summaries agree).
 """
-import argparse
 import json
 import math
 import os
@@ -37,12 +36,12 @@ from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root
 from analysis.plotting import save_figure
 from dragcore import bedfile
 from dragcore.bands import for_velocity
-from dragcore.files import write_if_changed, write_json_atomic, write_text_atomic
+from dragcore.files import write_if_changed, write_json_atomic
 from dragcore.steady import CLIMB, CLIMB_T, box_means, is_steady, mean_se, over_realisations, window_trend
 from kept import folder
 from kept.bedseed import copy_kept_bed
 from kept.identity import BED_FIELDS, differs, fields_differ
-from studies import studyfile
+from studies import skeleton, studyfile
 from studies.machine import machine
 from studies.pool import KEPT, ROOT, read_run, run_all
 
@@ -401,7 +400,7 @@ def plot_front(path, f, refs):
     save_figure(fig, path, dpi=120)
 
 
-def report(path, s, df, profile, study_path, mach, refs, front):
+def report(s, df, profile, study_path, mach, refs, front):
     """refs: [(label, path, frame)]; front: the front table, a row per variant, velocity and reference."""
     lines = [f"# Convergence study, base profile `{profile}`", "",
              f"Study: `{os.path.relpath(study_path, ROOT)}`. Machine: {mach}. The sphere as one YADE sphere body; "
@@ -436,7 +435,7 @@ def report(path, s, df, profile, study_path, mach, refs, front):
     if refs:
         lines += targets(s, df, front, refs, profile)
     lines += ["", "Runs (one row per realisation): convergence.csv. Figures: convergence.png, front.png (front.csv)."]
-    write_text(path, "\n".join(lines).replace("| nan |", "| – |") + "\n")
+    return "\n".join(lines).replace("| nan |", "| – |") + "\n"
 
 
 def verdicts(s):
@@ -630,23 +629,22 @@ def plot(path, s, df):
     save_figure(fig, path, dpi=120)
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description="convergence study")
-    ap.add_argument("--profile", required=True)
-    ap.add_argument("--study", default=STUDY)
-    ap.add_argument("--jobs", type=int, default=1)
+NAME, FLAGS = "convergence", ("profile", "study", "jobs", "report-only", "out", "keep")
+
+
+def arguments(ap):
     ap.add_argument("--variants", nargs="*", help="only these variants (default: all)")
     ap.add_argument("--velocities", nargs="*", type=float, help="only these of the study's velocities (default: all)")
-    ap.add_argument("--report-only", action="store_true")
     ap.add_argument("--reference", action="append",
                     help="a reference's summary.csv the errors are taken against; may be given again "
                          "(default: reference/paper_sphere_norolldamp/ and reference/paper_sphere/)")
-    ap.add_argument("--out")
-    ap.add_argument("--keep", action="store_true", help="copy the report and the finished runs into reference/convergence_<P>/ (tracked)")
-    ap.add_argument("--keep-dir", help="the kept study (default reference/convergence_<P>/): read before running, written by --keep")
+    ap.add_argument("--kept", metavar="DIR", help="the kept study (default reference/convergence_<P>/): its runs copied in "
+                                                  "before running; --keep without a folder writes it")
     ap.add_argument("--seed-from", action="append", default=[],
                     help="another kept study whose runs of the same variant name and config are copied in too (may be given again)")
-    a = ap.parse_args(argv)
+
+
+def run(a):
     study = load_study(a.study)
     if a.variants:
         unknown = set(a.variants) - {v["name"] for v in study["variants"]}
@@ -664,9 +662,9 @@ def main(argv=None):
     # --variants / --velocities: run only those; the report covers every variant with finished runs
     selected = [p for p in prepared if not a.variants or p[0]["name"] in a.variants]
     stl = os.path.join(results_root(), a.profile, "shapes", "sphere.stl")
-    if not a.report_only and not os.path.isfile(stl):
-        sys.exit(f"error: {stl} does not exist (make shapes PROFILE={a.profile})")
-    kept = a.keep_dir or os.path.join(KEPT, f"convergence_{a.profile}")
+    if not a.report_only:
+        skeleton.need(stl, f"make shapes PROFILE={a.profile}")
+    kept = a.kept or os.path.join(KEPT, f"convergence_{a.profile}")
     for src in [kept] + a.seed_from:
         seed_from_kept(prepared, study, base, src)
     failed = 0
@@ -692,21 +690,15 @@ def main(argv=None):
     # summary.csv carries the errors against the first reference; front.csv has a row per reference
     s = against_reference(s, refs[0][2] if refs else None)
     f = pd.concat(fronts, ignore_index=True) if fronts else front_table(s.assign(reference=""))
-    write_text_atomic(os.path.join(base, "front.csv"), f.to_csv(index=False))
-    plot_front(os.path.join(base, "front.png"), f, {label: ref for label, _, ref in refs})
-    for name, frame in (("convergence.csv", df), ("summary.csv", s)):
-        write_text_atomic(os.path.join(base, name), frame.to_csv(index=False))
     mach = machine()
-    report(os.path.join(base, "report.md"), s, df, a.profile, a.study, f"{mach['cpu']}, {mach['cores']} cores",
-           [(label, os.path.relpath(path, ROOT), ref) for label, path, ref in refs], f)
-    plot(os.path.join(base, "convergence.png"), s, df)
-    print(open(os.path.join(base, "report.md")).read())
-    if failed:
-        sys.exit(f"error: {failed} beds or runs failed (logs beside their folders under {base}); nothing kept")
-    if a.keep:
-        keep(prepared, study, a.study, base, kept)
-    return 0
+    text = report(s, df, a.profile, a.study, f"{mach['cpu']}, {mach['cores']} cores",
+                  [(label, os.path.relpath(path, ROOT), ref) for label, path, ref in refs], f)
+    return skeleton.Outputs(base, tables={"front.csv": f, "convergence.csv": df, "summary.csv": s},
+                            figures={"front.png": lambda p: plot_front(p, f, {label: ref for label, _, ref in refs}),
+                                     "convergence.png": lambda p: plot(p, s, df)},
+                            reports={"report.md": text}, echo=True, failed=failed,
+                            keep=lambda dest: keep(prepared, study, a.study, base, dest), kept=kept)
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(skeleton.main(sys.modules[__name__]))

@@ -39,7 +39,7 @@ from dragcore.steady import LOADING_D, loading_mean, mean_se, over_realisations
 from kept import folder
 from studies import skeleton
 from studies.inputs import bed_tag, mesh_stl
-from studies.pool import ROOT, read_run, run_all
+from studies.pool import KEPT, ROOT, read_run, run_all
 
 REL_TOL = 0.03    # the check's target: F_d within 3 % ...
 SIGMA = 2.0       # ... or the combined standard error over realisations (2 SE: a 95 % two-sided test)
@@ -316,7 +316,7 @@ def run(a):
                             figures={"inbed.png": lambda p: figure(cfg, df, summ, hist, p)},
                             reports={"report.md": report(cfg, df, summ, comp, failed)}, failed=failed,
                             message=f"wrote {out}/report.md, inbed.csv, summary.csv, comparison.json, inbed.png",
-                            keep=lambda dest: keep(cfg, bed, base, out, dest))
+                            keep=lambda dest: keep(cfg, bed, base, out, dest), kept=os.path.join(KEPT, f"inbed_{a.profile}"))
 
 
 if __name__ == "__main__":

@@ -16,8 +16,8 @@ The shared flags mean one thing in every study:
     --jobs N         runs at once, N >= 1 (default: the module's JOBS, else 1)
     --out DIR        the folder the outputs go to (default: the study's own, under results/)
     --report-only    no new run: the report from the runs already finished
-    --keep DIR       copy the finished study into DIR, a tracked kept folder (reference/<name>);
-                     nothing is kept when a run failed
+    --keep [DIR]     copy the finished study into DIR, a tracked kept folder (default: the study's own,
+                     reference/<name>); nothing is kept when a run failed
 
 Outputs are written into their folder tables first (CSV and JSON), then figures, then the
 reports, each file atomically: a report on disk means its tables are there. A run that failed
@@ -39,7 +39,8 @@ SHARED = {
     "jobs": (("--jobs",), dict(type=int, help="runs at once (>= 1)")),
     "out": (("--out",), dict(help="the folder the outputs go to")),
     "report-only": (("--report-only",), dict(action="store_true", help="no new run: report the finished runs")),
-    "keep": (("--keep",), dict(metavar="DIR", help="copy the finished study into DIR, a tracked kept folder (reference/<name>)")),
+    "keep": (("--keep",), dict(metavar="DIR", nargs="?", const="",
+                               help="copy the finished study into DIR, a tracked kept folder (default: the study's own in reference/)")),
 }
 
 
@@ -54,6 +55,7 @@ class Outputs:
     message: str = ""                                          # the closing line ([NAME] message)
     failed: int = 0                                            # runs that failed (their logs are beside them)
     keep: Optional[Callable[[str], None]] = None               # fn(dest): the study kept in dest
+    kept: Optional[str] = None                                 # the study's own kept folder (--keep without DIR)
     echo: bool = False                                         # print the first report too
     code: int = 0                                              # the exit code when nothing failed
 
@@ -113,8 +115,6 @@ def main(study, argv=None):
     a = ap.parse_args(argv)
     if "jobs" in study.FLAGS and a.jobs < 1:
         ap.error(f"--jobs {a.jobs} (allowed: integers >= 1)")
-    if getattr(a, "keep", None) and getattr(a, "report_only", False) and not getattr(study, "KEEP_REPORT_ONLY", True):
-        ap.error("--keep with --report-only: nothing new to keep")
     o = study.run(a)
     write(o)
     if o.echo and o.reports:
@@ -124,6 +124,10 @@ def main(study, argv=None):
     if o.failed:
         print(f"error: {o.failed} {study.NAME} run(s) failed (logs beside their folders): nothing kept", file=sys.stderr)
         return 1
-    if getattr(a, "keep", None) and o.keep is not None:
-        o.keep(os.path.abspath(a.keep))
+    if getattr(a, "keep", None) is not None and o.keep is not None:
+        dest = a.keep or o.kept
+        if not dest:
+            print(f"error: --keep needs a folder here (no kept folder of its own for {study.NAME})", file=sys.stderr)
+            return 1
+        o.keep(os.path.abspath(dest))
     return o.code

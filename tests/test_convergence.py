@@ -28,8 +28,8 @@ def conv(tmp_path, *extra, study=STUDY):
     (tmp_path / "study.yaml").write_text(study)
     if "--reference" not in extra:   # never the kept reference of the repository: a test's result is its own
         extra = extra + ("--reference", str(tmp_path / "no-reference.csv"))
-    if "--keep-dir" not in extra:    # nor its kept study's runs
-        extra = extra + ("--keep-dir", str(tmp_path / "no-kept"))
+    if "--kept" not in extra:    # nor its kept study's runs
+        extra = extra + ("--kept", str(tmp_path / "no-kept"))
     return subprocess.run([sys.executable, "-m", "studies.convergence", "--profile", "ci", "--study",
                            str(tmp_path / "study.yaml"), "--out", str(tmp_path / "conv"), *extra],
                           cwd=ROOT, capture_output=True, text=True, timeout=3600)
@@ -202,6 +202,7 @@ def test_errors_against_each_reference_without_yade(tmp_path):
     against each reference its own, the Pareto front marked per reference; a missing reference is
     skipped and said, a malformed one refused."""
     from studies import convergence as c
+    from studies import skeleton
     (tmp_path / "study.yaml").write_text(KEEP_STUDY)
     study = c.load_study(str(tmp_path / "study.yaml"))
     base = str(tmp_path / "conv")
@@ -219,8 +220,8 @@ def test_errors_against_each_reference_without_yade(tmp_path):
             tmp_path / name / "summary.csv", index=False)
         refs += ["--reference", str(tmp_path / name / "summary.csv")]
     args = ["--profile", "ci", "--study", str(tmp_path / "study.yaml"), "--out", base, "--report-only",
-            "--keep-dir", str(tmp_path / "no-kept")]
-    assert c.main(args + refs + ["--reference", str(tmp_path / "missing.csv")]) == 0
+            "--kept", str(tmp_path / "no-kept")]
+    assert skeleton.main(c, args + refs + ["--reference", str(tmp_path / "missing.csv")]) == 0
     f = pd.read_csv(os.path.join(base, "front.csv"))
     assert len(f) == 2 * 3 * 2 and set(f.reference) == {"refA", "refB"}
     r = f.set_index(["reference", "variant", "velocity"])
@@ -238,7 +239,7 @@ def test_errors_against_each_reference_without_yade(tmp_path):
     assert os.path.getsize(os.path.join(base, "front.png")) > 10000
     (tmp_path / "bad.csv").write_text("velocity,force\n1,2\n")
     with pytest.raises(SystemExit, match="bad.csv: needs the columns"):
-        c.main(args + ["--reference", str(tmp_path / "bad.csv")])
+        skeleton.main(c, args + ["--reference", str(tmp_path / "bad.csv")])
 
 
 def test_kept_scenes_are_the_liggghts_studies_only(tmp_path):

@@ -1,6 +1,6 @@
 # The stiffness a velocity needs, in the pressure-held scene: `make convergence PROFILE=quick-held
 # CONV_ARGS="--study configs/studies/convergence-stiffness-held.yaml --seed-from reference/convergence_quick-held
-# --keep-dir reference/stiffness_quick-held"`, then `python -m studies.stiffness` for the rule.
+# --kept reference/stiffness_quick-held"`, then `python -m studies.stiffness` for the rule.
 # Rigid-grain limits scale with speed (overlap from impact ~ v sqrt(rho/E), from confinement ~ p/E),
 # so a slow run may be as rigid at a softer E, at sqrt(10) its time step per decade. Each E is run
 # at every velocity where it is a candidate or the stiffer partner of one (--variants/--velocities
