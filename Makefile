@@ -244,7 +244,7 @@ travel: setup config
 	@$(SUB) -j$(JOBS) $(RUN_METAS)
 	$(PY) -m studies.travel --config $(CONFIG) --runs reference --jobs $(JOBS) $(TRAVEL_ARGS)
 
-## paperbox: the sphere in the paper's scene, LIGGGHTS on 2 MPI ranks, hours (configs/studies/paperbox.yaml; PAPERBOX_ARGS="--study configs/studies/paperbox-yade-matched.yaml" for YADE on the same bed; PAPERBOX_ARGS=--keep stores it in reference/) -> results/paper/reference/<name>/report.md
+## paperbox: the sphere in the paper's scene, LIGGGHTS on 2 MPI ranks, hours (configs/studies/paperbox.yaml; PAPERBOX_ARGS="--study configs/studies/paperbox-yade-matched.yaml" for YADE on the same bed; PAPERBOX_ARGS=--keep stores it in reference/) -> results/paper/paperbox/<name>/report.md
 paperbox: setup-liggghts
 	$(PY) -m studies.paperbox $(PAPERBOX_ARGS)
 

@@ -20,7 +20,6 @@ study of hours stopped part-way, or moved to another machine, keeps what it fini
 progress resumes from its restart files on the same machine). studies.convergence reads
 reference/<name>/summary.csv.
 """
-import argparse
 import json
 import math
 import os
@@ -33,13 +32,13 @@ from analysis import solver
 from analysis.config import ConfigError, bed_dir, bed_key, resolve, results_root
 from analysis.plotting import save_figure
 from dragcore import bedfile
-from dragcore.files import write_if_changed, write_text_atomic
+from dragcore.files import write_if_changed
 from dragcore.names import ShapeNameError, parse_shape_name
 from dragcore.steady import CLIMB, CLIMB_T, box_means, confining_load, is_steady, over_realisations, window_trend
 from kept import folder
 from kept.bedseed import copy_kept_bed
 from kept.identity import differs
-from studies import studyfile
+from studies import skeleton, studyfile
 from studies.inputs import mesh_stl
 from studies.machine import machine
 from studies.pool import KEPT, ROOT, read_run, run_all
@@ -119,15 +118,21 @@ def prepare(study, base, beds_root):
     return cfg, p
 
 
-def seed_from_kept(study, cfg, p, kept=KEPT):
+def kept_beds(kept):
+    """The kept beds beside a kept study (reference/<name>/ -> reference/beds/)."""
+    return os.path.join(os.path.dirname(os.path.abspath(kept)), "beds")
+
+
+def seed_from_kept(study, cfg, p, kept):
     """What the repository keeps is not recomputed on a new machine: the kept base bed of this
-    config's bed key, and each kept run of this study whose config and law are this study's, are
-    copied in (meta.json last: it marks a run done). A kept run of another config is left alone and said."""
+    config's bed key (kept_beds), and each kept run of this study (kept: its kept folder) whose config
+    and law are this study's, are copied in (meta.json last: it marks a run done). A kept run of
+    another config is left alone and said."""
     if not os.path.isfile(os.path.join(p["base_bed"], "bed.txt")):
-        src = copy_kept_bed(cfg, p["base_bed"], os.path.join(kept, "beds"))
+        src = copy_kept_bed(cfg, p["base_bed"], kept_beds(kept))
         if src:
             print(f"[paperbox] base bed {bed_key(cfg)} from {os.path.relpath(src, ROOT)} (kept, not rebuilt)")
-    runs = os.path.join(kept, study["name"], "runs")
+    runs = os.path.join(kept, "runs")
     for sx, v in points(study):
         d, k = run_dir(p, v, sx), os.path.join(runs, os.path.basename(run_dir(p, v, sx)))
         if os.path.isfile(os.path.join(d, "meta.json")) or not os.path.isfile(os.path.join(k, "meta.json")):
@@ -252,7 +257,7 @@ def plot(path, study, p, df):
     save_figure(fig, path, dpi=120)
 
 
-def report(path, study, study_path, cfg, summ_bed, df, s, mach):
+def report(study, study_path, cfg, summ_bed, df, s, mach):
     Lx, Ly = cfg["derived"]["cell"][0] * study["tiles"][0], cfg["derived"]["cell"][1] * study["tiles"][1]
     d_p = cfg["bed"]["d_p"]
     who = "LIGGGHTS" if study["solver"] == "liggghts" else "YADE (single contact)"
@@ -287,13 +292,13 @@ def report(path, study, study_path, cfg, summ_bed, df, s, mach):
                      f"(t = {r.trend_t:.1f}) | {'yes' if r.steady else 'no'} | {r.ranks if r.solver == 'liggghts' else r.threads} | "
                      f"{r.wall_time_s:.0f} | {box} |")
     lines += ["", "Figure: paperbox.png (F_d against displacement, window shaded; below, the layers' forces over p Lx Ly)."]
-    write_if_changed(path, "\n".join(lines) + "\n")
+    return "\n".join(lines) + "\n"
 
 
-def keep(study, study_path, cfg, p, base, kept=KEPT):
-    """Copy the comparable results, with their provenance, into reference/<name>/ (tracked), by the
-    kept-result protocol (kept/folder.py)."""
-    dest = os.path.join(kept, study["name"])
+def keep(study, study_path, cfg, p, base, dest):
+    """Copy the comparable results, with their provenance, into dest (reference/<name>/, tracked) by
+    the kept-result protocol (kept/folder.py), the base bed beside it (kept_beds); False (said) when
+    dest holds runs this study has not finished."""
     runs = list(pd.read_csv(os.path.join(base, "runs.csv")).run)
     gone = sorted(set(os.listdir(os.path.join(dest, "runs"))) - set(runs)) if os.path.isdir(os.path.join(dest, "runs")) else []
     if gone:
@@ -305,7 +310,7 @@ def keep(study, study_path, cfg, p, base, kept=KEPT):
     # the base bed itself, once for every kept study on it (reference/beds/<bed key>/): the paper box
     # reruns without its build (copy it to results/beds/<key>/)
     key = bed_key(cfg)
-    beds = os.path.join(kept, "beds", key)
+    beds = os.path.join(kept_beds(dest), key)
     if not os.path.isfile(os.path.join(beds, "bed.txt")):
         folder.copy_run(p["base_bed"], beds, ("bed_summary.json", "bed.txt"), last="bed.txt")
     with folder.rewritten(dest) as tmp:
@@ -327,18 +332,36 @@ def load_kept(name="paper_sphere", kept=KEPT):
     return pd.read_csv(path) if os.path.isfile(path) else None
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description="the paper box (LIGGGHTS, the paper's scene)")
-    ap.add_argument("--study", default=STUDY)
-    ap.add_argument("--report-only", action="store_true")
-    ap.add_argument("--keep", action="store_true", help="copy the results into reference/<name>/ (tracked)")
-    ap.add_argument("--keep-dir", default=KEPT, help="where --keep writes and kept runs and beds are "
-                    "read from (default: reference/)")
+NAME, FLAGS = "paperbox", ("study", "report-only", "keep", "out")
+
+
+def arguments(ap):
+    ap.add_argument("--kept", metavar="DIR", help="the kept study (default reference/<name>/): its runs, and the kept bed beside it "
+                                                  "(reference/beds/), copied in before running; --keep without a folder writes it")
     ap.add_argument("--velocities", type=float, nargs="+", metavar="V",
                     help="run only the study's points at these velocities this time (the report and --keep "
                          "still cover every finished run of the study)")
-    ap.add_argument("--out")
-    a = ap.parse_args(argv)
+
+
+def outputs(study, a, cfg, p, base, kept, failed=0):
+    """The report of the finished runs (runs.csv, summary.csv, report.md, paperbox.png) and how to keep it."""
+    summ_bed = json.load(open(os.path.join(p["base_bed"], "bed_summary.json")))
+    df = collect(study, p)
+    if df.empty:
+        sys.exit("error: no finished paper-box runs yet: nothing to report (run without --report-only)")
+    s = summarise(df)
+    mach = machine()
+
+    def keep_or_exit(dest):
+        if not keep(study, a.study, cfg, p, base, dest):
+            sys.exit("error: --keep kept nothing (above: why)")
+    return skeleton.Outputs(base, tables={"runs.csv": df, "summary.csv": s},
+                            figures={"paperbox.png": lambda path: plot(path, study, p, df)},
+                            reports={"report.md": report(study, a.study, cfg, summ_bed, df, s, f"{mach['cpu']}, {mach['cores']} cores")},
+                            echo=True, failed=failed, keep=keep_or_exit, kept=kept)
+
+
+def run(a):
     study = load_study(a.study)
     bad = not_study_velocity(study, a.velocities, "--velocities {v:g}")
     if bad:
@@ -346,44 +369,26 @@ def main(argv=None):
     base = a.out or os.path.join(results_root(), study["profile"], "paperbox", study["name"])
     beds_root = os.path.join(a.out, "beds") if a.out else os.path.join(results_root(), "beds")
     cfg, p = prepare(study, base, beds_root)
+    kept = a.kept or os.path.join(KEPT, study["name"])
     failed = 0
     if not a.report_only:
-        seed_from_kept(study, cfg, p, a.keep_dir)
+        seed_from_kept(study, cfg, p, kept)
         build_bed(study, p)
         stl = mesh_stl(cfg, base, cfg["intruder"]["mesh_dp"], study["shape"])
         for task in tasks(study, cfg, p, stl, a.velocities):     # one run at a time: each has every core
             ran = not os.path.isfile(os.path.join(task[2], "meta.json"))
             bad = run_all([task], 1, "paperbox")
             failed += bad
-            if a.keep and ran and not bad:
+            if a.keep is not None and ran and not bad:
                 # kept as it finishes: a study of hours stopped part-way, or moved to another
                 # machine, loses at most the run in progress (its restart files are results/'s)
-                publish(study, a, cfg, p, base, keep_it=True)
+                now = outputs(study, a, cfg, p, base, kept)
+                skeleton.write(now)
+                keep(study, a.study, cfg, p, base, os.path.abspath(a.keep or kept))
     elif not os.path.isfile(os.path.join(p["base_bed"], "bed_summary.json")):
         sys.exit("error: no paper-box bed yet: nothing to report (run without --report-only)")
-    if not publish(study, a, cfg, p, base, keep_it=a.keep, show=True):
-        sys.exit("error: --keep kept nothing (above: why)")
-    if failed:
-        sys.exit(f"error: {failed} paper-box runs failed (logs beside their folders under {p['runs']})")
-    return 0
+    return outputs(study, a, cfg, p, base, kept, failed)
 
-
-def publish(study, a, cfg, p, base, keep_it=False, show=False):
-    """The report of the finished runs (runs.csv, summary.csv, report.md, paperbox.png), and with
-    keep_it the kept copy in reference/<name>/."""
-    summ_bed = json.load(open(os.path.join(p["base_bed"], "bed_summary.json")))
-    df = collect(study, p)
-    if df.empty:
-        sys.exit("error: no finished paper-box runs yet: nothing to report (run without --report-only)")
-    s = summarise(df)
-    for name, frame in (("runs.csv", df), ("summary.csv", s)):
-        write_text_atomic(os.path.join(base, name), frame.to_csv(index=False))
-    mach = machine()
-    report(os.path.join(base, "report.md"), study, a.study, cfg, summ_bed, df, s, f"{mach['cpu']}, {mach['cores']} cores")
-    plot(os.path.join(base, "paperbox.png"), study, p, df)
-    if show:
-        print(open(os.path.join(base, "report.md")).read())
-    return keep(study, a.study, cfg, p, base, a.keep_dir) if keep_it else True
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(skeleton.main(sys.modules[__name__]))

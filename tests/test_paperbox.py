@@ -27,7 +27,7 @@ restart_every_D: 0.1
 def ref(tmp_path, *extra, study=STUDY):
     (tmp_path / "study.yaml").write_text(study)
     return subprocess.run([sys.executable, "-m", "studies.paperbox", "--study", str(tmp_path / "study.yaml"),
-                           "--out", str(tmp_path / "ref"), "--keep-dir", str(tmp_path / "kept"), *extra],
+                           "--out", str(tmp_path / "ref"), "--kept", str(tmp_path / "kept" / "ci_sphere"), *extra],
                           cwd=ROOT, capture_output=True, text=True, timeout=3600)
 
 
@@ -118,7 +118,7 @@ def test_keep_refuses_to_drop_a_kept_run_the_study_has_not_redone(tmp_path, caps
         (kept / "ci_sphere" / "runs" / run).mkdir(parents=True)
         (kept / "ci_sphere" / "runs" / run / "meta.json").write_text("{}")
     before = sorted(str(q.relative_to(kept)) for q in kept.rglob("*"))
-    assert r.keep({"name": "ci_sphere"}, "study.yaml", {}, {}, str(base), str(kept)) is False
+    assert r.keep({"name": "ci_sphere"}, "study.yaml", {}, {}, str(base), str(kept / "ci_sphere")) is False
     assert "holds runs this study has not finished (v1_x0)" in capsys.readouterr().out
     assert sorted(str(q.relative_to(kept)) for q in kept.rglob("*")) == before
 

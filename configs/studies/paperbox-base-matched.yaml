@@ -1,4 +1,4 @@
-# The law knob on the reference's base bed (LIGGGHTS, 3 m/s): see configs/studies/paperbox-base.yaml.
+# The law knob on the paper box's base bed (LIGGGHTS, 3 m/s): see configs/studies/paperbox-base.yaml.
 # matched: the same springs without any dashpot (CohFrictMat term by term, as the YADE runs).
 name: paper_sphere_base_matched
 profile: paper
@@ -12,5 +12,5 @@ law: matched
 velocities: [3.0]
 realisations:
   shifts_x_dp: [0.0]
-ranks: 1                       # one process: the base bed is 1/16 of the reference
+ranks: 1                       # one process: the base bed is 1/16 of the paper box
 bed_threads: 2                 # YADE threads of the base bed's build

@@ -1,4 +1,4 @@
-# The law knob on the reference's base bed (LIGGGHTS, 3 m/s): see configs/studies/paperbox-base.yaml.
+# The law knob on the paper box's base bed (LIGGGHTS, 3 m/s): see configs/studies/paperbox-base.yaml.
 # norolldamp: the dashpots of e = 0.9, without the EPSD rolling dashpot.
 name: paper_sphere_base_norolldamp
 profile: paper
@@ -13,5 +13,5 @@ law: matched_damped
 velocities: [3.0]
 realisations:
   shifts_x_dp: [0.0]
-ranks: 1                       # one process: the base bed is 1/16 of the reference
+ranks: 1                       # one process: the base bed is 1/16 of the paper box
 bed_threads: 2                 # YADE threads of the base bed's build

@@ -1,4 +1,4 @@
-# The reference's base bed alone (15 x 12.5 x 30 d_p, untiled), the same law, solver and dt: the
+# The paper box's base bed alone (15 x 12.5 x 30 d_p, untiled), the same law, solver and dt: the
 # footprint effect at Table 1's stiffness (against configs/studies/paperbox.yaml, 4 x 4 tiles), and
 # the LIGGGHTS side of the YADE tie (the convergence study's paper_base variant runs YADE on this bed).
 # `python -m studies.paperbox --study configs/studies/paperbox-base.yaml`
@@ -14,5 +14,5 @@ law: matched_damped
 velocities: [3.0, 1.0]
 realisations:
   shifts_x_dp: [0.0, 7.5]      # within one base period (15 d_p): a shift of 15 is the same bed
-ranks: 1                       # one process: the base bed is 1/16 of the reference
+ranks: 1                       # one process: the base bed is 1/16 of the paper box
 bed_threads: 2                 # YADE threads of the base bed's build

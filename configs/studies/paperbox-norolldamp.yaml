@@ -1,4 +1,4 @@
-# The reference's box and law without the EPSD rolling dashpot (validation.rolling_damping = 0): the
+# The paper box and its law without the EPSD rolling dashpot (validation.rolling_damping = 0): the
 # paper gives no value for Eq. 1's beta_r, and on the base bed it multiplies F_d by 7.5 at 3 m/s
 # (configs/studies/paperbox-base-norolldamp.yaml). The YADE law (CohFrictMat) has no rolling dashpot.
 name: paper_sphere_norolldamp

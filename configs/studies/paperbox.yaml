@@ -1,6 +1,6 @@
-# The reference: the paper's scene for the sphere, the number every cheaper scene is
+# The paper box: the paper's scene for the sphere, the number every cheaper scene is
 # measured against. `make paperbox` (studies/paperbox.py); results under
-# results/<profile>/reference/<name>/, kept in the repository under reference/<name>/ with `--keep`.
+# results/<profile>/paperbox/<name>/, kept in the repository under reference/<name>/ with `--keep`.
 #
 # Box: the paper's 60 x 50 x 30 d_p as a base bed of 15 x 12.5 x 30 d_p, compressed at 1 kPa under
 # Table 1's E (bed.py: soft compaction, then the stiffening stage to 1e10), tiled 4 x 4 in x and y.
