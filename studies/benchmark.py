@@ -24,7 +24,6 @@ step against its numpy reference, 0.1/1/5 m/s) and `--interactions PROFILE[=BED]
 InteractionLoop's time against the bound and the real interactions, bed by bed: why a step costs
 more on one bed or at one speed than another) write their own folders instead of the table.
 """
-import argparse
 import json
 import os
 import subprocess
@@ -37,6 +36,7 @@ from analysis.config import resolve, results_root
 from analysis.plotting import save_figure
 from dragcore import bedfile
 from dragcore.files import write_if_changed, write_text_atomic
+from studies import skeleton
 from studies.inputs import mesh_stl
 from studies.machine import machine
 from studies.pool import ROOT
@@ -169,6 +169,7 @@ def write_interactions(d, rows, mach, repeats):
     """interactions.csv (every repeat), interactions.md and interactions.png: the InteractionLoop's
     time per step against the interactions it visits, the collider's bound pairs and the real
     (touching) ones apart, fitted as t = a N_pairs + b N_real over every bed and speed."""
+    o = skeleton.Outputs(d, echo=True)
     import numpy as np
     t = pd.DataFrame(rows)
     t["pairs_only"] = t.interactions - t.interactions_real
@@ -184,8 +185,8 @@ def write_interactions(d, rows, mach, repeats):
     med["il_fit_ms"] = A @ coef
     med["us_per_interaction"] = 1e3 * med.il_ms / med.interactions
     r2 = 1 - ((med.il_ms - med.il_fit_ms) ** 2).sum() / ((med.il_ms - med.il_ms.mean()) ** 2).sum()
-    write_text_atomic(os.path.join(d, "interactions.csv"), t.to_csv(index=False))
-    write_text_atomic(os.path.join(d, "interactions_table.csv"), med.to_csv(index=False))
+    o.tables["interactions.csv"] = t.to_csv(index=False)
+    o.tables["interactions_table.csv"] = med.to_csv(index=False)
     L = ["# Where the InteractionLoop's time goes, bed by bed", "",
          f"Machine: {mach['cpu']}, {mach['cores']} cores; YADE {mach['yade']}. One thread, the first driven "
          f"steps after a 100-step settle, median of {repeats} repeat(s). `bound pairs` are interactions the "
@@ -199,7 +200,7 @@ def write_interactions(d, rows, mach, repeats):
     for r in med.itertuples():
         L.append(f"| {r.bed} | {r.case} | {r.particles} | {r.interactions:.0f} | {r.real:.0f} | {r.pairs_only:.0f} | "
                  f"{r.real / r.interactions:.0%} | {r.made_real:.0f} | {r.il_ms:.3g} | {r.il_fit_ms:.3g} | {r.us_per_interaction:.3f} |")
-    write_text_atomic(os.path.join(d, "interactions.md"), "\n".join(L) + "\n")
+    o.reports["interactions.md"] = "\n".join(L) + "\n"
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -214,9 +215,8 @@ def write_interactions(d, rows, mach, repeats):
     for ax in axes:
         ax.legend(fontsize=8)
     fig.tight_layout()
-    save_figure(fig, os.path.join(d, "interactions.png"))
-    print(open(os.path.join(d, "interactions.md")).read())
-    return 0
+    o.figures["interactions.png"] = lambda p, fig=fig: save_figure(fig, p)
+    return o
 
 
 def run_case(cmd, out, result):
@@ -288,7 +288,7 @@ def table(rows):
     return t, med
 
 
-def write_md(path, med, mach, profile):
+def table_md(med, mach, profile):
     lines = [f"# Benchmark, profile `{profile}`", "",
              f"Machine: {mach['cpu']}, {mach['cores']} cores, {mach['memory_GiB']} GiB; YADE {mach['yade']}, "
              f"LIGGGHTS {mach['liggghts']}. Sphere intruder at v = {VELOCITY:g} m/s, first driven steps after "
@@ -302,7 +302,7 @@ def write_md(path, med, mach, profile):
         lines.append(f"| {r.bed} | {r.case} | {r.threads} | {r.particles} | {r.steps} | {r.us_per_particle_step:.3g} "
                      f"[{r.us_min:.3g}-{r.us_max:.3g}] | {r.ms_per_step:.3g} | {r.intruder_ms_per_step:.3g} | "
                      f"{r.overhead_vs_bed:+.0%} | {r.intruder_share:.0%} | {r.maxrss_MiB:.0f} |")
-    write_text_atomic(path, "\n".join(lines).replace("+nan%", "–").replace("nan%", "–").replace("nan", "–") + "\n")
+    return "\n".join(lines).replace("+nan%", "–").replace("nan%", "–").replace("nan", "–") + "\n"
 
 
 def plot(path, med):
@@ -326,6 +326,7 @@ def plot(path, med):
 def write_verlet(d, t, mach, profile, own, repeats):
     """verlet.csv (every repeat), verlet_table.csv / .md (medians), verlet.png: the step's cost at each
     speed against the neighbour distance, and the collider runs and contact-list rebuilds behind it."""
+    o = skeleton.Outputs(d, echo=True)
     t["v"] = [float(c.split("_v")[1].split("_d")[0]) for c in t.case]
     t["distance_dp"] = [float(c.split("_d")[-1]) for c in t.case]
     med = t.groupby(["v", "distance_dp"]).agg(
@@ -335,8 +336,8 @@ def write_verlet(d, t, mach, profile, own, repeats):
         steps=("steps", "first"), repeats=("repeat", "count")).reset_index()
     ref = med[med.distance_dp == own].set_index("v").us_per_particle_step
     med["cost_vs_own"] = [r.us_per_particle_step / ref.get(r.v, float("nan")) - 1 for r in med.itertuples()]
-    write_text_atomic(os.path.join(d, "verlet.csv"), t.to_csv(index=False))
-    write_text_atomic(os.path.join(d, "verlet_table.csv"), med.to_csv(index=False))
+    o.tables["verlet.csv"] = t.to_csv(index=False)
+    o.tables["verlet_table.csv"] = med.to_csv(index=False)
     L = [f"# Neighbour distances against the speed, profile `{profile}`", "",
          f"Machine: {mach['cpu']}, {mach['cores']} cores; YADE {mach['yade']}. Sphere intruder, single contact at "
          f"the profile's mesh, one thread, {int(med.steps.iloc[0])} driven steps after a short settle, median of "
@@ -351,7 +352,7 @@ def write_verlet(d, t, mach, profile, own, repeats):
     best = med.loc[med.groupby("v").us_per_particle_step.idxmin()]
     L += ["", "Cheapest distance per speed: " + "; ".join(
         f"{r.v:g} m/s: {r.distance_dp:g} d_p ({r.cost_vs_own:+.0%} against {own:g})" for r in best.itertuples()) + ".", ""]
-    write_text_atomic(os.path.join(d, "verlet.md"), "\n".join(L))
+    o.reports["verlet.md"] = "\n".join(L)
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -362,20 +363,20 @@ def write_verlet(d, t, mach, profile, own, repeats):
     ax.axvline(own, color="grey", ls=":", label="profile's")
     ax.set_xscale("log"); ax.set_xlabel("Verlet distance = skin (d_p)"); ax.set_ylabel("µs per particle-step")
     ax.legend(fontsize=8); fig.tight_layout()
-    save_figure(fig, os.path.join(d, "verlet.png"))
-    print(open(os.path.join(d, "verlet.md")).read())
-    return 0
+    o.figures["verlet.png"] = lambda p, fig=fig: save_figure(fig, p)
+    return o
 
 
 def write_kernels(d, t, mach, profile, repeats):
     """kernels.csv (every repeat), kernels.md: the single contact's compiled step against numpy's."""
+    o = skeleton.Outputs(d, echo=True)
     t["v"] = [float(c.split("_v")[1].split("_")[0]) for c in t.case]
     t["kernel"] = [c.rsplit("_", 1)[1] for c in t.case]
     t["intruder_ms"] = 1e3 * t.intruder_s / t.steps
     med = t.groupby(["v", "kernel"]).agg(us=("us_per_particle_step", "median"), us_min=("us_per_particle_step", "min"),
                                           us_max=("us_per_particle_step", "max"), intruder_ms=("intruder_ms", "median"),
                                           steps=("steps", "first")).reset_index()
-    write_text_atomic(os.path.join(d, "kernels.csv"), t.to_csv(index=False))
+    o.tables["kernels.csv"] = t.to_csv(index=False)
     L = [f"# The single contact's step: compiled against numpy, profile `{profile}`", "",
          f"Machine: {mach['cpu']}, {mach['cores']} cores; YADE {mach['yade']}. Sphere intruder at the profile's mesh, "
          f"one thread, {int(med.steps.iloc[0])} driven steps after a short settle, median of {repeats} repeat(s) (min-max); "
@@ -385,14 +386,14 @@ def write_kernels(d, t, mach, profile, repeats):
         c, n = g.set_index("kernel").loc["c"], g.set_index("kernel").loc["numpy"]
         L.append(f"| {v:g} | {c.us:.3g} [{c.us_min:.3g}-{c.us_max:.3g}] | {n.us:.3g} [{n.us_min:.3g}-{n.us_max:.3g}] | "
                  f"{c.us / n.us - 1:+.0%} | {c.intruder_ms:.3g} | {n.intruder_ms:.3g} | {c.intruder_ms / n.intruder_ms - 1:+.0%} |")
-    write_text_atomic(os.path.join(d, "kernels.md"), "\n".join(L) + "\n")
-    print(open(os.path.join(d, "kernels.md")).read())
-    return 0
+    o.reports["kernels.md"] = "\n".join(L) + "\n"
+    return o
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description="the project's performance table")
-    ap.add_argument("--profile", required=True)
+NAME, FLAGS = "benchmark", ("profile", "out")
+
+
+def arguments(ap):
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--steps", type=int, default=1000, help="driven steps on the profile's bed")
     ap.add_argument("--big-steps", type=int, default=300, help="driven steps on the tiled bed")
@@ -405,8 +406,9 @@ def main(argv=None):
     ap.add_argument("--interactions", nargs="+", metavar="PROFILE[=BED]",
                     help="instead of the table: the InteractionLoop's cost against bound and real interactions on "
                          "these profiles' beds -> <out>/interactions/")
-    ap.add_argument("--out")
-    a = ap.parse_args(argv)
+
+
+def run(a):
     for k in ("repeats", "steps", "big_steps"):
         if getattr(a, k) < 1:
             sys.exit(f"error: --{k.replace('_', '-')} {getattr(a, k)} is out of range (allowed: an integer >= 1)")
@@ -454,22 +456,17 @@ def main(argv=None):
     if a.verlet:
         return write_verlet(d, pd.DataFrame(rows), mach, a.profile, cfg["drag"]["verlet_dist_dp"], repeats)
     t, med = table(rows)
-    for name, frame in (("benchmark.csv", t), ("table.csv", med)):
-        write_text_atomic(os.path.join(d, name), frame.to_csv(index=False))
     eng = []
     for case, bedl, threads, cmd, out, result in cases:
         if result == "bench.json" and not case.startswith("profile_"):
             m = json.load(open(os.path.join(f"{out}_r0", "bench.json")))
             eng += [{"bed": bedl, "case": case, "threads": threads, "engine": e["engine"], "s": e["s"],
                      "ms_per_step": 1e3 * e["s"] / m["steps"], "count": e["count"]} for e in m["engines"]]
-    write_text_atomic(os.path.join(d, "engines.csv"), pd.DataFrame(eng).to_csv(index=False))
-    write_text_atomic(os.path.join(d, "machine.json"),
-                      json.dumps(dict(mach, profile=a.profile, repeats=repeats, steps=steps), indent=1))
-    write_md(os.path.join(d, "table.md"), med, mach, a.profile)
-    plot(os.path.join(d, "benchmark.png"), med)
-    print(open(os.path.join(d, "table.md")).read())
-    return 0
+    return skeleton.Outputs(d, tables={"benchmark.csv": t, "table.csv": med, "engines.csv": pd.DataFrame(eng)},
+                            json={"machine.json": json.dumps(dict(mach, profile=a.profile, repeats=repeats, steps=steps), indent=1)},
+                            figures={"benchmark.png": lambda p: plot(p, med)},
+                            reports={"table.md": table_md(med, mach, a.profile)}, echo=True)
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(skeleton.main(sys.modules[__name__]))
