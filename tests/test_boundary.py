@@ -118,7 +118,7 @@ def test_no_path_hacks_outside_the_yade_scripts(root):
 
 
 # the studies' shared helpers: what one study may take from studies/ (never another study's own module)
-STUDY_HELPERS = {"studies.pool", "studies.machine", "studies.inputs", "studies.studyfile", "studies.skeleton"}
+STUDY_HELPERS = set(__import__("studies").HELPERS)
 
 
 def project_imports(root):
