@@ -49,7 +49,7 @@ def load(cfg, results_dir):
 def aggregate(runs):
     """One row per (shape, v): F_d the mean over its realisations, F_d_se their standard error
     (se_kind "realisations"); with one realisation the run's block SE (se_kind "block"), which
-    understates the realisation spread several times on the small beds (docs/convergence.md).
+    understates the realisation spread several times on the small beds (docs/record/convergence.md).
     `steady` is False when any realisation is still climbing over the window."""
     out = []
     for (shape, v), g in runs.groupby(["shape", "v"], sort=False):

@@ -6,7 +6,7 @@ A and B are folders with a runs.csv as analysis.figures writes it (results/<p>/f
 folder such as reference/quick_figure3/), or as studies.paperbox writes it (a kept reference such as
 reference/paper_sphere_matched/: its columns are read under the sweep's names). Points are matched on (shape, v) and averaged over the
 realisations each sweep has there. Errors: the standard error over realisations where a point has
-two or more, else the run's block SE (which understates the realisation spread: docs/convergence.md);
+two or more, else the run's block SE (which understates the realisation spread: docs/record/convergence.md);
 the change B/A - 1 carries both combined. The shape effect is each shape minus the sphere at the same
 velocity, in each sweep. Written: compare.csv and compare.png (F_d against v, both sweeps; and the
 change with its error bars).
@@ -16,7 +16,7 @@ starts, so each run of B has its twin in A, and a knob that changes only the run
 measured run by run: the change is that of the window means, its SE the block SE of the difference
 history (the window cut into the same 5 x-blocks in both runs; the two histories' common part, the
 bed's own fluctuation, cancels). Where the two histories part as two realisations do (quick below
-2 m/s, dt halved: docs/convergence.md) that SE understates the change's spread, as one run's block SE
+2 m/s, dt halved: docs/record/convergence.md) that SE understates the change's spread, as one run's block SE
 understates the realisation spread. Written beside: paired.csv, paired.png, and for each twin pair
 both histories (histories.png: F_d, and the top layer's force where both runs record it, against
 x/D) and their means in bands of 0.1 D over the whole travel (bands.csv): where the two part.

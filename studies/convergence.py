@@ -48,7 +48,7 @@ from studies.pool import KEPT, ROOT, read_run, run_all
 STUDY = os.path.join(ROOT, "configs", "studies", "convergence.yaml")
 # the errors are taken against both kept references, first the one the YADE law can aim at: the paper
 # box with e = 0.9 and no rolling dashpot (Eq. 1's beta_r has no value in the paper; CohFrictMat has
-# none), then the one with the project's eta_r = 0.3 (docs/convergence.md, "The reference and the law")
+# none), then the one with the project's eta_r = 0.3 (docs/record/convergence.md, "The paper-box run and the law")
 DEFAULT_REFS = [os.path.join(KEPT, "paper_sphere_norolldamp", "summary.csv"), os.path.join(KEPT, "paper_sphere", "summary.csv")]
 
 

@@ -216,7 +216,7 @@ def collect(study, p):
 
 def summarise(df):
     """Per velocity: the mean over realisations and its SE; with one realisation its block SE,
-    marked, as one run's SE understates the realisation spread (docs/convergence.md)."""
+    marked, as one run's SE understates the realisation spread (docs/record/convergence.md)."""
     out = []
     for v, g in df.groupby("velocity", sort=True):
         mean, se, _, many = over_realisations(g.F_d, g.F_d_block_se)

@@ -6,7 +6,8 @@ import re
 
 from conftest import ROOT
 
-PAGES = [os.path.join(ROOT, "README.md")] + sorted(glob.glob(os.path.join(ROOT, "docs", "*.md")))
+PAGES = [os.path.join(ROOT, "README.md")] + sorted(glob.glob(os.path.join(ROOT, "docs", "*.md"))
+                                               + glob.glob(os.path.join(ROOT, "docs", "*", "*.md")))
 
 
 def test_every_link_resolves():

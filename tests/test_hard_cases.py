@@ -5,7 +5,7 @@ sphere missed by the contact search, no sphere through the intruder (the largest
 overlap below a quarter of d_p, half a radius), and an unstable integration stopped by the
 watchdog with a message and no result files.
 
-Measured (docs/convergence.md): at E = 1e8 (quick, ci) and 10 m/s the rough shape's largest overlap
+Measured (docs/record/convergence.md): at E = 1e8 (quick, ci) and 10 m/s the rough shape's largest overlap
 is 0.11 d_p, 3x the head-on impact estimate v sqrt(m/k): the soft profiles are not accurate at
 10 m/s (quick stops at 5 m/s). That is a finding about E = 1e8, not a failure of the run. At
 Table 1's E = 1e10 (the kept reference bed) it is 0.0099 d_p."""
@@ -148,7 +148,7 @@ def test_roughest_shape_at_the_finest_mesh(ci_inputs, tmp_path):
     run's largest overlap is tens of newtons), and its ratio between two runs is one of two extremes
     (3.2-6.0 times the median jump at every mesh over four realisations, reference/mesh_ci; a clean
     clone's bed read 2.7 and 5.8 at 0.1 and 0.05 d_p, the largest jump where 2.7 contacts were lost
-    and regained at equal overlaps). Measured over 0.2 D (docs/convergence.md): overlaps 0.040 and
+    and regained at equal overlaps). Measured over 0.2 D (docs/record/convergence.md): overlaps 0.040 and
     0.042 d_p, and 0.050 and 0.050 d_p on another build of the ci bed; the finer mesh reads 5-18 %
     lower in the ramp (a mesh effect on the rough shape, not a spike)."""
     study = tmp_path / "mesh.yaml"
