@@ -156,7 +156,7 @@ $(R)/runs/%/meta.json: $$(DRAG_BED) $(R)/config.runs.$$(word 2,$$(subst /, ,$$*)
 	  --shift-dp $(patsubst x%,%,$(word 1,$(subst _, ,$(word 3,$(subst /, ,$*))))) \
 	  --shift-y-dp $(patsubst y%,%,$(word 2,$(subst _, ,$(word 3,$(subst /, ,$*)))))
 	@$(PY) -m analysis.sweep $(CONFIG) $(R) --jobs $(JOBS)
-	@$(if $(KEEP_EACH),flock $(R)/.keep.lock $(PY) -m kept.keep --results $(R) --to $(KEEP_EACH))
+	@$(if $(KEEP_EACH),flock $(R)/.keep.lock sh -c '$(PY) -m kept.keep --results $(R) --to $(KEEP_EACH) && $(PY) -m kept.claims $(KEEP_EACH) --only figure3')
 
 ## seed: copy kept runs of the same run config into the profile instead of recomputing them (SEED_FROM: kept folders, default quick's kept sweep; after the bed) -> runs/seeded.csv
 SEED_FROM ?= reference/quick_figure3
@@ -211,7 +211,7 @@ claims: setup
 	@$(MAKE) --no-print-directory paperscene
 	$(PY) -m studies.scenes $(foreach s,$(SCENES),--scene $(s)) --out reference/quick-held_figure3
 
-## numbers: the README's numbers about kept results rewritten from the kept files (studies/numbers.py; make claims first when the rules changed)
+## numbers: the README's and the manual's numbers about kept results rewritten from the kept files (studies/numbers.py PAGES; make claims first when the rules changed)
 numbers: setup
 	$(PY) -m studies.numbers
 

@@ -85,9 +85,11 @@ def fit_lines(ax, ftab, shapes, v_range, lw):
 def figure3(cfg, table, hist, missing, out_dir, ftab):
     D = cfg["derived"]["D"]
     fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.8))
-    vs_a = [v for v in (0.1, 1.0, 3.0) if v in cfg["drag"]["velocities"]]
-    windows = {tuple(for_velocity(cfg, v)["drag"]["window_D"]) for v in vs_a} or {tuple(cfg["drag"]["window_D"])}
     example = next((s for s, g in table.groupby("shape") if (g["D_f"].iloc[0], g["R_r"].iloc[0]) == EXAMPLE), None)
+    # the paper's panel (a) velocities; a sweep still running draws the ones it has so far
+    have = sorted({v for s, v in hist if s in ("sphere", example)})
+    vs_a = [v for v in (0.1, 1.0, 3.0) if v in cfg["drag"]["velocities"] and v in have] or have[:3]
+    windows = {tuple(for_velocity(cfg, v)["drag"]["window_D"]) for v in vs_a} or {tuple(cfg["drag"]["window_D"])}
     styles = ["-", "--", ":"]
     rrs = sorted(table["R_r"].unique())
     ex_c = colour(EXAMPLE[1], rrs) if example is not None else None   # its colour in every panel

@@ -1,12 +1,14 @@
-"""The README's numbers about kept results, written from the kept files (nothing typed by hand).
+"""The numbers the README and the manual quote about kept results, written from the kept files
+(nothing typed by hand).
 
-    python -m studies.numbers            # rewrite the README's generated blocks in place
-    python -m studies.numbers --check    # exit 1, naming each block, when the README's differ
+    python -m studies.numbers            # rewrite every page's generated blocks in place (PAGES)
+    python -m studies.numbers --check    # exit 1, naming each block, when a page's differ
 
 A generated block sits between `<!-- numbers:NAME -->` and `<!-- /numbers:NAME -->`; everything
 between is replaced. The blocks read the kept sweeps' summary.md (written from their runs by
 `make claims`), the paper box's paperscene.csv, the tie's compare.csv and the kept studies' CSVs.
 """
+import json
 import math
 import os
 import re
@@ -14,8 +16,9 @@ import sys
 
 import pandas as pd
 
-from analysis import fits
+from analysis import fits, results
 from analysis.claims import CLAIMS, LONG_HEADER, STEADY_CLAIMS, read_claims
+from dragcore.bands import for_velocity
 from dragcore.steadystart import SHORTEST_D
 from studies import skeleton
 
@@ -182,17 +185,78 @@ def scene_block():
             f"({n_txt}, reference/convergence_quick-held, -pistons, -layer).")
 
 
-BLOCKS = {"verdicts": verdicts_block, "paperbox": paperbox_block, "scene": scene_block}
+def fmt_point(F, se):
+    """A mean and its SE at the SE's second significant figure."""
+    d = max(0, 1 - math.floor(math.log10(se))) if se > 0 else 2
+    return f"{F:,.{d}f} ± {se:,.{d}f}"
 
 
-def render(text):
-    """text with every generated block rewritten; (new text, names of the blocks that changed)."""
+def sweep_table(folder):
+    """(config, the kept sweep's points: one row per shape and velocity, analysis.results' aggregate
+    of its kept runs, the same numbers its figure3.csv holds, missing run ids)."""
+    cfg = json.load(open(os.path.join(folder, "config.json")))
+    runs, _, missing = results.load(cfg, folder)
+    return cfg, (results.aggregate(runs) if len(runs) else pd.DataFrame()), runs, missing
+
+
+def shape_table(cfg, t, cell, extra=None):
+    """A markdown table, a row per velocity of the config and a column per shape; cell(row) -> text."""
+    shapes = [s["name"] for s in cfg["shapes"]] if "shapes" in cfg else list(dict.fromkeys(t["shape"]))
+    head = ["v (m/s)"] + ([extra[0]] if extra else []) + [label(s) for s in shapes]
+    L = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for v in cfg["drag"]["velocities"]:
+        cells = [f"{v:g}"] + ([extra[1](v)] if extra else [])
+        for s in shapes:
+            r = t[(t["shape"] == s) & (t.v == v)] if len(t) else t
+            cells.append(cell(r.iloc[0]) if len(r) else "–")
+        L.append("| " + " | ".join(cells) + " |")
+    return L
+
+
+def quickheld_block():
+    """quick-held's Figure 3 as a table (reference/quick-held_figure3)."""
+    folder = os.path.join(REF, "quick-held_figure3")
+    cfg, t, _, missing = sweep_table(folder)
+    ns = sorted(set(t.n))
+    L = shape_table(cfg, t, lambda r: fmt_point(r.F_d, r.F_d_se) + ("" if r.steady else " †"))
+    return "\n".join(L + ["", f"F̄_d in N ± the SE over the {'/'.join(map(str, ns))} realisations "
+                             f"({len(missing)} runs missing); † not steady in its window (left out of the fits and verdicts)."])
+
+
+def held_block():
+    """The converged held sweep so far (reference/held_figure3): every kept point, what is missing, what it cost."""
+    folder = os.path.join(REF, "held_figure3")
+    cfg, t, runs, missing = sweep_table(folder)
+    young = lambda v: f"{for_velocity(cfg, v)['material']['young']:.3g}".replace("e+0", "e").replace("e+", "e")
+    n_all = len(runs) + len(missing)
+    L = shape_table(cfg, t, lambda r: fmt_point(r.F_d, r.F_d_se) + f" ({int(r.n)})" + ("" if r.steady else " †"),
+                    extra=("E (Pa)", young))
+    done = runs.groupby("v").size().to_dict() if len(runs) else {}
+    return "\n".join([f"Kept so far: **{len(runs)} of {n_all} runs** (reference/held_figure3/; keep.json lists the missing), "
+                      f"{runs.wall_time_s.sum() / 3600:.1f} h of run time at {rng(runs.us_per_particle_step, lambda x: f'{x:.1f}')} µs "
+                      f"per particle-step (one thread a run; " + ", ".join(f"{n} at {v:g} m/s" for v, n in sorted(done.items())) + "). "
+                      "F̄_d in N ± the SE over its realisations (n), or one run's block SE where n = 1 (which understates "
+                      "the spread); † not steady in its window; – not run yet. Figure: reference/held_figure3/figure3.png "
+                      "(`python -m kept.claims reference/held_figure3 --only figure3`).", ""] + L)
+
+
+BLOCKS = {"verdicts": verdicts_block, "paperbox": paperbox_block, "scene": scene_block,
+          "quickheld": quickheld_block, "held": held_block}
+# the pages with generated blocks, and the blocks each must hold
+PAGES = {README: ("verdicts", "paperbox", "scene"),
+         os.path.join(ROOT, "docs", "pressure-held.md"): ("quickheld", "held")}
+
+
+def render(text, names=None, page="README.md"):
+    """text with each generated block of `names` (default: the README's) rewritten; (new text, names of
+    the blocks that changed)."""
     changed = []
-    for name, make in BLOCKS.items():
+    for name in names or PAGES[README]:
+        make = BLOCKS[name]
         pat = re.compile(rf"(<!-- numbers:{name} -->\n)(.*?)(<!-- /numbers:{name} -->)", re.S)
         m = pat.search(text)
         if m is None:
-            sys.exit(f"error: README.md has no block <!-- numbers:{name} --> ... <!-- /numbers:{name} -->")
+            sys.exit(f"error: {page} has no block <!-- numbers:{name} --> ... <!-- /numbers:{name} -->")
         body = make() + "\n"
         if m.group(2) != body:
             changed.append(name)
@@ -205,20 +269,27 @@ NAME, FLAGS = "numbers", ()
 
 def arguments(ap):
     ap.add_argument("--check", action="store_true", help="exit 1 when a block differs from what the kept data gives")
-    ap.add_argument("--readme", default=README)
+    ap.add_argument("--readme", help="check or rewrite this file's README blocks only (default: every page with blocks)")
 
 
 def run(a):
-    old = open(a.readme, encoding="utf-8").read()
-    new, changed = render(old)
-    folder, name = os.path.split(os.path.abspath(a.readme))
-    if a.check:
+    pages = {a.readme: PAGES[README]} if a.readme else PAGES
+    o = skeleton.Outputs(ROOT)
+    said, stale = [], []
+    for page, names in pages.items():
+        new, changed = render(open(page, encoding="utf-8").read(), names, os.path.relpath(page, ROOT))
+        rel = os.path.relpath(os.path.abspath(page), ROOT)
         if changed:
-            print(f"error: {a.readme}: stale generated blocks {', '.join(changed)} (make numbers rewrites them)", file=sys.stderr)
-            return skeleton.Outputs(folder, code=1)
-        return skeleton.Outputs(folder, message=f"{a.readme}: every generated block is what the kept data gives")
-    return skeleton.Outputs(folder, reports={name: new} if changed else {},
-                            message=f"{a.readme}: {len(changed)} block(s) rewritten: {', '.join(changed) or 'none'}")
+            stale.append(f"{rel} ({', '.join(changed)})")
+            if not a.check:
+                o.reports[rel] = new
+        said.append(f"{rel}: {len(changed)} of {len(names)} block(s) {'stale' if a.check else 'rewritten'}"
+                    + (f": {', '.join(changed)}" if changed else ""))
+    if a.check and stale:
+        print(f"error: stale generated blocks in {'; '.join(stale)} (make numbers rewrites them)", file=sys.stderr)
+        o.code = 1
+    o.message = "; ".join(said) if not (a.check and not stale) else "every generated block is what the kept data gives"
+    return o
 
 
 if __name__ == "__main__":

@@ -1,6 +1,8 @@
-"""Every number the README quotes about kept results is what the kept files give: the kept sweeps'
-claims tables are what their kept runs give under the current rules (kept.claims), and the README's
-generated blocks are what studies.numbers writes from them. A stale number fails here."""
+"""Every number the README and the manual's generated blocks quote about kept results is what the kept
+files give: the kept sweeps' claims tables are what their kept runs give under the current rules
+(kept.claims), and each page's generated blocks are what studies.numbers writes from them. A stale
+number fails here."""
+import json
 import os
 import shutil
 
@@ -40,12 +42,14 @@ def test_the_paper_boxs_claims_table_is_what_its_studies_give(tmp_path, monkeypa
         assert (tmp_path / "ps" / f).read_text(encoding="utf-8") == kept, f"reference/paperscene/{f} is stale: make claims"
 
 
-def test_the_readmes_generated_blocks_are_what_the_kept_files_give():
-    text = open(numbers.README, encoding="utf-8").read()
-    new, changed = numbers.render(text)
-    assert changed == [], f"README.md blocks {changed} are stale: make numbers"
-    for name in numbers.BLOCKS:
+@pytest.mark.parametrize("page", sorted(numbers.PAGES), ids=lambda p: os.path.relpath(p, ROOT))
+def test_every_pages_generated_blocks_are_what_the_kept_files_give(page):
+    text = open(page, encoding="utf-8").read()
+    new, changed = numbers.render(text, numbers.PAGES[page])
+    assert changed == [], f"{os.path.relpath(page, ROOT)}: blocks {changed} are stale: make numbers"
+    for name in numbers.PAGES[page]:
         assert f"<!-- numbers:{name} -->" in text
+    assert set(numbers.BLOCKS) == {n for names in numbers.PAGES.values() for n in names}   # no block unplaced
 
 
 def test_a_changed_number_in_a_block_is_caught(tmp_path):
@@ -70,3 +74,22 @@ def test_the_cross_checks_quoted_pieces_are_the_kept_ones():
         quoted = f"{100 * c['paired_mean']:+.1f} ± {100 * c['paired_se']:.1f} %".replace("-", "−")
         assert len(c["paired_rel_diffs"]) == 14
         assert quoted in readme and quoted in docs, f"{piece}: {quoted} is not what README.md and docs/validation.md quote"
+
+
+def test_a_kept_run_added_to_the_held_sweep_makes_its_block_stale(tmp_path, monkeypatch):
+    """The held sweep's block is read from its kept runs, not from a table someone rewrote: a kept
+    run more (here one run copied to a realisation not yet run) changes it."""
+    import shutil
+    ref = tmp_path / "reference"
+    shutil.copytree(os.path.join(REF, "held_figure3"), ref / "held_figure3")
+    monkeypatch.setattr(numbers, "REF", str(ref))
+    before = numbers.held_block()
+    assert " of 60 runs**" in before
+    src = ref / "held_figure3" / "runs" / "sphere" / "v0.3" / "x0_y0"
+    shutil.copytree(src, ref / "held_figure3" / "runs" / "sphere" / "v0.3" / "x10_y0")
+    meta = json.loads((src / "meta.json").read_text())
+    meta["shift_dp"] = 10.0
+    (ref / "held_figure3" / "runs" / "sphere" / "v0.3" / "x10_y0" / "meta.json").write_text(json.dumps(meta))
+    after = numbers.held_block()
+    n = int(before.split("**")[1].split()[0])
+    assert f"**{n + 1} of 60 runs**" in after and "(2)" in after and after != before
