@@ -223,6 +223,44 @@ def quickheld_block():
                              f"({len(missing)} runs missing); † not steady in its window (left out of the fits and verdicts)."])
 
 
+def scene_verdicts(folder):
+    """'holds: ...; does not hold: ...' of a kept sweep's claims table, in the README's short words."""
+    rows = read_claims(folder)
+    parts = [f"{say}: {', '.join(got)}" for w, say in WORDS for got in [[BY_TEXT.get(c, c) for c, _, v in rows if word(v) == w]] if got]
+    return "; ".join(parts)
+
+
+def quickheld_says_block():
+    """What quick-held's Figure 3 says, read from its points (reference/quick-held_figure3)."""
+    folder = os.path.join(REF, "quick-held_figure3")
+    cfg, t, _, _ = sweep_table(folder)
+    by = t.set_index(["shape", "v"])
+    rough, sphere = "df2.6_rr0.2_s1", "sphere"
+
+    def span(vs):
+        g = t[t.v.isin(vs)]
+        return rng(g.F_d, lambda x: f"{x:.2g}" if x < 10 else f"{x:.0f}")
+
+    def diff(a, b, v):
+        A, B = by.loc[(a, v)], by.loc[(b, v)]
+        return A.F_d - B.F_d, (A.F_d - B.F_d) / math.hypot(A.F_d_se, B.F_d_se), A.F_d / B.F_d - 1
+    vs = cfg["drag"]["velocities"]
+    low = [v for v in vs if v <= 2.0]
+    n_ok, n = steady_count(folder)
+    eff = ", ".join(f"{d:+.3g} N ({z:.1f} SE) at {v:g}" for v in vs for d, z, _ in [diff(rough, sphere, v)]) + " m/s"
+    top = [v for v in vs if v >= 3.0]
+    dfe = ", ".join(f"{100 * r:+.0f} % ({z:.1f} SE) at {v:g}" for v in top for _, z, r in [diff(rough, "df2.2_rr0.2_s1", v)])
+    rre = ", ".join(f"{100 * r:+.0f} % ({z:.1f} SE) at {v:g}" for v in top for _, z, r in [diff(rough, "df2.6_rr0.1_s1", v)])
+    below = [f"{v:g}" for v in vs if by.loc[("df2.2_rr0.1_s1", v)].F_d <= by.loc[(sphere, v)].F_d]
+    return (f"- **A plateau, then a steep rise**: every shape reads {span(low)} N from {min(low):g} to {max(low):g} m/s, "
+            f"{span([3.0])} N at 3 m/s and {span([5.0])} N at 5 m/s.\n"
+            f"- **The roughest shape over the sphere** (D_f 2.6, R_r 0.2; combined SE): {eff}.\n"
+            f"- **D_f and R_r** at 3 and 5 m/s: D_f 2.2 → 2.6 at R_r 0.2 {dfe} m/s; R_r 0.1 → 0.2 at D_f 2.6 {rre} m/s. "
+            f"D_f 2.2, R_r 0.1 reads at or below the sphere at {', '.join(below) or 'no velocity'} m/s.\n"
+            f"- **The claims** ({n_ok} of {n} points steady; the rest left out of the fits and verdicts, summary.md there): "
+            f"{scene_verdicts(folder)}.")
+
+
 def held_block():
     """The converged held sweep so far (reference/held_figure3): every kept point, what is missing, what it cost."""
     folder = os.path.join(REF, "held_figure3")
@@ -241,10 +279,10 @@ def held_block():
 
 
 BLOCKS = {"verdicts": verdicts_block, "paperbox": paperbox_block, "scene": scene_block,
-          "quickheld": quickheld_block, "held": held_block}
+          "quickheld": quickheld_block, "quickheld_says": quickheld_says_block, "held": held_block}
 # the pages with generated blocks, and the blocks each must hold
 PAGES = {README: ("verdicts", "paperbox", "scene"),
-         os.path.join(ROOT, "docs", "pressure-held.md"): ("quickheld", "held")}
+         os.path.join(ROOT, "docs", "pressure-held.md"): ("quickheld", "quickheld_says", "held")}
 
 
 def render(text, names=None, page="README.md"):
