@@ -278,10 +278,21 @@ def held_block():
                       "(`python -m kept.claims reference/held_figure3 --only figure3`).", ""] + L)
 
 
+def held_status_block():
+    """One line for the README: how far the converged held sweep has got."""
+    folder = os.path.join(REF, "held_figure3")
+    cfg, t, runs, missing = sweep_table(folder)
+    got = sorted(set(runs.v)) if len(runs) else []
+    return (f"The converged held scene (`held`: 40 × 28 × 30 d_p, E by velocity) is being computed, cheapest runs first: "
+            f"**{len(runs)} of {len(runs) + len(missing)} runs** kept so far, at {', '.join(f'{v:g}' for v in got) or 'no'} m/s "
+            f"(reference/held_figure3/figure3.png; the table in docs/pressure-held.md). Its claims are judged when every "
+            f"point has its runs.")
+
+
 BLOCKS = {"verdicts": verdicts_block, "paperbox": paperbox_block, "scene": scene_block,
-          "quickheld": quickheld_block, "quickheld_says": quickheld_says_block, "held": held_block}
+          "quickheld": quickheld_block, "quickheld_says": quickheld_says_block, "held": held_block, "held_status": held_status_block}
 # the pages with generated blocks, and the blocks each must hold
-PAGES = {README: ("verdicts", "paperbox", "scene"),
+PAGES = {README: ("held_status", "verdicts", "paperbox", "scene"),
          os.path.join(ROOT, "docs", "pressure-held.md"): ("quickheld", "quickheld_says", "held")}
 
 
