@@ -68,8 +68,9 @@ def test_report_lists_unfinished_runs_and_reads_extra_folders(tmp_path, figures)
            "derived": {"shapes": ["sphere"], "D": D}}
     os.makedirs(res)
     json.dump(cfg, open(res / "config.json", "w"))
-    fake_run(res / "runs" / "sphere" / "v1" / "x0_y0")                        # v = 3 not finished
-    fake_run(tmp_path / "kept" / "study" / "runs" / "v3_x0", v=3.0, travel_D=1.2, window_D=(0.4, 1.2))
+    # drags that rise along the travel, so each candidate window reads its own change
+    fake_run(res / "runs" / "sphere" / "v1" / "x0_y0", F=lambda x: 100.0 + 20 * x)   # v = 3 not finished
+    fake_run(tmp_path / "kept" / "study" / "runs" / "v3_x0", v=3.0, travel_D=1.2, window_D=(0.4, 1.2), F=lambda x: 80.0 + 40 * x)
     figs = figures(travel)
     skeleton.main(travel, ["--config", str(res / "config.json"), "--runs", str(tmp_path / "kept")])
     rep = (res / "travel" / "report.md").read_text()
@@ -83,6 +84,7 @@ def test_report_lists_unfinished_runs_and_reads_extra_folders(tmp_path, figures)
     for ax, src in zip(fig.axes, ["profile", "kept/study"]):
         got = sorted(float(y) for line in ax.get_lines() if line.get_marker() == "o" for y in line.get_ydata())
         assert got == pytest.approx(sorted(100 * t[t.source == src].rel_change))
+        assert any(abs(y) > 1 for y in got)        # the windows part by more than a per cent: a scale would show
 
 
 def test_kept_runs_alone_are_read_without_a_profile(tmp_path):
