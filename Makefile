@@ -254,10 +254,10 @@ paperbox-long: setup-liggghts
 	$(PY) -m studies.steadystart --runs reference/paper_sphere_norolldamp_8D/runs --runs reference/paper_sphere_norolldamp_long/runs \
 	  --out reference/paper_sphere_norolldamp_8D/steadystart
 
-## validate: the sphere case in YADE and LIGGGHTS -> results/<p>/validation/report.md
+## validate: the sphere case in YADE and LIGGGHTS on the profile's drag bed and top (fixed layers or the lid) -> results/<p>/validation/report.md (VAL_ARGS: e.g. PROFILE=held VAL_ARGS="--a-only --velocities 3 --shifts 0", the held scene in both solvers)
 validate: config setup-liggghts
-	@$(SUB) $(BED) $(R)/shapes/sphere.stl
-	$(PY) -m studies.validate --profile $(PROFILE) --jobs $$(nproc)
+	@$(SUB) $(DRAG_BED) $(R)/shapes/sphere.stl
+	$(PY) -m studies.validate --profile $(PROFILE) --jobs $$(nproc) $(VAL_ARGS)
 
 ## edgesweep: one still sphere swept along a flat plate and the sphere intruder's mesh, the single contact against LIGGGHTS' mesh contact step by step (seconds) -> results/<p>/edgesweep/report.md (PROFILE=ci: the cross-check's law; kept in reference/edgesweep_ci)
 edgesweep: setup-venv

@@ -15,6 +15,13 @@ YADE run reads (docs/validation.md). Three laws:
 
 Atom types: 1 free sphere, 2 fixed sphere (frozen), 3 the intruder mesh.
 
+Boundary (drag.boundary): "fixed", the paper's frozen top and bottom layers; or "lid", the top
+layer one rigid body free along z alone (fix rigid, its force's x and y and its torque off), loaded
+by p Lx Ly, its inertia drag.lid_mass times the free bed's mass (the lid's spheres carry that mass
+in their density) and its weight its own spheres' (an added force takes back the weight the
+changed mass adds): drag.py's lid term by term. The lid's mass enters no contact of the matched
+laws (their dashpots are absolute), so with the lid only those are allowed.
+
 Intruder (intruder="mesh", the default): the STL as a moving mesh (fix mesh/surface/stress, move/mesh).
 intruder="sphere": one atom of type 3 and diameter D instead (the cross-check's "is it the bed?"
 piece, against drag.py --contact sphere): frozen with the fixed layers (no force, no spin) and set
@@ -43,6 +50,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 LAWS = ("matched", "matched_damped", "hertz", "hooke", "hertz_table1", "hooke_table1")
 FORCE_FILE = "force.txt"
 INTRUDERS = ("mesh", "sphere")
+BOUNDARIES = ("fixed", "lid")
 
 
 class DeckError(ValueError):
@@ -74,9 +82,10 @@ def removal(cfg, bed_path, stl_path, shift_dp=0.0):
     return (Lx, Ly, z0, z1), arr, x0, gone
 
 
-def data_file(cell, arr, keep, density, intruder_at=None, intruder_d=None):
+def data_file(cell, arr, keep, density, intruder_at=None, intruder_d=None, lid=None):
     """read_data text: free spheres first (type 1), fixed ones (type 2), then (intruder_at: its centre)
-    the intruder sphere (type 3, diameter intruder_d)."""
+    the intruder sphere (type 3, diameter intruder_d). lid: (z_split, its density): the fixed spheres
+    above z_split carry that density (the lid's inertia)."""
     Lx, Ly, z0, z1 = (float(v) for v in cell)
     pad = 2 * float(arr[:, 3].max())
     rows = [k for k in keep if arr[k, 4] == 0] + [k for k in keep if arr[k, 4] > 0]
@@ -86,7 +95,8 @@ def data_file(cell, arr, keep, density, intruder_at=None, intruder_d=None):
            f"0 {Lx!r} xlo xhi", f"0 {Ly!r} ylo yhi", f"{z0 - pad!r} {z1 + pad!r} zlo zhi", "", "Atoms", ""]
     for i, k in enumerate(rows, 1):
         x, y, z, r, f = (float(v) for v in arr[k])
-        out.append(f"{i} {2 if f else 1} {2 * r!r} {density!r} {x!r} {y!r} {z!r}")
+        rho = lid[1] if lid is not None and f and z > lid[0] else density
+        out.append(f"{i} {2 if f else 1} {2 * r!r} {rho!r} {x!r} {y!r} {z!r}")
     if intruder_at is not None:
         x, y, z = (float(v) for v in intruder_at)
         out.append(f"{n} 3 {float(intruder_d)!r} {density!r} {x!r} {y!r} {z!r}")
@@ -140,6 +150,25 @@ def law_block(cfg, law):
     return model, settings, lines
 
 
+def lid_of(cfg, cell, arr, keep, z_split):
+    """The lid as drag.py makes it: the fixed spheres above z_split (the deck's upper group), their
+    density scaled so that they weigh drag.lid_mass times the free bed, the added force on each that
+    loads the lid by p Lx Ly and keeps its weight its own spheres', and its centre's height at the
+    start (the lid's rise is measured from it, as drag.py's)."""
+    Lx, Ly = float(cell[0]), float(cell[1])
+    rho, g = cfg["material"]["density"], cfg["gravity"]
+    k = np.asarray(keep)
+    vol = 4.0 / 3.0 * math.pi * arr[k, 3] ** 3
+    top = (arr[k, 4] > 0) & (arr[k, 2] > z_split)
+    free = arr[k, 4] == 0
+    m_own, m_free = rho * float(vol[top].sum()), rho * float(vol[free].sum())
+    m_lid = cfg["drag"]["lid_mass"] * m_free
+    load = cfg["bed"]["pressure"] * Lx * Ly
+    return {"z_split": z_split, "density": rho * m_lid / m_own, "mass": m_lid, "own_mass": m_own, "spheres": int(top.sum()),
+            "force_each": (-load + (m_lid - m_own) * g) / int(top.sum()),
+            "z0": float((vol[top] * arr[k, 2][top]).sum() / vol[top].sum())}
+
+
 def make(cfg, bed_path, stl_path, velocity, law, out_dir, shift_dp=0.0, restart_every=0, intruder="mesh"):
     """Write data.bed and in.drag into out_dir; return a dict describing the run. restart_every:
     steps between the drive's restart files (0: none; rounded up to whole record intervals);
@@ -156,12 +185,21 @@ def make(cfg, bed_path, stl_path, velocity, law, out_dir, shift_dp=0.0, restart_
     if cfg["drag"].get("ramp_D", 0.0) != 0:
         raise DeckError(f"drag.ramp_D = {cfg['drag']['ramp_D']}: the LIGGGHTS deck drives the mesh at constant "
                         "velocity from the start (allowed: 0)")
+    boundary = cfg["drag"].get("boundary", "fixed")
+    if boundary not in BOUNDARIES:
+        raise DeckError(f"drag.boundary = {boundary!r}: the LIGGGHTS deck holds the top layer fixed or as a lid "
+                        f"(allowed: {', '.join(BOUNDARIES)})")
+    if boundary == "lid" and not law.startswith("matched"):
+        raise DeckError(f"law {law!r} with drag.boundary = 'lid': the lid's spheres carry its mass, which this law's "
+                        "dashpot would see (allowed with the lid: matched, matched_damped)")
     d, m = cfg["derived"], cfg["material"]
     cell, arr, x0, gone = removal(cfg, bed_path, stl_path, shift_dp)
     keep = np.nonzero(~gone)[0]
     os.makedirs(out_dir, exist_ok=True)
     sphere = intruder == "sphere"
-    text, rows = data_file(cell, arr, keep, m["density"], x0 if sphere else None, d["D"] if sphere else None)
+    lid = lid_of(cfg, cell, arr, keep, float(x0[2])) if boundary == "lid" else None
+    text, rows = data_file(cell, arr, keep, m["density"], x0 if sphere else None, d["D"] if sphere else None,
+                           (lid["z_split"], lid["density"]) if lid else None)
     with open(os.path.join(out_dir, "data.bed"), "w") as fh:
         fh.write(text)
     dt = cfg["validation"]["law_dt"] if law.endswith("_table1") else d["dt"]
@@ -175,7 +213,8 @@ def make(cfg, bed_path, stl_path, velocity, law, out_dir, shift_dp=0.0, restart_
             "particles": len(rows), "removed": int(gone.sum()), "x0": x0.tolist(),
             "drive_steps": n_rows * n_rec, "restart_every": restart_every, "stl": os.path.abspath(stl_path),
             "velocity": velocity, "skin": cfg["drag"]["skin_dp"] * cfg["bed"]["d_p"],
-            "cell": [float(c) for c in cell[:2]], "intruder": intruder}   # Lx, Ly, as drag.py's meta.json
+            "cell": [float(c) for c in cell[:2]], "intruder": intruder,   # Lx, Ly, as drag.py's meta.json
+            "boundary": boundary, "lid": lid}
     deck = [
         "# generated by liggghts/deck.py: do not edit, regenerate",
         "atom_style granular", "atom_modify map array", "boundary p p f", "newton off",
@@ -196,10 +235,17 @@ def _physics(cfg, law, info):
     model, settings, props = law_block(cfg, law)
     x0 = info["x0"]
     sphere = info.get("intruder", "mesh") == "sphere"
+    lid = info.get("lid")
+    # with the lid the bottom layer alone is frozen; the lid is one body, integrated by fix rigid
+    # alone (after the added force that loads it), along z alone
+    held = "fbot" if lid else "fixed"
+    lid_fixes = ([f"fix lidload ftop addforce 0.0 0.0 {lid['force_each']!r}", "group integ subtract all ftop",
+                  "fix integr integ nve/sphere", "fix lid ftop rigid single force * off off on torque * off off off"]
+                 if lid else ["fix integr all nve/sphere"])
     if sphere:   # the atom: its force summed before the freeze zeroes it; frozen with the layers
         body = ["group intr type 3", "fix fint intr setforce NULL NULL NULL",
                 f"fix grav all gravity {cfg['gravity']!r} vector 0.0 0.0 -1.0", "",
-                "group frozen union fixed intr", "fix frz frozen freeze", "fix integr all nve/sphere", ""]
+                f"group frozen union {held} intr", "fix frz frozen freeze", *lid_fixes, ""]
         force = ["variable Fx equal f_fint[1]", "variable Fy equal f_fint[2]", "variable Fz equal f_fint[3]",
                  "variable Tx equal 0.0", "variable Ty equal 0.0", "variable Tz equal 0.0"]
     else:
@@ -207,7 +253,7 @@ def _physics(cfg, law, info):
                 f"fix cad all mesh/surface/stress file {info['stl']} type 3 "
                 "move %r %r %r reference_point %r %r %r" % (tuple(float(v) for v in x0) * 2),
                 f"fix walls all wall/gran {model} mesh n_meshes 1 meshes cad{settings}", "",
-                "fix frz fixed freeze", "fix integr all nve/sphere", ""]
+                f"fix frz {held} freeze", *lid_fixes, ""]
         force = ["variable Fx equal f_cad[1]", "variable Fy equal f_cad[2]", "variable Fz equal f_cad[3]",
                  "variable Tx equal f_cad[4]", "variable Ty equal f_cad[5]", "variable Tz equal f_cad[6]"]
     return [
@@ -228,6 +274,7 @@ def _physics(cfg, law, info):
         *force,
         "variable KE equal c_ke+c_rke",
         "variable Ftop equal f_ftop[3]", "variable Fbot equal -f_fbot[3]",   # up on the top, down on the bottom
+        *([f"variable Zlid equal xcm(ftop,z)-{lid['z0']!r}"] if lid else []),     # the lid's rise
         f"thermo {max(info['steps_per_row'], 1)}", "thermo_style custom step atoms v_Fx cpu",
         "thermo_modify lost error norm no", "",
     ]
@@ -241,7 +288,8 @@ def _drive(info, force_file):
         else f"fix mv all move/mesh mesh cad linear {v!r} 0.0 0.0",
         *([f"restart {info['restart_every']} drive.*.restart"] if info["restart_every"] else []),
         # every step of each interval is averaged, as force.csv of the YADE runs
-        f"fix fout all ave/time 1 {n_rec} {n_rec} v_Fx v_Fy v_Fz v_Tx v_Ty v_Tz v_KE v_Ftop v_Fbot file {force_file}",
+        f"fix fout all ave/time 1 {n_rec} {n_rec} v_Fx v_Fy v_Fz v_Tx v_Ty v_Tz v_KE v_Ftop v_Fbot"
+        + (" v_Zlid" if info.get("lid") else "") + f" file {force_file}",
         f"run {info['drive_steps']} upto",
     ]
 

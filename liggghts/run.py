@@ -22,6 +22,7 @@ import warnings
 
 import numpy as np
 
+from dragcore.bands import for_velocity
 from dragcore.files import write_json_atomic
 from dragcore.gitinfo import git_commit
 from dragcore.progress import Progress
@@ -48,8 +49,8 @@ def liggghts_version():
 
 
 def rows_from(data, info, velocity):
-    """fix ave/time rows (step, Fx..Tz, KE[, F_top, F_bottom]) -> force.csv rows (t, x, F_d = -Fx, ...,
-    then the box: lid_rise 0 (fixed layers), F_top, F_bottom; phi_bed and Pz_bed are not measured
+    """fix ave/time rows (step, Fx..Tz, KE[, F_top, F_bottom[, the lid's rise]]) -> force.csv rows (t, x, F_d = -Fx, ...,
+    then the box: lid_rise (0 with fixed layers), F_top, F_bottom; phi_bed and Pz_bed are not measured
     here (NaN); a row of a deck older than the box columns has NaN for them too)."""
     n = info["steps_per_row"]
     rows = []
@@ -61,7 +62,8 @@ def rows_from(data, info, velocity):
         # both solvers' windows take the same rows; the true one differs by < half a step (dt v)
         x = k * info["interval"]
         t = x / velocity
-        box = [0.0, r[8], r[9]] if len(r) >= 10 else [math.nan] * 3
+        # the lid's rise (its own column, with the lid), else 0: the fixed layers do not move
+        box = [r[10] if len(r) >= 11 else 0.0, r[8], r[9]] if len(r) >= 10 else [math.nan] * 3
         rows.append([t, x, -r[1], r[1], r[2], r[3], r[4], r[5], r[6], math.nan, r[7], n, *box, math.nan, math.nan])
     return np.array(rows)
 
@@ -118,7 +120,7 @@ def usable_restart(work, state):
 
 def run(cfg_path, bed, stl, velocity, out, law, shift_dp=0.0, progress=True, ranks=1, restart_every=0, intruder="mesh"):
     exe = liggghts_binary()
-    cfg = json.load(open(cfg_path))
+    cfg = for_velocity(json.load(open(cfg_path)), velocity)   # a profile with velocity bands: this run's (its E, dt, travel)
     work = out + ".work"
     state_path = os.path.join(work, "run.json")
     commit, dirty = git_commit()   # the code the deck is made from (read now, not when the run ends)
@@ -208,7 +210,7 @@ def run(cfg_path, bed, stl, velocity, out, law, shift_dp=0.0, progress=True, ran
             "us_per_particle_step": 1e6 * wall / max(info["particles"] * total, 1),  # wall time, all ranks together
             "restart_every": restart_every, "resumed_from_steps": [leg["from_step"] for leg in state["legs"][1:]],
             "F_d_mean": Fbar, "F_d_stderr": se, "F_d_blocks": nb, "window": window, "travel": travel,
-            "boundary": "fixed", "box_window_means": box, "cell": list(info.get("cell", []))}
+            "boundary": info.get("boundary", "fixed"), "lid": info.get("lid"), "box_window_means": box, "cell": list(info.get("cell", []))}
     write_json_atomic(os.path.join(out, "meta.json"), meta)   # last: its presence means the run is complete
     shutil.rmtree(work, ignore_errors=True)
     print(f"[liggghts {law}] v = {velocity:g} m/s: F_d = {Fbar:.5g} +- {se:.2g} N; {wall:.0f} s", flush=True)

@@ -292,7 +292,10 @@ def run(a):
     os.makedirs(base, exist_ok=True)
     cfg_path = os.path.join(base, "config.json")
     write_if_changed(cfg_path, json.dumps(cfg, indent=1, sort_keys=True))
-    bed = skeleton.need(os.path.join(res, "bed", "bed.txt"), f"build it with `make bed PROFILE={a.profile}`")
+    # the runs' bed: the profile's, tiled when its drag stage tiles it (analysis.tilebed, made by make)
+    nx, ny = cfg["drag"].get("tiles", [1, 1])
+    bed = os.path.join(res, "bed", "bed.txt") if (nx, ny) == (1, 1) else os.path.join(res, "bed", f"tiled_{nx}x{ny}", "bed.txt")
+    skeleton.need(bed, f"build it with `make validate PROFILE={a.profile}` or `make bed PROFILE={a.profile}`")
     stl = skeleton.need(os.path.join(res, "shapes", "sphere.stl"), f"build it with `make shapes PROFILE={a.profile}`")
     runs_base = os.path.join(base, bed_tag(bed))
     failed = 0 if a.report_only else execute(cfg, cfg_path, runs_base, os.path.relpath(bed, ROOT), os.path.relpath(stl, ROOT), a.jobs,

@@ -295,3 +295,73 @@ def test_the_cross_checks_verdict_is_paired():
     assert paired_verdict(0.02, 0.02) == "agree" and paired_verdict(-0.02, 0.02) == "agree"
     assert paired_verdict(0.04, 0.047) == "unresolved"
     assert paired_verdict(0.04, float("nan")) == "n/a"
+
+
+def test_the_lid_holds_the_bed_alike_in_both_solvers(ci_inputs, tmp_path):
+    """drag.boundary lid (the held scene's top: one rigid body along z at p Lx Ly, 0.1 of the free
+    bed's mass, its own spheres' weight) in the LIGGGHTS deck against drag.py's, the matched law, the
+    ci bed and start, 0.2 D at 1 m/s: the loading ramp (x <= 0.1 D) and the lid's rise at the end,
+    LIGGGHTS / YADE - 1, within the bounds the kept fixed-layer cross-check's spread gives its ramps
+    (ramp_bounds; the rise is driven by the same contact forces). Measured on the kept ci bed: ramp
+    -0.6 %, rise -0.5 %."""
+    from conftest import run_yade
+
+    from dragcore.steady import loading_mean
+    cfg_path, bed, shapes = ci_inputs
+    cfg = cut_travel(json.load(open(cfg_path)), 0.2, [0.1, 0.2])
+    cfg["drag"].update(boundary="lid", lid_mass=0.1, settle_damping=0.0)
+    cp = tmp_path / "lid.json"
+    cp.write_text(json.dumps(cfg))
+    stl = os.path.join(shapes, "sphere.stl")
+    p = subprocess.run([sys.executable, "-m", "liggghts.run", str(cp), bed, stl, "1.0", str(tmp_path / "lig"), "--law", "matched"],
+                       cwd=ROOT, capture_output=True, text=True, timeout=900)
+    assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:]
+    run_yade(["yade_scripts/drag.py", cp, bed, stl, "1.0", tmp_path / "yade", "--law", "matched"], timeout=900)
+    lig, yade = (pd.read_csv(tmp_path / k / "force.csv") for k in ("lig", "yade"))
+    meta = json.load(open(tmp_path / "lig" / "meta.json"))
+    assert meta["boundary"] == "lid" and meta["lid"]["spheres"] > 0
+    D = cfg["derived"]["D"]
+    lo, hi = ramp_bounds()
+    ramp = loading_mean(yade.x, yade.F_d, D) / loading_mean(lig.x, lig.F_d, D) - 1     # as ramp_bounds: YADE / LIGGGHTS - 1
+    rise = yade.lid_rise.iloc[-1] / lig.lid_rise.iloc[-1] - 1
+    print(f"lid: ramp YADE / LIGGGHTS - 1 = {100 * ramp:+.2f} %, rise {1e3 * yade.lid_rise.iloc[-1]:.4g} against "
+          f"{1e3 * lig.lid_rise.iloc[-1]:.4g} mm ({100 * rise:+.2f} %); bounds {100 * lo:+.1f} to {100 * hi:+.1f} %")
+    assert yade.lid_rise.iloc[-1] > 0.05 * cfg["bed"]["d_p"]            # the lid moved: the test can see it
+    assert lo <= ramp <= hi and lo <= rise <= hi
+
+
+@pytest.mark.parametrize("boundary,law,words", [
+    ("pistons", "matched", ["drag.boundary = 'pistons'", "allowed: fixed, lid"]),
+    ("lid", "hertz", ["law 'hertz' with drag.boundary = 'lid'", "allowed with the lid: matched"])])
+def test_a_boundary_the_deck_cannot_hold_is_refused(ci_inputs, tmp_path, boundary, law, words):
+    """The deck never runs fixed layers for a scene that asks another top (it once did, silently)."""
+    cfg_path, bed, shapes = ci_inputs
+    cfg = json.load(open(cfg_path))
+    cfg["drag"].update(boundary=boundary, settle_damping=0.0)
+    with pytest.raises(deck.DeckError) as e:
+        deck.make(cfg, bed, os.path.join(shapes, "sphere.stl"), 1.0, law, str(tmp_path / "d"))
+    for w in words:
+        assert w in str(e.value)
+    assert not (tmp_path / "d" / "in.drag").exists()
+
+
+def test_the_lids_mass_load_and_start_from_the_bed(ci_inputs):
+    """deck.lid_of against the bed file by hand: the top fixed spheres weigh lid_mass x the free
+    ones, the added forces sum to -p Lx Ly + (M_lid - M_own) g, z0 their mass centre."""
+    import numpy as np
+
+    from dragcore import bedfile
+    cfg_path, bed, _ = ci_inputs
+    cfg = json.load(open(cfg_path))
+    cfg["drag"]["lid_mass"] = 0.1
+    (Lx, Ly, z0, z1), sph = bedfile.read_bed(bed)
+    arr = np.array([[s[0], s[1], s[2], s[3], 1.0 if s[4] else 0.0] for s in sph])
+    keep = np.arange(len(arr))
+    split = 0.5 * (z0 + z1)
+    lid = deck.lid_of(cfg, (Lx, Ly, z0, z1), arr, keep, split)
+    rho, vol = cfg["material"]["density"], 4 / 3 * math.pi * arr[:, 3] ** 3
+    top, free = (arr[:, 4] > 0) & (arr[:, 2] > split), arr[:, 4] == 0
+    assert lid["spheres"] == top.sum() and lid["density"] * vol[top].sum() == pytest.approx(0.1 * rho * vol[free].sum())
+    m_own = rho * vol[top].sum()
+    assert lid["force_each"] * top.sum() == pytest.approx(-cfg["bed"]["pressure"] * Lx * Ly + (lid["mass"] - m_own) * cfg["gravity"])
+    assert lid["z0"] == pytest.approx(np.average(arr[top, 2], weights=vol[top]))
