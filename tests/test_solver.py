@@ -5,7 +5,7 @@ import pytest
 
 from analysis import solver
 from analysis.config import resolve
-from studies import convergence, inbed, reference, validate
+from studies import convergence, inbed, paperbox, validate
 
 PY = "/opt/yade-test/bin/python3"
 
@@ -52,11 +52,11 @@ def test_every_study_uses_it(env, tmp_path):
     cmds += [t[1] for t in convergence.run_tasks(prepared, study, str(tmp_path), "s.stl")]
     ref_study = {"name": "r", "profile": "ci", "tiles": [1, 1], "solver": "liggghts", "law": "matched", "velocities": [1.0],
                  "realisations": {"shifts_x_dp": [0.0]}, "ranks": 1, "bed_threads": 1}
-    rcfg, rp = reference.prepare(ref_study, str(tmp_path / "ref"), str(tmp_path / "beds"))
-    cmds += [t[1] for t in reference.tasks(ref_study, rcfg, rp, "s.stl")]
+    rcfg, rp = paperbox.prepare(ref_study, str(tmp_path / "ref"), str(tmp_path / "beds"))
+    cmds += [t[1] for t in paperbox.tasks(ref_study, rcfg, rp, "s.stl")]
     yade_ref = dict(ref_study, solver="yade", threads=2)
-    cmds += [t[1] for t in reference.tasks(yade_ref, rcfg, rp, "s.stl")]
+    cmds += [t[1] for t in paperbox.tasks(yade_ref, rcfg, rp, "s.stl")]
     for c in cmds:
         assert c[:4] == ["srun", "--exclusive", "-c", "4"], c
     assert cmds[0][4:6] == [PY, "yade_scripts/batch.py"] and cmds[2][4:6] == [PY, "yade_scripts/batch.py"]
-    assert cmds[-1][4:6] == [PY, "yade_scripts/batch.py"]     # the reference's YADE side
+    assert cmds[-1][4:6] == [PY, "yade_scripts/batch.py"]     # the paper box's YADE side
