@@ -237,7 +237,7 @@ convergence: setup config
 ## mesh: the intruder's mesh edge knob (configs/studies/mesh.yaml): the sphere and the roughest shape at 0.2, 0.1 and 0.05 d_p, single contact, on the profile's bed -> results/<p>/mesh/report.md
 mesh: setup config
 	@$(SUB) $(BED)
-	$(PY) -m studies.meshstudy --profile $(PROFILE) --jobs $$(nproc) $(MESH_ARGS)
+	$(PY) -m studies.mesh --profile $(PROFILE) --jobs $$(nproc) $(MESH_ARGS)
 
 ## travel: the travel and window knob, read from the profile's finished runs and the kept reference runs (configs/studies/travel.yaml; no new run beyond `runs`) -> results/<p>/travel/report.md
 travel: setup config

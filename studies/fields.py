@@ -6,7 +6,7 @@
 Runs the profile's first realisation (or --realisations N) of the sphere and its roughest shape (or --shapes) at 0.1, 1
 and 3 m/s (those of them the profile has, or --velocities) with field snapshots every --every-D
 of travel through the steady window (drag.py --fields-every-D; the physics and force.csv are the
-sweep's own), under results/P/fields/runs/. Then, from the snapshots (analysis/fields.py), in the
+sweep's own), under results/P/fields/runs/. Then, from the snapshots (analysis/coarsegrain.py), in the
 intruder's frame and averaged over the window: the solid fraction, the velocity and the stress's
 pressure and shear on the x-z plane through the intruder's centre and the x-y plane through it
 (a Gaussian kernel of standard deviation --width-dp d_p), the disturbance's decay length ahead of
@@ -27,7 +27,7 @@ import sys
 import numpy as np
 import pandas as pd
 
-from analysis import fields as F
+from analysis import coarsegrain as F
 from analysis import solver
 from analysis.config import results_root, run_id
 from analysis.plotting import save_figure, shape_style
@@ -257,7 +257,7 @@ def cut_figure(snap, row, cfg, path):
 def report(table, p, w, every):
     L = [f"# Local fields, profile `{p}`", "",
          f"Fields in the intruder's frame, averaged over the steady window's snapshots (every {every:g} D), "
-         f"Gaussian kernel of standard deviation {w:g} d_p (analysis/fields.py), and over the realisations (column n; "
+         f"Gaussian kernel of standard deviation {w:g} d_p (analysis/coarsegrain.py), and over the realisations (column n; "
          "F_d's SE is over them when n > 1, else the run's block SE). "
          "φ far: the band at the cell's edge in x (|x - x_int| ≥ 0.4 Lx, halfway to the intruder's periodic image), the middle third of "
          "the bed's depth; front and wake: "

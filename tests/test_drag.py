@@ -313,7 +313,7 @@ def test_a_held_top_layer_holds_the_pressure_at_rest_and_lets_the_bed_dilate(ci_
     # (every sphere's own position) less its mean height in bed.txt. A snapshot is an instant at the
     # end of a row, a row a mean over its interval: the instant is the mean of the rows either side
     # (exact for a steady rise; measured within 1e-4 d_p for the lid rising 0.05 d_p a row)
-    from analysis.fields import load_snapshots
+    from analysis.coarsegrain import load_snapshots
     (_, _, z0, z1), spheres = bedfile.read_bed(bed)
     sb = np.array(spheres)
     top0 = sb[(sb[:, 4] == 1) & (sb[:, 2] > 0.5 * (z0 + z1)), 2].mean()

@@ -1,4 +1,4 @@
-"""analysis.fields: the coarse-graining against answers known without the code (a lattice of known
+"""analysis.coarsegrain: the coarse-graining against answers known without the code (a lattice of known
 solid fraction, a lattice under known contact forces, a gas of known temperature, a sphere under a
 uniform pressure), and the disturbance's decay length of a known exponential."""
 import json
@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 from conftest import ROOT, run_yade
 
-from analysis import fields as F
+from analysis import coarsegrain as F
 
 
 def _lattice(n=12, a=1.0, R=0.5):

@@ -136,7 +136,7 @@ def test_impulsive_and_ramped_start_give_the_same_window_mean(ci_inputs, tmp_pat
 
 def test_roughest_shape_at_the_finest_mesh(ci_inputs, tmp_path):
     """The roughest ci shape at 0.05 d_p (81,920 faces) against Table 1's 0.1 d_p (20,480), single
-    contact, 3 m/s on the ci bed, through studies.meshstudy (its machinery checked on the way), over
+    contact, 3 m/s on the ci bed, through studies.mesh (its machinery checked on the way), over
     the loading ramp (0.2 D), where the two meshes compare paired and reproducibly (two starts 4 um
     apart agree within 1 % there); past it the histories part chaotically and the largest overlap of
     a run is an extreme of the jammed bed's load, not of the mesh (over 0.6 D: 0.064 and 0.097 d_p).
@@ -154,7 +154,7 @@ def test_roughest_shape_at_the_finest_mesh(ci_inputs, tmp_path):
     study = tmp_path / "mesh.yaml"
     study.write_text("shapes: [df2.6_rr0.2_s1]\nmeshes_dp: [0.1, 0.05]\nvelocities: [3.0]\nshifts_x_dp: [0.0]\n"
                      "record_interval_D: 0.005\ntravel_D: 0.2\nwindow_D: [0.1, 0.2]\n")
-    p = subprocess.run([sys.executable, "-m", "studies.meshstudy", "--profile", "ci", "--study", str(study),
+    p = subprocess.run([sys.executable, "-m", "studies.mesh", "--profile", "ci", "--study", str(study),
                         "--out", str(tmp_path / "mesh"), "--jobs", "2"], cwd=ROOT, capture_output=True, text=True, timeout=1800)
     assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:]
     df = pd.read_csv(tmp_path / "mesh" / "mesh.csv").set_index("mesh_dp")

@@ -7,14 +7,14 @@ import pytest
 from conftest import ROOT
 
 from analysis.config import resolve
-from studies import convergence, meshstudy, paperbox, studyfile, travel
+from studies import convergence, mesh, paperbox, studyfile, travel
 
 STUDIES = os.path.join(ROOT, "configs", "studies")
 
 
 def test_every_shipped_study_file_loads():
     loaders = {"convergence": convergence.load_study, "paperbox": paperbox.load_study, "travel": travel.load_study,
-               "mesh": lambda f: meshstudy.load_study(f, resolve("quick"))}
+               "mesh": lambda f: mesh.load_study(f, resolve("quick"))}
     files = sorted(glob.glob(os.path.join(STUDIES, "*.yaml")))
     seen = set()
     for f in files:

@@ -1,4 +1,4 @@
-"""Field snapshots of a running drag scene: what the coarse-graining (analysis/fields.py) needs, one
+"""Field snapshots of a running drag scene: what the coarse-graining (analysis/coarsegrain.py) needs, one
 compressed .npz per snapshot, read by the analysis side (files are the boundary between YADE's
 python3 and the analysis environment).
 

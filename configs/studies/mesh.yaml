@@ -1,5 +1,5 @@
 # The mesh knob: the intruder meshed at each edge length, the single-surface contact,
-# on the profile's own bed. `make mesh PROFILE=<p>` (studies/meshstudy.py). Each run is the profile
+# on the profile's own bed. `make mesh PROFILE=<p>` (studies/mesh.py). Each run is the profile
 # with intruder.mesh_dp and the keys below; the bed is the profile's (the mesh is not a bed key).
 # Each run is read three ways: the loading ramp (x <= 0.1 D), the early window 0.1-0.2 D (before
 # the histories part chaotically: two starts 4 um apart agree within 1 % there on ci) and the

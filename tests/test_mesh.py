@@ -1,4 +1,4 @@
-"""studies/meshstudy.py: bad study values are refused with the value and the allowed range; the
+"""studies/mesh.py: bad study values are refused with the value and the allowed range; the
 summary pairs each mesh with the finest on the same realisation (no YADE)."""
 import math
 import subprocess
@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 from conftest import ROOT
 
-from studies import meshstudy
+from studies import mesh
 
 GOOD = {"shapes": "[sphere]", "meshes_dp": "[0.1, 0.05]", "velocities": "[3.0]", "shifts_x_dp": "[0.0]"}
 
@@ -25,7 +25,7 @@ def test_bad_study_values_are_refused(tmp_path, key, value, words):
     s = dict(GOOD, **{key: value})
     p = tmp_path / "mesh.yaml"
     p.write_text("".join(f"{k}: {v}\n" for k, v in s.items()))
-    r = subprocess.run([sys.executable, "-m", "studies.meshstudy", "--profile", "ci", "--study", str(p), "--out", str(tmp_path / "o")],
+    r = subprocess.run([sys.executable, "-m", "studies.mesh", "--profile", "ci", "--study", str(p), "--out", str(tmp_path / "o")],
                        cwd=ROOT, capture_output=True, text=True)
     assert r.returncode != 0 and words in r.stderr, r.stderr
     assert not (tmp_path / "o").exists()
@@ -42,7 +42,7 @@ def test_changes_are_paired_against_the_finest_mesh_and_the_sphere():
                          "F_load": 15 * scale * f, "F_early": 25 * scale * f, "F_window": 40 * scale * f,
                          "max_overlap_dp": 0.02, "missed": 0, "max_jump_rel": 2.0, "multi_patch_steps": 3,
                          "us_per_particle_step": 1.0})
-    s = meshstudy.summarise(pd.DataFrame(rows), 0.05).set_index(["shape", "mesh_dp"])
+    s = mesh.summarise(pd.DataFrame(rows), 0.05).set_index(["shape", "mesh_dp"])
     r = s.loc[("df2.6_rr0.2_s1", 0.1)]
     assert r.F_window_vs_finest == pytest.approx(0.1) and r.F_window_vs_finest_se == pytest.approx(0.0, abs=1e-12)
     assert r.F_window == pytest.approx(40 * 1.1 * 1.5) and r.F_window_se == pytest.approx(40 * 1.1 * 0.5 / 1)

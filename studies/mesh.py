@@ -1,6 +1,6 @@
 """The mesh knob: the intruder meshed at several edge lengths, on the profile's bed.
 
-    python -m studies.meshstudy --profile <p> [--study configs/studies/mesh.yaml] [--out DIR] [--jobs N]
+    python -m studies.mesh --profile <p> [--study configs/studies/mesh.yaml] [--out DIR] [--jobs N]
 
 For each shape, mesh edge, velocity and realisation of the study file one YADE run (single-surface
 contact, one thread) of the profile with intruder.mesh_dp and the study's row interval (and its
