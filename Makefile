@@ -215,7 +215,7 @@ claims: setup
 numbers: setup
 	$(PY) -m studies.numbers
 
-## paperscene: the paper's claims in its own box from the kept LIGGGHTS references (PAPER_STUDIES: kept study folders), then beside the kept quick sweeps' -> reference/paperscene/summary.md, scenes.md
+## paperscene: the paper's claims in its own box from the kept paper-box runs in LIGGGHTS (PAPER_STUDIES: kept study folders), then beside the kept quick sweeps' -> reference/paperscene/summary.md, scenes.md
 PAPER_STUDIES ?= reference/paper_sphere_norolldamp $(wildcard reference/paper_df2.6_rr0.2_norolldamp)
 # the long runs' steady-start summary, once `make paperbox-long` has kept it
 PAPER_LONG ?= $(wildcard reference/paper_sphere_norolldamp_8D/steadystart/summary.csv)

@@ -38,7 +38,7 @@ from studies.pool import read_run
 
 
 def read_runs(path):
-    """A runs.csv, the reference's (velocity, F_d_block_se, run: studies.paperbox) under the sweep's
+    """A runs.csv, a kept paper-box study's (velocity, F_d_block_se, run: studies.paperbox) under the sweep's
     names (v, F_d_se, run_dir) so both kinds compare."""
     runs = pd.read_csv(path)
     if "velocity" in runs and "v" not in runs:
