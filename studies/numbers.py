@@ -58,24 +58,23 @@ def steady_count(folder):
     return int(t["steady"].astype(bool).sum()), len(t)
 
 
+def said(rows):
+    """'holds: ...; does not hold: ...' of claims-table rows, in the README's short words."""
+    return "; ".join(f"{say}: {', '.join(got)}" for w, say in WORDS
+                     for got in [[BY_TEXT.get(c, c) for c, _, v in rows if word(v) == w]] if got)
+
+
 def verdicts_block():
     L = []
     for label, name, what in SCENES:
         folder = os.path.join(REF, name)
         rows = read_claims(folder)
         n_ok, n = steady_count(folder)
-        parts = []
-        for w, say in WORDS:
-            got = [BY_TEXT.get(c, c) for c, _, v in rows if word(v) == w]
-            if got:
-                parts.append(f"{say}: {', '.join(got)}")
-        L.append(f"- **{label}** ({what}; {n_ok} of {n} points steady, the rest left out): " + "; ".join(parts) + ".")
+        L.append(f"- **{label}** ({what}; {n_ok} of {n} points steady, the rest left out): " + said(rows) + ".")
         steady = read_claims(folder, after=STEADY_CLAIMS)
         if steady:   # the paper box judged again with its long runs' steady windows (studies.paperscene --long)
-            parts = [f"{say}: {', '.join(got)}" for w, say in WORDS
-                     for got in [[BY_TEXT.get(c, c) for c, _, v in steady if word(v) == w]] if got]
             L.append(f"  On the steady windows of its long runs in place of their early ones ({folder_rel(folder)}/summary.md): "
-                     + "; ".join(parts) + ".")
+                     + said(steady) + ".")
         elif os.path.isfile(LONG) and LONG_HEADER in open(os.path.join(folder, "summary.md"), encoding="utf-8").read():
             early = ", ".join(sorted(set(pd.read_csv(LONG).early_window_D.str.replace("-", "–"))))
             L.append(f"  These verdicts rest on the early windows ({early} D): no long run of this box found a steady state "
@@ -223,13 +222,6 @@ def quickheld_block():
                              f"({len(missing)} runs missing); † not steady in its window (left out of the fits and verdicts)."])
 
 
-def scene_verdicts(folder):
-    """'holds: ...; does not hold: ...' of a kept sweep's claims table, in the README's short words."""
-    rows = read_claims(folder)
-    parts = [f"{say}: {', '.join(got)}" for w, say in WORDS for got in [[BY_TEXT.get(c, c) for c, _, v in rows if word(v) == w]] if got]
-    return "; ".join(parts)
-
-
 def quickheld_says_block():
     """What quick-held's Figure 3 says, read from its points (reference/quick-held_figure3)."""
     folder = os.path.join(REF, "quick-held_figure3")
@@ -258,7 +250,7 @@ def quickheld_says_block():
             f"- **D_f and R_r** at 3 and 5 m/s: D_f 2.2 → 2.6 at R_r 0.2 {dfe} m/s; R_r 0.1 → 0.2 at D_f 2.6 {rre} m/s. "
             f"D_f 2.2, R_r 0.1 reads at or below the sphere at {', '.join(below) or 'no velocity'} m/s.\n"
             f"- **The claims** ({n_ok} of {n} points steady; the rest left out of the fits and verdicts, summary.md there): "
-            f"{scene_verdicts(folder)}.")
+            f"{said(read_claims(folder))}.")
 
 
 def held_block():
