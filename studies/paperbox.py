@@ -384,7 +384,7 @@ def run(a):
                 # machine, loses at most the run in progress (its restart files are results/'s)
                 now = outputs(study, a, cfg, p, base, kept)
                 skeleton.write(now)
-                keep(study, a.study, cfg, p, base, os.path.abspath(a.keep or kept))
+                keep(study, a.study, cfg, p, base, skeleton.keep_folder(a, kept))
     elif not os.path.isfile(os.path.join(p["base_bed"], "bed_summary.json")):
         sys.exit("error: no paper-box bed yet: nothing to report (run without --report-only)")
     return outputs(study, a, cfg, p, base, kept, failed)

@@ -97,6 +97,12 @@ def need(path, how):
     return path
 
 
+def keep_folder(a, own):
+    """Where --keep writes: its DIR, else the study's own kept folder `own` (None when it has none)."""
+    dest = a.keep or own
+    return os.path.abspath(dest) if dest else None
+
+
 def write(o):
     os.makedirs(o.out, exist_ok=True)
     for name, frame in o.tables.items():
@@ -125,9 +131,9 @@ def main(study, argv=None):
         print(f"error: {o.failed} {study.NAME} run(s) failed (logs beside their folders): nothing kept", file=sys.stderr)
         return 1
     if getattr(a, "keep", None) is not None and o.keep is not None:
-        dest = a.keep or o.kept
+        dest = keep_folder(a, o.kept)
         if not dest:
             print(f"error: --keep needs a folder here (no kept folder of its own for {study.NAME})", file=sys.stderr)
             return 1
-        o.keep(os.path.abspath(dest))
+        o.keep(dest)
     return o.code
