@@ -281,11 +281,160 @@ def held_status_block():
             f"point has its runs.")
 
 
+def minus(text):
+    """The manual's typographic minus (the README's and the pages' prose use it)."""
+    return text.replace("-", "−")
+
+
+def pct(x, d=1):
+    return minus(f"{100 * x:+.{d}f} %")
+
+
+def pm(m, se, d=1):
+    """A relative mean and its SE in per cent: '+0.9 ± 3.1 %'."""
+    return minus(f"{100 * m:+.{d}f} ± {100 * se:.{d}f} %")
+
+
+def span_pct(xs):
+    return minus(f"{100 * min(xs):+.1f} to {100 * max(xs):+.1f} %")
+
+
+def rel(x):
+    """A relative difference: per cent, or the raw ratio where it is below 1e-4 (a last-digit agreement)."""
+    return pct(x, 2) if abs(x) >= 1e-4 else f"{minus(f'{x:+.1e}')} (relative)"
+
+
+def mean_se(xs):
+    xs = list(xs)
+    n = len(xs)
+    m = sum(xs) / n
+    sd = (sum((x - m) ** 2 for x in xs) / (n - 1)) ** 0.5 if n > 1 else math.nan
+    return m, sd / n ** 0.5, sd
+
+
+def pieces_block():
+    """The cross-check at 1 m/s piece by piece (reference/validation_pieces_ci: the mesh, a sphere body)."""
+    folder = os.path.join(REF, "validation_pieces_ci")
+    got = {k: json.load(open(os.path.join(folder, k, "comparison_a.json")))[0] for k in ("mesh", "body")}
+    what = {"mesh": ("the mesh (comparison A, `--a-only`)", "the bed's law and integration, and the intruder contact"),
+            "body": ("the intruder as one sphere body (`--intruder-body`)", "the bed's law and integration only")}
+    L = ["| piece | what differs between the solvers | YADE / LIGGGHTS − 1, mean ± SE (median; positive of n) "
+         "| paired verdict | loading ramps, mean ± SE (range) |", "|---|---|---|---|---|"]
+    for k in ("mesh", "body"):
+        c = got[k]
+        r = sorted(c["paired_rel_diffs"])
+        med = (r[(len(r) - 1) // 2] + r[len(r) // 2]) / 2
+        rm, rse, _ = mean_se(c["ramp_rel_diffs"])
+        L.append(f"| {what[k][0]} | {what[k][1]} | **{pm(c['paired_mean'], c['paired_se'])}** "
+                 f"({pct(med)}; {sum(x > 0 for x in r)} of {len(r)}) | {c['verdict']} "
+                 f"| {pm(rm, rse)} ({span_pct(c['ramp_rel_diffs'])}) |")
+    d = [a - b for a, b in zip(got["mesh"]["paired_rel_diffs"], got["body"]["paired_rel_diffs"])]
+    dm, dse, _ = mean_se(d)
+    L.append(f"| their difference, per realisation | the intruder contact's share | {pm(dm, dse)} "
+             f"({sum(x > 0 for x in d)} of {len(d)} positive) | – | – |")
+    return "\n".join(L + ["", f"At {got['mesh']['velocity']:g} m/s, {len(d)} realisations (the ci bed shifted along x), "
+                              "the same bed and start in both solvers; reference/validation_pieces_ci/ (README.md: the bed, "
+                              "the commit, the commands)."])
+
+
+EDGE_CASES = [("flat2", "flat plate, 2 triangles"), ("flatfine", "flat plate, fine triangles"),
+              ("sphere_0.0005r", "sphere, 0.0005 r"), ("sphere_0.005r", "sphere, 0.005 r"), ("sphere_0.05r", "sphere, 0.05 r")]
+
+
+def edgesweep_block():
+    """One still sphere under a sliding mesh, both solvers (reference/edgesweep_ci and its quick/, curvature10/)."""
+    base = os.path.join(REF, "edgesweep_ci")
+    t = {k: pd.read_csv(os.path.join(base, *sub, "summary.csv")).set_index("case")
+         for k, sub in (("ci", ()), ("quick", ("quick",)), ("curv", ("curvature10",)))}
+    L = ["| mesh and overlap | triangles (ci / 0.1 d_p) | J_x single / LIGGGHTS − 1: ci mesh (0.2 d_p) | the paper's mesh (0.1 d_p) "
+         "| ci mesh, LIGGGHTS `curvature 10` | contact steps single / LIGGGHTS (ci, curvature 10) |", "|---|---|---|---|---|---|"]
+    for case, text in EDGE_CASES:
+        a, q, c = t["ci"].loc[case], t["quick"].loc[case], t["curv"].loc[case]
+        L.append(f"| {text} | {int(a.triangles):,} / {int(q.triangles):,} | {rel(a.Jx_ratio_minus_1)} | {rel(q.Jx_ratio_minus_1)} "
+                 f"| {rel(c.Jx_ratio_minus_1)} | {int(c.contact_steps_project):,} / {int(c.contact_steps_liggghts):,} |")
+    s = t["ci"]
+    worst = s.loc["sphere_0.05r"]
+    return "\n".join(L + ["", f"On the ci mesh at 0.05 r LIGGGHTS' force along the drive reaches {worst.ratio_max:.1f}× the single "
+                              f"contact's on some steps; its largest ratio on the paper's mesh is {t['quick'].loc['sphere_0.05r'].ratio_max:.1f}×. "
+                              "reference/edgesweep_ci/ (report.md, provenance.json: config, commit, LIGGGHTS version)."])
+
+
+def inbed_block():
+    """The single contact against a sphere body in the ci bed (reference/inbed_ci)."""
+    folder = os.path.join(REF, "inbed_ci")
+    cmp = json.load(open(os.path.join(folder, "comparison.json")))
+    keep = json.load(open(os.path.join(folder, "keep.json")))
+    L = ["| v (m/s) | variant | F̄_d over n (N) | sphere body (N) | diff | rule: max(3 %, 2 combined SE) | detectable (2 SE) "
+         "| paired diff, sd (N) | ramp, paired mean ± SE | ramp, worst realisation | missed | cost / sphere body |",
+         "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for c in cmp:
+        L.append(f"| {c['velocity']:g} | {c['variant']} | {c['F_d_mean']:.1f} ± {fmt_se(c['F_d_se'])} ({c['realisations']}) "
+                 f"| {c['ref_mean']:.1f} ± {fmt_se(c['ref_se'])} | {pct(c['rel_diff'])} | {'pass' if c['within'] else 'fail'} "
+                 f"({c['tolerance']:.0f} N) | {100 * c['detectable_rel']:.0f} % | {minus(format(c['paired_diff_mean'], '+.1f'))}, {c['paired_diff_sd']:.0f} "
+                 f"| {pm(c['ramp_mean'], c['ramp_se'])} ({'pass' if c['ramp_within'] else 'fail'}) "
+                 f"| {100 * c['ramp_max_abs']:.1f} % | {c['missed']} | ×{c['cost_ratio']:.2f} |")
+    return "\n".join(L + ["", f"The ci bed {keep['bed']}, {keep['runs']} runs, kept {keep['kept_at'][:10]} at commit "
+                              f"{keep['keeping_commit'][:7]}: reference/inbed_ci/ (report.md, inbed.csv, inbed.png)."])
+
+
+FIELD_COLS = [("F_d (N)", lambda r: fmt_n(r.F_d)), ("φ far", lambda r: f"{r.phi_far:.3f}"), ("φ wake", lambda r: f"{r.phi_wake:.3f}"),
+              ("p far / p0", lambda r: fmt_n(r.p_far_over_p0)), ("p front / p0", lambda r: fmt_n(r.p_front_over_p0)),
+              ("front", lambda r: f"{r.drag_front:.2f}"), ("sliding", lambda r: f"{r.drag_sliding:.2f}"),
+              ("long-term", lambda r: f"{r.drag_long:.2f}"), ("median age (t_c)", lambda r: fmt_n(r.age_median_tc)),
+              ("λ (d_p)", lambda r: "–" if math.isnan(r.decay_length_dp) else f"{r.decay_length_dp:.1f}"),
+              ("F_top / p A", lambda r: fmt_n(r.F_top_over_pA))]
+
+
+def fields_block():
+    """The kept fields of quick (fixed layers) and quick-held (a lid at 1 kPa): reference/fields_quick*/fields.csv."""
+    scenes = [("fixed", pd.read_csv(os.path.join(REF, "fields_quick", "fields.csv"))),
+              ("held", pd.read_csv(os.path.join(REF, "fields_quick-held", "fields.csv")))]
+    L = ["| scene | shape | v (m/s) | " + " | ".join(h for h, _ in FIELD_COLS) + " |", "|" + "---|" * (3 + len(FIELD_COLS))]
+    for name, t in scenes:
+        for r in t.sort_values(["shape", "v"], key=lambda c: c.map(lambda x: (x != "sphere", x) if isinstance(x, str) else x)).itertuples():
+            L.append(f"| {name} | {label(r.shape)} | {r.v:g} | " + " | ".join(f(r) for _, f in FIELD_COLS) + " |")
+    f, h = scenes[0][1], scenes[1][1]
+    pc = lambda x: f"{100 * x:.0f}"
+    sweep = pd.read_csv(os.path.join(REF, "quick_figure3", "figure3.csv")).set_index(["shape", "v"])
+    vs = []
+    for r in f.itertuples():
+        s = sweep.loc[(r.shape, r.v)]
+        z = (r.F_d - s.F_d) / math.hypot(r.F_d_se, s.F_d_se)
+        vs.append(f"{label(r.shape)} at {r.v:g} m/s {fmt_n(r.F_d)} against {fmt_n(s.F_d)} N ({minus(f'{z:+.1f}')} combined SE)")
+    lam = [f"{r.decay_length_dp:.1f} d_p ({name}, {label(r.shape)} at {r.v:g} m/s)"
+           for name, t in scenes for r in t.itertuples() if not math.isnan(r.decay_length_dp)]
+    seg = f.seguin_dp.iloc[0]
+    text = [
+        f"- **Fixed layers**: {rng(f.drag_long, pc)} % of the drag from enduring contacts (older than 10 t_c), "
+        f"{rng(f.drag_sliding, pc)} % from sliding ones, drag-weighted median contact age "
+        + ", ".join(f"{rng(g.age_median_tc, fmt_n)} t_c at {v:g} m/s" for v, g in f.groupby("v"))
+        + f"; the bed far from the intruder at {rng(f.p_far_over_p0, fmt_n)} p0, the top layer carrying {rng(f.F_top_over_pA, fmt_n)} × p A.",
+        f"- **Held at 1 kPa**: {rng(h.drag_long, pc)} % from enduring contacts, {rng(h.drag_sliding, pc)} % from sliding ones, "
+        f"median age {rng(h.age_median_tc, lambda x: f'{x:.2g}')} t_c; the bed far from it at {rng(h.p_far_over_p0, lambda x: f'{x:.2g}')} p0, "
+        f"the lid carrying {rng(h.F_top_over_pA, lambda x: f'{x:.2f}')} × p A.",
+        f"- **The wake** (φ one D behind): {rng(h.phi_wake, lambda x: f'{x:.2f}')} held against {rng(f.phi_wake, lambda x: f'{x:.2f}')} "
+        f"with fixed layers. **The front cap's share** of the drag: the rough shape "
+        f"{rng(pd.concat([t[t['shape'] != 'sphere'].drag_front for _, t in scenes]), pc)} %, the sphere "
+        f"{rng(pd.concat([t[t['shape'] == 'sphere'].drag_front for _, t in scenes]), pc)} %.",
+        f"- **Decay length** ahead of the intruder: " + ("; ".join(lam) or "none") + f" against Seguin et al.'s {seg:g} d_p; "
+        f"in the other {len(f) + len(h) - len(lam)} runs the bed's speed does not fall by e within the half cell.",
+        "- **These runs against the kept quick sweep** (reference/quick_figure3, the same config, bed and start at other commits; "
+        "block SE): " + "; ".join(vs) + ".",
+    ]
+    return "\n".join(L + ["", "One realisation each (block SE of F_d in fields.csv); t_c the binary collision time of a mean "
+                              "sphere on the surface; p0 = 1 kPa. Kept: reference/fields_quick/ and reference/fields_quick-held/ "
+                              "(README.md there: commits, machine).", ""] + text)
+
+
 BLOCKS = {"verdicts": verdicts_block, "paperbox": paperbox_block, "scene": scene_block,
-          "quickheld": quickheld_block, "quickheld_says": quickheld_says_block, "held": held_block, "held_status": held_status_block}
+          "quickheld": quickheld_block, "quickheld_says": quickheld_says_block, "held": held_block, "held_status": held_status_block,
+          "pieces": pieces_block, "edgesweep": edgesweep_block, "inbed": inbed_block, "fields": fields_block}
 # the pages with generated blocks, and the blocks each must hold
 PAGES = {README: ("held_status", "verdicts", "paperbox", "scene"),
-         os.path.join(ROOT, "docs", "pressure-held.md"): ("quickheld", "quickheld_says", "held")}
+         os.path.join(ROOT, "docs", "pressure-held.md"): ("quickheld", "quickheld_says", "held"),
+         os.path.join(ROOT, "docs", "validation.md"): ("pieces", "edgesweep"),
+         os.path.join(ROOT, "docs", "intruder-contact.md"): ("inbed",),
+         os.path.join(ROOT, "docs", "fields.md"): ("fields",)}
 
 
 def render(text, names=None, page="README.md"):
