@@ -24,6 +24,7 @@ so runs are paired against the base only on the same build (the bed summaries ag
 import json
 import math
 import os
+import re
 import shutil
 import sys
 
@@ -46,7 +47,7 @@ from studies.machine import machine
 from studies.pool import KEPT, ROOT, read_run, run_all
 
 STUDY = os.path.join(ROOT, "configs", "studies", "convergence.yaml")
-# the errors are taken against both kept references, first the one the YADE law can aim at: the paper
+# the errors are taken against both kept paper-box runs, first the one the YADE law can aim at: the paper
 # box with e = 0.9 and no rolling dashpot (Eq. 1's beta_r has no value in the paper; CohFrictMat has
 # none), then the one with the project's eta_r = 0.3 (docs/record/convergence.md, "The paper-box run and the law")
 DEFAULT_REFS = [os.path.join(KEPT, "paper_sphere_norolldamp", "summary.csv"), os.path.join(KEPT, "paper_sphere", "summary.csv")]
@@ -309,9 +310,9 @@ def kept_scenes(kept, exclude):
     return pd.DataFrame(rows)
 
 
-def against_reference(s, ref):
-    """Each row's error against the kept reference at its velocity (F_d / F_ref - 1) with the
-    combined SE; NaN where the reference has no point."""
+def errors_against(s, ref):
+    """Each row's error against a paper-box summary at its velocity (F_d / F_ref - 1) with the
+    combined SE; NaN where it has no point."""
     s = s.copy()
     for col in ("ref_F_d", "ref_se", "error", "error_se"):
         s[col] = math.nan
@@ -329,17 +330,25 @@ def against_reference(s, ref):
     return s
 
 
-def read_references(paths):
-    """[(label, path, frame)] for each reference file that exists (its folder's name the label); a
+def runs_machine(kept):
+    """The machine the kept runs ran on, as the kept report first said (runs record no CPU)."""
+    p = os.path.join(kept, "report.md")
+    m = re.search(r"Machine: (.+?)(?: \(the runs', as first reported; [^)]*\))?\. The sphere", open(p, encoding="utf-8").read()) \
+        if os.path.isfile(p) else None
+    return m.group(1) if m else "not recorded"
+
+
+def read_against(paths):
+    """[(label, path, frame)] for each paper-box summary that exists (its folder's name the label); a
     missing one is said and skipped (no error is invented against it), a malformed one is refused."""
     refs = []
     for path in paths:
         if not os.path.isfile(path):
-            print(f"[convergence] no reference at {path}: no errors against it")
+            print(f"[convergence] no paper-box summary at {path}: no errors against it")
             continue
         ref = pd.read_csv(path)
         if not {"velocity", "F_d", "F_d_se"} <= set(ref.columns):
-            sys.exit(f"error: reference {path}: needs the columns velocity, F_d, F_d_se (has {list(ref.columns)})")
+            sys.exit(f"error: paper-box summary {path}: needs the columns velocity, F_d, F_d_se (has {list(ref.columns)})")
         refs.append((os.path.basename(os.path.dirname(os.path.abspath(path))), path, ref))
     return refs
 
@@ -357,20 +366,20 @@ def pareto(wall, err):
 
 
 def front_table(s):
-    """The front CSV: one row per variant, velocity and reference (s has its `reference`
-    column), the Pareto front marked per velocity and reference."""
+    """The front CSV: one row per variant, velocity and paper box (s has its `against`
+    column), the Pareto front marked per velocity and paper box."""
     cols = ["variant", "knob", "value", "velocity", "F_d", "F_d_se", "n", "wall_time_s", "particle_steps_per_s",
-            "ref_F_d", "ref_se", "error", "error_se", "reference"]
+            "ref_F_d", "ref_se", "error", "error_se", "against"]
     f = s[cols].copy()
     f.insert(4, "shape", "sphere")
     f["pareto"] = False
-    for _, g in f.groupby(["velocity", "reference"]):
+    for _, g in f.groupby(["velocity", "against"]):
         f.loc[g.index, "pareto"] = pareto(g.wall_time_s, g.error)
     return f
 
 
 def plot_front(path, f, refs):
-    """Wall time against |error|, a panel per reference (refs: label -> its summary frame)."""
+    """Wall time against |error|, a panel per paper box (refs: label -> its summary frame)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -379,7 +388,7 @@ def plot_front(path, f, refs):
     for ax, label in zip(axes[0], labels):
         ref = refs.get(label)
         ref_wall = dict(zip(ref.velocity, ref.wall_time_s)) if ref is not None and "wall_time_s" in ref else {}
-        g_ref = f[(f.reference == label) & f.error.notna()]
+        g_ref = f[(f.against == label) & f.error.notna()]
         for v, g in g_ref.groupby("velocity"):
             line = ax.errorbar(g.wall_time_s, 100 * g.error.abs(), yerr=100 * g.error_se.fillna(0), fmt="o", capsize=3,
                                label=f"v = {v:g} m/s", alpha=0.8)
@@ -393,15 +402,15 @@ def plot_front(path, f, refs):
         if len(g_ref):
             ax.set_xscale("log"); ax.set_yscale("log")
             ax.legend(fontsize=8)
-        ax.set_xlabel("wall time per run (s; dotted: the reference's own run, 2 MPI ranks)")
+        ax.set_xlabel("wall time per run (s; dotted: the paper box's own run, 2 MPI ranks)")
         ax.set_ylabel("|F̄_d / F̄_ref - 1| (%); dashed: the 10 % target")
-        ax.set_title(f"against {label}: lines join the Pareto front" if label else "no reference: no errors")
+        ax.set_title(f"against {label}: lines join the Pareto front" if label else "nothing to compare against: no errors")
     fig.tight_layout()
     save_figure(fig, path, dpi=120)
 
 
 def report(s, df, profile, study_path, mach, refs, front):
-    """refs: [(label, path, frame)]; front: the front table, a row per variant, velocity and reference."""
+    """refs: [(label, path, frame)]; front: the front table, a row per variant, velocity and paper box."""
     lines = [f"# Convergence study, base profile `{profile}`", "",
              f"Study: `{os.path.relpath(study_path, ROOT)}`. Machine: {mach}. The sphere as one YADE sphere body; "
              "F_d is the steady-window mean of each run, averaged over realisations (the bed shifted); "
@@ -422,11 +431,11 @@ def report(s, df, profile, study_path, mach, refs, front):
                      f"{pm(r.rel_change, r.rel_change_se)} | {pm(r.paired_change, r.paired_change_se, r.pairs)} | "
                      f"{r.not_steady} | {r.particles} | {r.wall_time_s:.0f} | {r.us_per_particle_step:.3g} |")
     for label, ref_path, _ in refs or []:
-        lines += ["", f"## Against the reference {label} ({ref_path}: the paper's scene, LIGGGHTS)", "",
-                  "Error = F̄_d / F̄_ref - 1 with the combined SE (blank where the reference has no point or one "
+        lines += ["", f"## Against {label} ({ref_path}: the paper's scene, LIGGGHTS)", "",
+                  "Error = F̄_d / F̄_ref - 1 with the combined SE (blank where the paper box has no point or one "
                   "side has one realisation). `front`: no other variant is both cheaper and closer.", "",
                   "| v (m/s) | F̄_ref (N) | variant | F_d (N) | error | wall per run (s) | front |", "|---|---|---|---|---|---|---|"]
-        g = front[(front.reference == label) & front.error.notna()]
+        g = front[(front.against == label) & front.error.notna()]
         for r in g.sort_values(["velocity", "wall_time_s"]).itertuples():
             lines.append(f"| {r.velocity:g} | {r.ref_F_d:.4g} ± {r.ref_se:.2g} | {r.variant} | {r.F_d:.4g} | "
                          f"{pm(r.error, r.error_se)} | {r.wall_time_s:.0f} | {'yes' if r.pareto else ''} |")
@@ -492,7 +501,7 @@ def box_section(s):
     return L
 
 
-TARGET = 0.10   # the target: the default's F_d within 10 % of the reference, error bars included
+TARGET = 0.10   # the target: the default's F_d within 10 % of the paper box, error bars included
 PHI_TOL = 0.01  # the paper's phi = 0.59 +- 0.01
 
 
@@ -519,18 +528,18 @@ def targets(s, df, front, refs, profile):
     """The targets as measured, and what the first would take: lines of report.md.
     refs: [(label, path, frame)]; front: the front table (YADE variants and kept LIGGGHTS scenes)."""
     L = ["", "## The targets: met or not, and what each would take", "",
-         f"**F̄_d within {TARGET:.0%} of the reference at 1 and 3 m/s, error bars included** (met when "
+         f"**F̄_d within {TARGET:.0%} of the paper box at 1 and 3 m/s, error bars included** (met when "
          f"|error| + its SE ≤ {TARGET:.0%}; the closest YADE variant of this study):", "",
-         "| reference | v (m/s) | closest variant | error | met |", "|---|---|---|---|---|"]
+         "| against | v (m/s) | closest variant | error | met |", "|---|---|---|---|---|"]
     yade = front[~front.variant.str.startswith("liggghts:") & front.error.notna()].copy()
     yade["met"] = [within_target(e, se) for e, se in zip(yade.error, yade.error_se)]
-    for (label, v), g in yade.groupby(["reference", "velocity"], sort=False):
+    for (label, v), g in yade.groupby(["against", "velocity"], sort=False):
         r = g.loc[g.error.abs().idxmin()]
         tail = f" ± {r.error_se:.1%}" if math.isfinite(r.error_se) else " (no SE)"
         L.append(f"| {label} | {v:g} | {r.variant} | {r.error:+.1%}{tail} | {'yes' if r.met else '**no**'} |")
     # the target is both velocities at once: a variant that meets one only is not a scene that measures the drag
     L.append("")
-    for label, g in yade.groupby("reference", sort=False):
+    for label, g in yade.groupby("against", sort=False):
         vs = sorted(g.velocity.unique())
         both, one = [], []
         for n, h in g.groupby("variant", sort=False):
@@ -540,7 +549,7 @@ def targets(s, df, front, refs, profile):
                 one.append(f"{n} ({', '.join(f'{v:g}' for v in h[h.met].velocity)} m/s only)")
         L.append(f"- against {label}, variants that meet it at {' and '.join(f'{v:g}' for v in vs)} m/s together: "
                  f"{', '.join(both) or '**none**'}" + (f"; at one velocity only: {', '.join(one)}" if one else "") + ".")
-    # the one scene known to meet it is the reference's own: its cost in YADE at this study's rate
+    # the one scene known to meet it is the paper box's own: its cost in YADE at this study's rate
     # the fastest base run: walls of shared cores are slower, never faster, than the machine's own rate
     rate = df[df.variant == "base"].us_per_particle_step.min()
     try:
@@ -555,7 +564,7 @@ def targets(s, df, front, refs, profile):
         runs = pd.read_csv(runs_csv)
         if not {"velocity", "particles", "steps", "wall_time_s"} <= set(runs.columns) or runs.empty:
             continue
-        L += ["", f"What it would take: the reference's own scene, the one scene known to meet it (in YADE with its "
+        L += ["", f"What it would take: the paper box's own scene, the one scene known to meet it (in YADE with its "
               "dashpots too, which CohFrictMat lacks: `drag.law: mindlin` has them), priced from "
               f"{label}'s runs at this study's YADE rate ({rate:.3g} µs per particle-step, the base variant's fastest "
               "run, one core; sphere body):", ""]
@@ -572,7 +581,7 @@ def targets(s, df, front, refs, profile):
                      f"{min(vels):g}–{max(vels):g} m/s) in that scene, steps ∝ 1 / v: {ps:.3g} particle-steps, "
                      f"YADE ≈ {ps * rate * 1e-6 / 3600:,.0f} core-hours; at LIGGGHTS' rate here "
                      f"{ps * r0.wall_time_s / (r0.particles * r0.steps) / 3600:,.0f} h on {int(r0.get('ranks', 2))} cores.")
-        break   # one reference's runs give the scale; the other's scene is the same box
+        break   # one paper box's runs give the scale; the other's scene is the same box
     stiff = s[(s.knob == "stiffness") & s.rel_change.notna()]
     if len(stiff):
         L += ["", f"**The rigid-grain limit** (F̄_d independent of E within {TARGET:.0%}, error bar included):", ""]
@@ -584,7 +593,7 @@ def targets(s, df, front, refs, profile):
                      + ("inside it." if inside else "**not** in the limit: the drag follows the particle stiffness."))
     slopes = phi_slopes(s, df)
     if slopes:
-        L += ["", f"**The reference itself is defined only up to the paper's φ = 0.59 ± {PHI_TOL:g}.** "
+        L += ["", f"**The paper box itself is defined only up to the paper's φ = 0.59 ± {PHI_TOL:g}.** "
               "Measured here, d ln F̄_d / d φ of the fixed-layer scene against the base bed:", ""]
         for name, v, phi, phi_b, k in slopes:
             L.append(f"- {name}, {v:g} m/s: φ {phi_b:.4f} → {phi:.4f}: {k:+.3g}, a factor "
@@ -635,8 +644,8 @@ NAME, FLAGS = "convergence", ("profile", "study", "jobs", "report-only", "out", 
 def arguments(ap):
     ap.add_argument("--variants", nargs="*", help="only these variants (default: all)")
     ap.add_argument("--velocities", nargs="*", type=float, help="only these of the study's velocities (default: all)")
-    ap.add_argument("--reference", action="append",
-                    help="a reference's summary.csv the errors are taken against; may be given again "
+    ap.add_argument("--against", action="append", metavar="SUMMARY",
+                    help="a paper-box summary.csv (studies.paperbox) the errors are taken against; may be given again "
                          "(default: reference/paper_sphere_norolldamp/ and reference/paper_sphere/)")
     ap.add_argument("--kept", metavar="DIR", help="the kept study (default reference/convergence_<P>/): its runs copied in "
                                                   "before running; --keep without a folder writes it")
@@ -675,23 +684,26 @@ def run(a):
     df = collect(prepared, study, base)
     if df.empty:
         sys.exit("error: no finished convergence runs yet: nothing to report (run without --report-only)")
-    # the references: --reference, else the study's own list (`references: []` for a scene no kept
-    # reference is of), else the fixed-layer paper scene's
-    refs = read_references(a.reference or [os.path.join(ROOT, r) for r in study.get("references", [])]
-                           if a.reference or "references" in study else DEFAULT_REFS)
+    # the paper boxes: --against, else the study's own list (`against: []` for a scene no kept
+    # paper-box run is of), else the fixed-layer paper scene's
+    refs = read_against(a.against or [os.path.join(ROOT, r) for r in study.get("against", [])]
+                           if a.against or "against" in study else DEFAULT_REFS)
     s = with_rates(summarise(df), df)
     fronts = []
     for label, path, ref in refs:
-        # the other kept LIGGGHTS scenes join the front when the errors are taken against a kept reference
+        # the other kept LIGGGHTS scenes join the front when the errors are taken against a kept paper box
         kept_ref = os.path.dirname(os.path.dirname(os.path.abspath(path))) == os.path.abspath(KEPT)
         scenes = kept_scenes(KEPT, label) if kept_ref else pd.DataFrame()
-        rows = against_reference(pd.concat([s, scenes], ignore_index=True) if len(scenes) else s, ref)
-        fronts.append(front_table(rows.assign(reference=label)))
-    # summary.csv carries the errors against the first reference; front.csv has a row per reference
-    s = against_reference(s, refs[0][2] if refs else None)
-    f = pd.concat(fronts, ignore_index=True) if fronts else front_table(s.assign(reference=""))
+        rows = errors_against(pd.concat([s, scenes], ignore_index=True) if len(scenes) else s, ref)
+        fronts.append(front_table(rows.assign(against=label)))
+    # summary.csv carries the errors against the first paper box; front.csv has a row per paper box
+    s = errors_against(s, refs[0][2] if refs else None)
+    f = pd.concat(fronts, ignore_index=True) if fronts else front_table(s.assign(against=""))
     mach = machine()
-    text = report(s, df, a.profile, a.study, f"{mach['cpu']}, {mach['cores']} cores",
+    where = f"{mach['cpu']}, {mach['cores']} cores"
+    if a.report_only:   # rewritten from finished runs: their walls are the machine they ran on, not this one
+        where = f"{runs_machine(kept)} (the runs', as first reported; this report rewritten from them on {where})"
+    text = report(s, df, a.profile, a.study, where,
                   [(label, os.path.relpath(path, ROOT), ref) for label, path, ref in refs], f)
     return skeleton.Outputs(base, tables={"front.csv": f, "convergence.csv": df, "summary.csv": s},
                             figures={"front.png": lambda p: plot_front(p, f, {label: ref for label, _, ref in refs}),

@@ -72,7 +72,7 @@ def load_variants(path):
     """A study of variants (studies.convergence's format: a base and named variants, each with its
     overrides, tiles or the bed of another), every value checked."""
     s = load(path, VARIANTS_SCHEMA, required=("velocities", "realisations.shifts_x_dp", "realisations.shifts_y_dp", "variants"),
-                       free=("variants", "references"))
+                       free=("variants", "against"))
     if not isinstance(s["variants"], list) or not all(isinstance(v, dict) for v in s["variants"]):
         refuse(path, "variants: expected a list of {name, knob, value, overrides, tiles, bed_of}")
     names = [v.get("name") for v in s["variants"]]

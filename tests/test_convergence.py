@@ -26,8 +26,8 @@ variants:
 
 def conv(tmp_path, *extra, study=STUDY):
     (tmp_path / "study.yaml").write_text(study)
-    if "--reference" not in extra:   # never the kept reference of the repository: a test's result is its own
-        extra = extra + ("--reference", str(tmp_path / "no-reference.csv"))
+    if "--against" not in extra:   # never the repository's kept paper box: a test's result is its own
+        extra = extra + ("--against", str(tmp_path / "no-paperbox.csv"))
     if "--kept" not in extra:    # nor its kept study's runs
         extra = extra + ("--kept", str(tmp_path / "no-kept"))
     return subprocess.run([sys.executable, "-m", "studies.convergence", "--profile", "ci", "--study",
@@ -89,17 +89,17 @@ def test_study_runs_resumes_and_summarises(ci_inputs, tmp_path):
     assert p.returncode == 0 and "0 to run" in p.stdout
     assert {f: f.stat().st_mtime for f in d.glob("runs/*/*/meta.json")} == mtimes
     f = pd.read_csv(d / "front.csv")
-    assert f.error.isna().all()                                   # no reference given: no error invented
-    # against a reference: error and its SE per variant, the front marked
+    assert f.error.isna().all()                                   # no paper box given: no error invented
+    # against a paper box: error and its SE per variant, the front marked
     ref = tmp_path / "ref.csv"
     pd.DataFrame({"velocity": [1.0], "n": [2], "F_d": [0.5 * b.F_d], "F_d_se": [0.05 * b.F_d]}).to_csv(ref, index=False)
-    p = conv(tmp_path, "--report-only", "--reference", str(ref))
+    p = conv(tmp_path, "--report-only", "--against", str(ref))
     assert p.returncode == 0, p.stderr
     f = pd.read_csv(d / "front.csv").set_index("variant")
-    assert f.loc["base", "error"] == pytest.approx(1.0)              # twice the reference
+    assert f.loc["base", "error"] == pytest.approx(1.0)              # twice the paper box
     assert f.loc["base", "error_se"] == pytest.approx(2 * math.hypot(b.F_d_se / b.F_d, 0.1))
     assert f.loc["tile2x1", "error"] == pytest.approx(t.F_d / (0.5 * b.F_d) - 1)
-    assert "Against the reference" in (d / "report.md").read_text() and (d / "front.png").exists()
+    assert f"## Against {tmp_path.name} (" in (d / "report.md").read_text() and (d / "front.png").exists()
 
 
 def test_pareto_front_marks_only_the_undominated():
@@ -197,9 +197,9 @@ def test_kept_runs_are_copied_in_and_paired_only_on_their_own_bed_build(tmp_path
     assert open(os.path.join(kept, "report.md")).read() == "y"
 
 
-def test_errors_against_each_reference_without_yade(tmp_path):
-    """--report-only on finished runs: one front row per variant, velocity and reference, the errors
-    against each reference its own, the Pareto front marked per reference; a missing reference is
+def test_errors_against_each_paper_box_without_yade(tmp_path):
+    """--report-only on finished runs: one front row per variant, velocity and paper box, the errors
+    against each its own, the Pareto front marked per paper box; a missing paper box is
     skipped and said, a malformed one refused."""
     from studies import convergence as c
     from studies import skeleton
@@ -218,34 +218,34 @@ def test_errors_against_each_reference_without_yade(tmp_path):
         os.makedirs(tmp_path / name)
         pd.DataFrame({"velocity": [1.0, 3.0], "F_d": [F, 3 * F], "F_d_se": [5.0, 15.0], "wall_time_s": [1e4, 4e3]}).to_csv(
             tmp_path / name / "summary.csv", index=False)
-        refs += ["--reference", str(tmp_path / name / "summary.csv")]
+        refs += ["--against", str(tmp_path / name / "summary.csv")]
     args = ["--profile", "ci", "--study", str(tmp_path / "study.yaml"), "--out", base, "--report-only",
             "--kept", str(tmp_path / "no-kept")]
-    assert skeleton.main(c, args + refs + ["--reference", str(tmp_path / "missing.csv")]) == 0
+    assert skeleton.main(c, args + refs + ["--against", str(tmp_path / "missing.csv")]) == 0
     f = pd.read_csv(os.path.join(base, "front.csv"))
-    assert len(f) == 2 * 3 * 2 and set(f.reference) == {"refA", "refB"}
-    r = f.set_index(["reference", "variant", "velocity"])
+    assert len(f) == 2 * 3 * 2 and set(f.against) == {"refA", "refB"}
+    r = f.set_index(["against", "variant", "velocity"])
     base_1 = 100.0 + 3.5                                            # mean over the starts 0 and 7 d_p
     assert r.loc[("refA", "base", 1.0), "error"] == pytest.approx(base_1 / 50 - 1)
     assert r.loc[("refB", "base", 1.0), "error"] == pytest.approx(base_1 / 400 - 1)
-    for _, g in f.groupby(["reference", "velocity"]):   # equal walls: the front is the closest variant, per reference
+    for _, g in f.groupby(["against", "velocity"]):   # equal walls: the front is the closest variant, per paper box
         assert g[g.pareto].variant.tolist() == [g.loc[g.error.abs().idxmin(), "variant"]]
-    assert set(f[f.pareto & (f.reference == "refA")].variant) != set(f[f.pareto & (f.reference == "refB")].variant)
-    # summary.csv carries the first reference's errors
+    assert set(f[f.pareto & (f.against == "refA")].variant) != set(f[f.pareto & (f.against == "refB")].variant)
+    # summary.csv carries the first paper box's errors
     s = pd.read_csv(os.path.join(base, "summary.csv")).set_index(["variant", "velocity"])
     assert s.loc[("base", 1.0), "error"] == pytest.approx(base_1 / 50 - 1)
     text = open(os.path.join(base, "report.md")).read()
-    assert "Against the reference refA" in text and "Against the reference refB" in text
+    assert "Against refA" in text and "Against refB" in text
     assert os.path.getsize(os.path.join(base, "front.png")) > 10000
     (tmp_path / "bad.csv").write_text("velocity,force\n1,2\n")
     with pytest.raises(SystemExit, match="bad.csv: needs the columns"):
-        skeleton.main(c, args + ["--reference", str(tmp_path / "bad.csv")])
+        skeleton.main(c, args + ["--against", str(tmp_path / "bad.csv")])
 
 
 def test_kept_scenes_are_the_liggghts_studies_only(tmp_path):
     """reference/ holds LIGGGHTS scenes (study.yaml with a law and tiles) beside kept convergence
     studies with a summary.csv and study.yaml of their own: only the scenes join the front, and
-    never the reference the errors are taken against."""
+    never the paper box the errors are taken against."""
     from studies.convergence import kept_scenes
     summ = "velocity,n,F_d,F_d_se,wall_time_s,us_per_particle_step\n3.0,1,2000.0,260.0,2300.0,0.28\n"
     for name, study in (("scene", "law: matched\ntiles: [4, 4]\noverrides: {validation.rolling_damping: 0.0}\n"),
@@ -259,9 +259,9 @@ def test_kept_scenes_are_the_liggghts_studies_only(tmp_path):
     assert "validation.rolling_damping=0.0" in rows.value.iloc[0] and math.isnan(rows.F_d_se.iloc[0])
 
 
-def test_targets_are_met_only_inside_the_error_bars_and_priced_from_the_reference_runs(tmp_path):
+def test_targets_are_met_only_inside_the_error_bars_and_priced_from_the_paper_box_runs(tmp_path):
     """The report's targets section: a point meets the 10 % target only when |error| + SE <= 10 %
-    (an unknown SE never meets it); the reference scene's cost is its runs' particle-steps at the
+    (an unknown SE never meets it); the paper box's cost is its runs' particle-steps at the
     base variant's fastest rate; the solid-fraction slope is d ln F / d phi from the beds' phi."""
     from studies import convergence as c
     ref_dir = tmp_path / "refX"
@@ -271,7 +271,7 @@ def test_targets_are_met_only_inside_the_error_bars_and_priced_from_the_referenc
     front = pd.DataFrame({"variant": ["base", "close", "liggghts:scene", "base", "close"],
                           "velocity": [1.0, 1.0, 1.0, 3.0, 3.0],
                           "error": [-0.30, -0.05, 0.0, -0.08, -0.12], "error_se": [0.02, 0.03, 0.0, 0.04, math.nan],
-                          "reference": "refX"})
+                          "against": "refX"})
     s = pd.DataFrame({"variant": ["base", "phi", "base", "phi", "E", "E"],
                       "knob": ["base", "solid fraction"] * 2 + ["stiffness"] * 2, "value": "v",
                       "velocity": [1.0, 1.0, 3.0, 3.0, 1.0, 3.0], "F_d": [100.0, 100.0 * math.exp(-0.5), 200.0, 100.0, 500.0, 210.0],

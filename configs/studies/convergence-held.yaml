@@ -3,8 +3,8 @@
 # held at 1 kPa, its inertia about its own spheres' (configs/quick-held.yaml). One knob at a time,
 # the sphere as one YADE sphere body, four realisations (the bed shifted periodically in x), as
 # configs/studies/convergence.yaml.
-# no kept reference is of this scene (the LIGGGHTS references hold the paper's fixed layers)
-references: []
+# no kept paper-box run is of this scene (the LIGGGHTS paper boxes hold the paper's fixed layers)
+against: []
 velocities: [3.0, 1.0, 5.0, 0.3]   # the cheaper first: a study stopped early has the fast points
 realisations:
   shifts_x_dp: [0.0, 7.0, 3.5, 10.5]

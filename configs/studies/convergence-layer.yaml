@@ -9,7 +9,7 @@
 # the base with the top layer as heavy in inertia as those 10 d_p of bed (its weight and load
 # unchanged); a bed of 40 d_p (is the height converged at the paper's 30?); and a footprint of 3x3
 # tiles.
-references: []
+against: []
 velocities: [1.0, 3.0, 5.0, 0.3]
 realisations:
   shifts_x_dp: [0.0, 7.0, 3.5, 10.5]

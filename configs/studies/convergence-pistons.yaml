@@ -2,7 +2,7 @@
 # drag still depend on the footprint and the height once the pressure is held locally?
 # `make convergence PROFILE=quick-pistons CONV_ARGS="--study configs/studies/convergence-pistons.yaml"`.
 # The sphere as one YADE sphere body, four realisations (the bed shifted periodically in x).
-references: []
+against: []
 velocities: [3.0, 1.0, 5.0, 0.3]   # the cheaper first: a study stopped early has the fast points
 realisations:
   shifts_x_dp: [0.0, 7.0, 3.5, 10.5]

@@ -3,8 +3,8 @@
 # held at 1 kPa, its inertia about its own spheres' (configs/quick-held.yaml). One knob at a time,
 # the sphere as one YADE sphere body, four realisations (the bed shifted periodically in x), as
 # configs/studies/convergence.yaml.
-# no kept reference is of this scene (the LIGGGHTS references hold the paper's fixed layers)
-references: []
+# no kept paper-box run is of this scene (the LIGGGHTS paper boxes hold the paper's fixed layers)
+against: []
 velocities: [3.0, 1.0, 5.0, 0.3]   # the cheaper first: a study stopped early has the fast points
 realisations:
   shifts_x_dp: [0.0, 7.0, 3.5, 10.5]
@@ -19,6 +19,8 @@ variants:
   - {name: free,     knob: pressure hold, value: "free surface (gravity only)", overrides: {drag.boundary: free}}
   - {name: E1e9,     knob: stiffness, value: "E = 1e9 Pa",       overrides: {material.young: 1.0e+9}}
   - {name: tile2x2,  knob: footprint, value: "2x2 tiles",        tiles: [2, 2]}
+  # is 2x2 the footprint's limit? (the rigid lid rises as a whole: its rise goes as 1/area)
+  - {name: tile3x3,  knob: footprint, value: "3x3 tiles",        tiles: [3, 3]}
   - {name: tall30,   knob: height,    value: "Lz = 30 d_p",      overrides: {bed.size_dp: [20, 14, 30]}}
   - {name: dt0.1,    knob: dt,        value: "0.1 sqrt(m/k)",   overrides: {drag.dt_fraction: 0.1}}
   # the starting solid fraction: a bed held at its pressure should forget it (prep friction 0.14:

@@ -30,7 +30,7 @@ variants:
   - {name: ramp0.2,  knob: start,     value: "ramped over 0.2 D", overrides: {drag.ramp_D: 0.2}}
   # YADE on the reference's own base bed (15 x 12.5 x 30 d_p at Table 1's E, built once for both in
   # results/beds/): the reference's scene but 16x smaller and without the dashpots (CohFrictMat):
-  # ties the YADE pipeline to the LIGGGHTS reference (configs/studies/reference.yaml)
+  # ties the YADE pipeline to the LIGGGHTS reference (configs/studies/paperbox.yaml)
   - {name: paper_base, knob: reference box, value: "E 1e10, dt 1e-7, 15x12.5x30 d_p",
      overrides: {material.young: 1.0e+10, drag.dt: 1.0e-7, bed.size_dp: [15, 12.5, 30], drag.settle_damping: 0.0,
                  drag.travel_D: 1.2, drag.window_D: [0.4, 1.2]}}

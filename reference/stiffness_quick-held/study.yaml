@@ -7,7 +7,7 @@
 # pick them); base and E1e9 share their names with the held convergence study, whose kept runs of
 # the same config are copied in, not rerun. The sphere as one YADE sphere body, as there. A bed
 # built at 1e7 (bed.prep_young 1e7) came out at phi 0.602, outside 0.59 +- 0.01: not a variant.
-references: []
+against: []
 velocities: [5.0, 3.0, 2.0, 1.0, 0.3, 0.1]   # the cheaper first: a study stopped early has the fast points
 realisations:
   shifts_x_dp: [0.0, 7.0, 3.5, 10.5]
