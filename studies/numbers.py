@@ -17,6 +17,7 @@ import sys
 import pandas as pd
 
 from analysis import fits, results
+from analysis.config import shape_names
 from analysis.claims import CLAIMS, LONG_HEADER, STEADY_CLAIMS, read_claims
 from dragcore.bands import for_velocity
 from dragcore.steadystart import SHORTEST_D
@@ -275,10 +276,14 @@ def held_status_block():
     folder = os.path.join(REF, "held_figure3")
     cfg, t, runs, missing = sweep_table(folder)
     got = sorted(set(runs.v)) if len(runs) else []
+    _, pts = default_vs_held()
+    rs = [ratio_se(b, a)[0] for *_, a, b in pts]
+    vs_default = (f" At the {len(pts)} points computed so far it reads {min(rs):.1f}–{max(rs):.1f}× the default's pressure-held "
+                  f"scene (quick-held, below): the default's numbers are not the converged scene's.") if pts else ""
     return (f"The converged held scene (`held`: 40 × 28 × 30 d_p, E by velocity) is being computed, cheapest runs first: "
             f"**{len(runs)} of {len(runs) + len(missing)} runs** kept so far, at {', '.join(f'{v:g}' for v in got) or 'no'} m/s "
             f"(reference/held_figure3/figure3.png; the table in docs/pressure-held.md). Its claims are judged when every "
-            f"point has its runs.")
+            f"point has its runs." + vs_default)
 
 
 def minus(text):
@@ -425,13 +430,58 @@ def fields_block():
                               "sphere on the surface; p0 = 1 kPa. Kept: reference/fields_quick/ and reference/fields_quick-held/ "
                               "(README.md there: commits, machine).", ""] + text)
 
+def default_vs_held():
+    """[(shape, v, quick-held row, held row)] at the points both kept sweeps have, and each sweep's table."""
+    _, a, _, _ = sweep_table(os.path.join(REF, "quick-held_figure3"))
+    cfg, b, _, _ = sweep_table(os.path.join(REF, "held_figure3"))
+    if not len(b):
+        return cfg, []
+    A, B = a.set_index(["shape", "v"]), b.set_index(["shape", "v"])
+    pts = [(sh, v, A.loc[(sh, v)], B.loc[(sh, v)]) for sh, v in B.index if (sh, v) in A.index]
+    return cfg, pts
+
+
+def ratio_se(x, y):
+    """x / y and its SE from the two means' SEs (independent sweeps)."""
+    r = x.F_d / y.F_d
+    return r, r * math.hypot(x.F_d_se / x.F_d, y.F_d_se / y.F_d)
+
+
+def default_held_block():
+    """The default's pressure-held scene (quick-held) against the converged one (held), point by point."""
+    cfg, pts = default_vs_held()
+    if not pts:
+        return "No point of the converged held sweep is kept yet."
+    shapes = shape_names(cfg)
+    L = ["| v (m/s) | shape | quick-held F̄_d (N) | held F̄_d (N) | held / quick-held |", "|---|---|---|---|---|"]
+    for sh, v, a, b in sorted(pts, key=lambda p: (p[1], shapes.index(p[0]))):
+        r, se = ratio_se(b, a)
+        L.append(f"| {v:g} | {label(sh)} | {fmt_point(a.F_d, a.F_d_se)} ({int(a.n)}){'' if a.steady else ' †'} "
+                 f"| {fmt_point(b.F_d, b.F_d_se)} ({int(b.n)}){'' if b.steady else ' †'} | {r:.2f} ± {se:.2f} |")
+    by = {(sh, v): (a, b) for sh, v, a, b in pts}
+    rough = shapes[-1]
+    eff = []
+    for v in sorted({v for _, v, _, _ in pts}):
+        if ("sphere", v) in by and (rough, v) in by:
+            (sa, sb), (ra, rb) = by[("sphere", v)], by[(rough, v)]
+            da, db = ra.F_d - sa.F_d, rb.F_d - sb.F_d
+            ea, eb = math.hypot(ra.F_d_se, sa.F_d_se), math.hypot(rb.F_d_se, sb.F_d_se)
+            eff.append(f"{v:g} m/s: {minus(f'{da:+.2f}')} ± {ea:.2f} N in quick-held, {minus(f'{db:+.2f}')} ± {eb:.2f} N in held")
+    rs = [ratio_se(b, a)[0] for *_, a, b in pts]
+    return "\n".join(L + ["", f"At the {len(pts)} points both have, the converged scene reads {min(rs):.2f}–{max(rs):.2f}× the default's. "
+                              f"The roughest shape ({label(rough)}) minus the sphere: " + ("; ".join(eff) or "no velocity with both yet") + ". "
+                              "SE: over realisations where n ≥ 2, else one run's block SE (which understates the spread); "
+                              "† not steady in its window. quick-held: reference/quick-held_figure3; held: reference/held_figure3."])
+
+
 
 BLOCKS = {"verdicts": verdicts_block, "paperbox": paperbox_block, "scene": scene_block,
           "quickheld": quickheld_block, "quickheld_says": quickheld_says_block, "held": held_block, "held_status": held_status_block,
-          "pieces": pieces_block, "edgesweep": edgesweep_block, "inbed": inbed_block, "fields": fields_block}
+          "pieces": pieces_block, "edgesweep": edgesweep_block, "inbed": inbed_block, "fields": fields_block,
+          "default_held": default_held_block}
 # the pages with generated blocks, and the blocks each must hold
 PAGES = {README: ("held_status", "verdicts", "paperbox", "scene"),
-         os.path.join(ROOT, "docs", "pressure-held.md"): ("quickheld", "quickheld_says", "held"),
+         os.path.join(ROOT, "docs", "pressure-held.md"): ("quickheld", "quickheld_says", "held", "default_held"),
          os.path.join(ROOT, "docs", "validation.md"): ("pieces", "edgesweep"),
          os.path.join(ROOT, "docs", "intruder-contact.md"): ("inbed",),
          os.path.join(ROOT, "docs", "fields.md"): ("fields",)}
