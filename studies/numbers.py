@@ -17,8 +17,8 @@ import sys
 import pandas as pd
 
 from analysis import fits, results
-from analysis.config import shape_names
 from analysis.claims import CLAIMS, LONG_HEADER, STEADY_CLAIMS, read_claims
+from analysis.config import shape_names
 from dragcore.bands import for_velocity
 from dragcore.steadystart import SHORTEST_D
 from studies import skeleton
@@ -360,7 +360,8 @@ def edgesweep_block():
     s = t["ci"]
     worst = s.loc["sphere_0.05r"]
     return "\n".join(L + ["", f"On the ci mesh at 0.05 r LIGGGHTS' force along the drive reaches {worst.ratio_max:.1f}× the single "
-                              f"contact's on some steps; its largest ratio on the paper's mesh is {t['quick'].loc['sphere_0.05r'].ratio_max:.1f}×. "
+                              f"contact's on some steps; its largest ratio on the paper's mesh is "
+                              f"{t['quick'].loc['sphere_0.05r'].ratio_max:.1f}×. "
                               "reference/edgesweep_ci/ (report.md, provenance.json: config, commit, LIGGGHTS version)."])
 
 
@@ -375,7 +376,8 @@ def inbed_block():
     for c in cmp:
         L.append(f"| {c['velocity']:g} | {c['variant']} | {c['F_d_mean']:.1f} ± {fmt_se(c['F_d_se'])} ({c['realisations']}) "
                  f"| {c['ref_mean']:.1f} ± {fmt_se(c['ref_se'])} | {pct(c['rel_diff'])} | {'pass' if c['within'] else 'fail'} "
-                 f"({c['tolerance']:.0f} N) | {100 * c['detectable_rel']:.0f} % | {minus(format(c['paired_diff_mean'], '+.1f'))}, {c['paired_diff_sd']:.0f} "
+                 f"({c['tolerance']:.0f} N) | {100 * c['detectable_rel']:.0f} % "
+                 f"| {minus(format(c['paired_diff_mean'], '+.1f'))}, {c['paired_diff_sd']:.0f} "
                  f"| {pm(c['ramp_mean'], c['ramp_se'])} ({'pass' if c['ramp_within'] else 'fail'}) "
                  f"| {100 * c['ramp_max_abs']:.1f} % | {c['missed']} | ×{c['cost_ratio']:.2f} |")
     return "\n".join(L + ["", f"The ci bed {keep['bed']}, {keep['runs']} runs, kept {keep['kept_at'][:10]} at commit "
@@ -413,15 +415,17 @@ def fields_block():
         f"- **Fixed layers**: {rng(f.drag_long, pc)} % of the drag from enduring contacts (older than 10 t_c), "
         f"{rng(f.drag_sliding, pc)} % from sliding ones, drag-weighted median contact age "
         + ", ".join(f"{rng(g.age_median_tc, fmt_n)} t_c at {v:g} m/s" for v, g in f.groupby("v"))
-        + f"; the bed far from the intruder at {rng(f.p_far_over_p0, fmt_n)} p0, the top layer carrying {rng(f.F_top_over_pA, fmt_n)} × p A.",
+        + f"; the bed far from the intruder at {rng(f.p_far_over_p0, fmt_n)} p0, "
+        f"the top layer carrying {rng(f.F_top_over_pA, fmt_n)} × p A.",
         f"- **Held at 1 kPa**: {rng(h.drag_long, pc)} % from enduring contacts, {rng(h.drag_sliding, pc)} % from sliding ones, "
-        f"median age {rng(h.age_median_tc, lambda x: f'{x:.2g}')} t_c; the bed far from it at {rng(h.p_far_over_p0, lambda x: f'{x:.2g}')} p0, "
+        f"median age {rng(h.age_median_tc, lambda x: f'{x:.2g}')} t_c; "
+        f"the bed far from it at {rng(h.p_far_over_p0, lambda x: f'{x:.2g}')} p0, "
         f"the lid carrying {rng(h.F_top_over_pA, lambda x: f'{x:.2f}')} × p A.",
         f"- **The wake** (φ one D behind): {rng(h.phi_wake, lambda x: f'{x:.2f}')} held against {rng(f.phi_wake, lambda x: f'{x:.2f}')} "
         f"with fixed layers. **The front cap's share** of the drag: the rough shape "
         f"{rng(pd.concat([t[t['shape'] != 'sphere'].drag_front for _, t in scenes]), pc)} %, the sphere "
         f"{rng(pd.concat([t[t['shape'] == 'sphere'].drag_front for _, t in scenes]), pc)} %.",
-        f"- **Decay length** ahead of the intruder: " + ("; ".join(lam) or "none") + f" against Seguin et al.'s {seg:g} d_p; "
+        "- **Decay length** ahead of the intruder: " + ("; ".join(lam) or "none") + f" against Seguin et al.'s {seg:g} d_p; "
         f"in the other {len(f) + len(h) - len(lam)} runs the bed's speed does not fall by e within the half cell.",
         "- **These runs against the kept quick sweep** (reference/quick_figure3, the same config, bed and start at other commits; "
         "block SE): " + "; ".join(vs) + ".",
@@ -469,7 +473,8 @@ def default_held_block():
             eff.append(f"{v:g} m/s: {minus(f'{da:+.2f}')} ± {ea:.2f} N in quick-held, {minus(f'{db:+.2f}')} ± {eb:.2f} N in held")
     rs = [ratio_se(b, a)[0] for *_, a, b in pts]
     return "\n".join(L + ["", f"At the {len(pts)} points both have, the converged scene reads {min(rs):.2f}–{max(rs):.2f}× the default's. "
-                              f"The roughest shape ({label(rough)}) minus the sphere: " + ("; ".join(eff) or "no velocity with both yet") + ". "
+                              f"The roughest shape ({label(rough)}) minus the sphere: "
+                              + ("; ".join(eff) or "no velocity with both yet") + ". "
                               "SE: over realisations where n ≥ 2, else one run's block SE (which understates the spread); "
                               "† not steady in its window. quick-held: reference/quick-held_figure3; held: reference/held_figure3."])
 

@@ -107,7 +107,8 @@ def test_cross_solver_validation(ci_inputs, tmp_path):
     realisations within 5 % or 2 combined SE; every loading ramp, x <= 0.1 D, and the paired mean
     within the bounds the kept realisation spread gives, ramp_bounds and paired_bound).
     B: the dashpot, the paper's laws (profile E) in LIGGGHTS and the project's YADE law are
-    reported; their numbers must be finite, positive and grow with v."""
+    reported; their numbers must be finite, positive and grow with v, and the softer laws must read
+    well below the matched springs on the bed those springs compressed."""
     out = tmp_path / "validation"
     # Table-1-E runs (dt 1e-7 s, the costliest) are left to `make validate`: on this bed they are not a
     # state of the paper (docs/validation.md); their deck is checked in test_table1_deck_uses_table1_e_and_dt
@@ -142,6 +143,16 @@ def test_cross_solver_validation(ci_inputs, tmp_path):
         assert all(math.isfinite(x) and x > 0 for x in g.F_d_mean), (solver, law, list(g.F_d_mean))
         assert all(math.isfinite(x) and x >= 0 for x in g.F_d_se), (solver, law, list(g.F_d_se))
         assert g.F_d_mean.iloc[1] > g.F_d_mean.iloc[0], (solver, law, list(g.F_d_mean))
+    # B's one effect far above the realisation spread: the bed was compressed under the matched
+    # springs, and LIGGGHTS' hertz and hooke at the profile's E are 15-50x softer at these overlaps, so
+    # the same bed sits at a lower stress under them and drags 4-5x less (record/validation.md, B:
+    # 0.20-0.28 of matched at 1 and 3 m/s). Half of matched is twice that ratio; a law that reaches the
+    # matched springs' stiffness (a wrong E or a wrong stiffness rule in the deck) lands above it.
+    by = summ.set_index(["solver", "law", "velocity"]).F_d_mean
+    for law in ("hertz", "hooke"):
+        for v in (1.0, 3.0):
+            assert by["liggghts", law, v] < 0.5 * by["liggghts", "matched", v], (law, v, by["liggghts", law, v],
+                                                                                 by["liggghts", "matched", v])
     check_box_balance(out, ci_inputs[1])
 
 
