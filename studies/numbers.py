@@ -277,9 +277,11 @@ def held_status_block():
     cfg, t, runs, missing = sweep_table(folder)
     got = sorted(set(runs.v)) if len(runs) else []
     _, pts = default_vs_held()
-    rs = [ratio_se(b, a)[0] for *_, a, b in pts]
-    vs_default = (f" At the {len(pts)} points computed so far it reads {min(rs):.1f}–{max(rs):.1f}× the default's pressure-held "
-                  f"scene (quick-held, below): the default's numbers are not the converged scene's.") if pts else ""
+    rs = [ratio_se(b, a)[0] for _, _, a, b, _ in pts]
+    rq = [ratio_se(b, q)[0] for _, _, _, b, q in pts if q is not None]
+    vs_default = (f" At the {len(pts)} points computed so far it reads {min(rs):.1f}–{max(rs):.1f}× the pressure-held "
+                  f"quick-held's" + (f" and {min(rq):.2f}–{max(rq):.2f}× the default quick's (fixed layers)" if rq else "")
+                  + ": neither small scene gives the converged one's numbers (docs/pressure-held.md).") if pts else ""
     return (f"The converged held scene (`held`: 40 × 28 × 30 d_p, E by velocity) is being computed, cheapest runs first: "
             f"**{len(runs)} of {len(runs) + len(missing)} runs** kept so far, at {', '.join(f'{v:g}' for v in got) or 'no'} m/s "
             f"(reference/held_figure3/figure3.png; the table in docs/pressure-held.md). Its claims are judged when every "
@@ -435,13 +437,16 @@ def fields_block():
                               "(README.md there: commits, machine).", ""] + text)
 
 def default_vs_held():
-    """[(shape, v, quick-held row, held row)] at the points both kept sweeps have, and each sweep's table."""
+    """(held config, [(shape, v, quick-held row, held row, quick row or None)]) at the points the kept
+    quick-held and held sweeps both have; quick (the default, fixed layers) where it has the point."""
     _, a, _, _ = sweep_table(os.path.join(REF, "quick-held_figure3"))
+    _, q, _, _ = sweep_table(os.path.join(REF, "quick_figure3"))
     cfg, b, _, _ = sweep_table(os.path.join(REF, "held_figure3"))
     if not len(b):
         return cfg, []
-    A, B = a.set_index(["shape", "v"]), b.set_index(["shape", "v"])
-    pts = [(sh, v, A.loc[(sh, v)], B.loc[(sh, v)]) for sh, v in B.index if (sh, v) in A.index]
+    A, B, Q = a.set_index(["shape", "v"]), b.set_index(["shape", "v"]), q.set_index(["shape", "v"])
+    pts = [(sh, v, A.loc[(sh, v)], B.loc[(sh, v)], Q.loc[(sh, v)] if (sh, v) in Q.index else None)
+           for sh, v in B.index if (sh, v) in A.index]
     return cfg, pts
 
 
@@ -451,32 +456,41 @@ def ratio_se(x, y):
     return r, r * math.hypot(x.F_d_se / x.F_d, y.F_d_se / y.F_d)
 
 
+def point(r):
+    return f"{fmt_point(r.F_d, r.F_d_se)} ({int(r.n)}){'' if r.steady else ' †'}"
+
+
 def default_held_block():
-    """The default's pressure-held scene (quick-held) against the converged one (held), point by point."""
+    """The default (quick, fixed layers) and its pressure-held scene (quick-held) against the converged
+    held scene, point by point."""
     cfg, pts = default_vs_held()
     if not pts:
         return "No point of the converged held sweep is kept yet."
     shapes = shape_names(cfg)
-    L = ["| v (m/s) | shape | quick-held F̄_d (N) | held F̄_d (N) | held / quick-held |", "|---|---|---|---|---|"]
-    for sh, v, a, b in sorted(pts, key=lambda p: (p[1], shapes.index(p[0]))):
+    L = ["| v (m/s) | shape | quick F̄_d (N) | quick-held F̄_d (N) | held F̄_d (N) | held / quick-held | held / quick |",
+         "|---|---|---|---|---|---|---|"]
+    for sh, v, a, b, q in sorted(pts, key=lambda p: (p[1], shapes.index(p[0]))):
         r, se = ratio_se(b, a)
-        L.append(f"| {v:g} | {label(sh)} | {fmt_point(a.F_d, a.F_d_se)} ({int(a.n)}){'' if a.steady else ' †'} "
-                 f"| {fmt_point(b.F_d, b.F_d_se)} ({int(b.n)}){'' if b.steady else ' †'} | {r:.2f} ± {se:.2f} |")
-    by = {(sh, v): (a, b) for sh, v, a, b in pts}
+        rq = "–" if q is None else "{:.3f} ± {:.3f}".format(*ratio_se(b, q))
+        L.append(f"| {v:g} | {label(sh)} | {'–' if q is None else point(q)} | {point(a)} | {point(b)} | {r:.2f} ± {se:.2f} | {rq} |")
+    by = {(sh, v): (a, b) for sh, v, a, b, _ in pts}
     rough = shapes[-1]
     eff = []
-    for v in sorted({v for _, v, _, _ in pts}):
+    for v in sorted({p[1] for p in pts}):
         if ("sphere", v) in by and (rough, v) in by:
             (sa, sb), (ra, rb) = by[("sphere", v)], by[(rough, v)]
             da, db = ra.F_d - sa.F_d, rb.F_d - sb.F_d
             ea, eb = math.hypot(ra.F_d_se, sa.F_d_se), math.hypot(rb.F_d_se, sb.F_d_se)
             eff.append(f"{v:g} m/s: {minus(f'{da:+.2f}')} ± {ea:.2f} N in quick-held, {minus(f'{db:+.2f}')} ± {eb:.2f} N in held")
-    rs = [ratio_se(b, a)[0] for *_, a, b in pts]
-    return "\n".join(L + ["", f"At the {len(pts)} points both have, the converged scene reads {min(rs):.2f}–{max(rs):.2f}× the default's. "
-                              f"The roughest shape ({label(rough)}) minus the sphere: "
+    rs = [ratio_se(b, a)[0] for _, _, a, b, _ in pts]
+    rq = [ratio_se(b, q)[0] for _, _, _, b, q in pts if q is not None]
+    quick = f" and {min(rq):.3f}–{max(rq):.3f}× the default quick's (fixed layers, {len(rq)} points)" if rq else ""
+    return "\n".join(L + ["", f"At the {len(pts)} points both have, the converged scene reads {min(rs):.2f}–{max(rs):.2f}× "
+                              f"quick-held's{quick}. The roughest shape ({label(rough)}) minus the sphere: "
                               + ("; ".join(eff) or "no velocity with both yet") + ". "
                               "SE: over realisations where n ≥ 2, else one run's block SE (which understates the spread); "
-                              "† not steady in its window. quick-held: reference/quick-held_figure3; held: reference/held_figure3."])
+                              "† not steady in its window. quick: reference/quick_figure3; quick-held: "
+                              "reference/quick-held_figure3; held: reference/held_figure3."])
 
 
 
