@@ -348,3 +348,26 @@ def test_a_variant_on_another_variants_bed_is_paired_with_it(tmp_path):
         with pytest.raises(SystemExit) as e:
             c.load_study(str(tmp_path / "bad.yaml"))
         assert "bed_of" in str(e.value) and "allowed: the name of another variant" in str(e.value)
+
+
+def test_the_summary_of_known_runs_without_yade():
+    """Known runs: two realisations of the base and a variant on the base's bed, a third variant on
+    another bed build. The summary is the mean, the SE over realisations (|a - b| / 2 for two), the
+    change with its SE in quadrature, and the paired change only where the beds are the same build."""
+    from studies.convergence import summarise
+    rows = []
+    for var, bed_build, (f1, f2) in (("base", "A", (100.0, 120.0)), ("knob", "A", (130.0, 138.0)),
+                                     ("other", "B", (90.0, 96.0))):
+        for (sx, f) in ((0.0, f1), (7.0, f2)):
+            rows.append({"variant": var, "knob": var, "value": "-", "velocity": 1.0, "F_d": f, "F_d_block_se": 1.0,
+                         "steady": True, "particles": 100, "wall_time_s": 10.0, "us_per_particle_step": 1.0,
+                         "shift_x_dp": sx, "shift_y_dp": 0.0, "bed": "bed.txt", "bed_build": bed_build})
+    s = summarise(pd.DataFrame(rows)).set_index("variant")
+    b, k, o = s.loc["base"], s.loc["knob"], s.loc["other"]
+    assert (b.F_d, b.F_d_se, k.F_d, k.F_d_se) == (110.0, 10.0, 134.0, 4.0)
+    assert k.rel_change == pytest.approx(134 / 110 - 1)
+    assert k.rel_change_se == pytest.approx(134 / 110 * math.hypot(4 / 134, 10 / 110))
+    # paired on the same build: 130/100 - 1 and 138/120 - 1, their mean and SE
+    assert k.pairs == 2 and k.paired_change == pytest.approx((0.30 + 0.15) / 2)
+    assert k.paired_change_se == pytest.approx(abs(0.30 - 0.15) / 2)
+    assert math.isnan(o.paired_change) and math.isnan(b.rel_change)
