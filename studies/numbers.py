@@ -8,6 +8,7 @@ A generated block sits between `<!-- numbers:NAME -->` and `<!-- /numbers:NAME -
 between is replaced. The blocks read the kept sweeps' summary.md (written from their runs by
 `make claims`), the paper box's paperscene.csv, the tie's compare.csv and the kept studies' CSVs.
 """
+import glob
 import json
 import math
 import os
@@ -268,7 +269,36 @@ def held_block():
                       f"per particle-step (one thread a run; " + ", ".join(f"{n} at {v:g} m/s" for v, n in sorted(done.items())) + "). "
                       "F̄_d in N ± the SE over its realisations (n), or one run's block SE where n = 1 (which understates "
                       "the spread); † not steady in its window; – not run yet. Figure: reference/held_figure3/figure3.png "
-                      "(`python -m kept.claims reference/held_figure3 --only figure3`).", ""] + L)
+                      "(`python -m kept.claims reference/held_figure3 --only figure3`).", ""] + L + ["", drift(runs, folder)])
+
+
+def half_changes(folder):
+    """Each kept run's window mean over its second half against its first (step-weighted, as the window mean)."""
+    out = []
+    for meta_p in sorted(glob.glob(os.path.join(folder, "runs", "*", "v*", "*", "meta.json"))):
+        m = json.load(open(meta_p))
+        h = pd.read_csv(os.path.join(os.path.dirname(meta_p), "force.csv"))
+        w0, w1 = m["window"]
+        mid = (w0 + w1) / 2
+        a, b = h[(h.x > w0) & (h.x <= mid)], h[(h.x > mid) & (h.x <= w1 * (1 + 1e-9))]
+        fa, fb = ((g.F_d * g.steps).sum() / g.steps.sum() for g in (a, b))
+        out.append(fb / fa - 1)
+    return out
+
+
+def drift(runs, folder):
+    """The runs' trends over their windows, pooled: a common drift no single run's test resolves."""
+    hm, hse, _ = mean_se(half_changes(folder))
+    tr = runs.trend_rel.astype(float)
+    m, se, _ = mean_se(tr)
+    mt, set_, _ = mean_se(runs.trend_t.astype(float))
+    falling = int((tr < 0).sum())
+    return (f"The change of F_d over each run's window (the steadiness test's trend): {falling} of {len(tr)} kept runs fall, "
+            f"mean {minus(f'{100 * m:+.0f}')} ± {100 * se:.0f} % (SE over the runs; {abs(m) / se:.1f} SE from none), the trend's "
+            f"t statistic {minus(f'{mt:+.2f}')} ± {set_:.2f} on average. Each run's test (more than 10 % at more than 3 SE) "
+            f"passes {int(runs.steady.astype(bool).sum())} of them. The window's second half against its first: "
+            f"{minus(f'{100 * hm:+.0f}')} ± {100 * hse:.0f} % on average. A common drift below what one run resolves is not "
+            "excluded; if it is real the windows start before the drag has settled, and the travel needs measuring again.")
 
 
 def held_status_block():
