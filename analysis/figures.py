@@ -32,7 +32,8 @@ def save(fig, out_base):
 
 def missing_note(ax, missing):
     if missing:
-        txt = f"missing runs ({len(missing)}): " + ", ".join(missing[:6]) + (" ..." if len(missing) > 6 else "")
+        # two names at most: a sweep in progress misses most of its runs, and the list is keep.json's
+        txt = f"missing runs ({len(missing)}): " + ", ".join(missing[:2]) + (" ..." if len(missing) > 2 else "")
         ax.text(0.01, 0.01, txt, transform=ax.transAxes, fontsize=6, color="red", va="bottom")
 
 
@@ -122,13 +123,14 @@ def figure3(cfg, table, hist, missing, out_dir, ftab):
         b.set_ylabel("mean F_d (N), ± one run's block SE")
     b.set_title("(b) mean drag, Eq. 2 (--) and Eq. 3 (:); hollow: not steady in the window", fontsize=9)
     b.legend(fontsize=6, ncol=2)
-    ins = b.inset_axes([0.12, 0.5, 0.35, 0.35])
-    sub = table[(table["v"] >= 0.1) & (table["v"] <= 2.0)]
-    for shape, g in sub.groupby("shape", sort=False):
-        ins.errorbar(g["v"], g["F_d"], yerr=g["F_d_se"], fmt=MARKERS.get(g["D_f"].iloc[0], "o"),
-                     color=colour(g["R_r"].iloc[0], rrs), ms=3)
-    fit_lines(ins, ftab, (("sphere", "black"), (example, ex_c)), lambda f: (0.1, 2.0), 0.8)
-    ins.set_xlim(0.05, 2.05); ins.tick_params(labelsize=6)
+    if table["v"].max() > 2.0:   # the zoom on 0.1-2 m/s, only where the panel reaches beyond it (else it hides points)
+        ins = b.inset_axes([0.12, 0.5, 0.35, 0.35])
+        sub = table[(table["v"] >= 0.1) & (table["v"] <= 2.0)]
+        for shape, g in sub.groupby("shape", sort=False):
+            ins.errorbar(g["v"], g["F_d"], yerr=g["F_d_se"], fmt=MARKERS.get(g["D_f"].iloc[0], "o"),
+                         color=colour(g["R_r"].iloc[0], rrs), ms=3)
+        fit_lines(ins, ftab, (("sphere", "black"), (example, ex_c)), lambda f: (0.1, 2.0), 0.8)
+        ins.set_xlim(0.05, 2.05); ins.tick_params(labelsize=6)
     missing_note(b, missing)
     fig.suptitle(f"Figure 3 - profile {cfg['profile']}", fontsize=9)
     save(fig, os.path.join(out_dir, "figure3"))
