@@ -523,14 +523,37 @@ def default_held_block():
                               "reference/quick-held_figure3; held: reference/held_figure3."])
 
 
+def sci(x):
+    return f"{x:.3g}".replace("e+0", "e").replace("e+", "e")
+
+
+def stiffness_block():
+    """The paired stiffness study on quick-held's bed (reference/stiffness_quick-held/stiffness.csv) under its
+    rule, and the E each velocity band of `held` takes (reference/held_figure3/config.json)."""
+    t = pd.read_csv(os.path.join(REF, "stiffness_quick-held", "stiffness.csv"))
+    cfg = json.load(open(os.path.join(REF, "held_figure3", "config.json")))
+    L = ["| v (m/s) | E (Pa) | against (Pa) | F̄_d(against) / F̄_d(E) − 1 | pairs | rigid enough (\\|change\\| + SE ≤ 10 %) |",
+         "|---|---|---|---|---|---|"]
+    for r in t.sort_values(["velocity", "E"]).itertuples():
+        se = r.change_se
+        ok = "–" if math.isnan(se) else ("yes" if abs(r.change) + se <= 0.10 else "no")
+        ch = pct(r.change, 1) if math.isnan(se) else pm(r.change, se)
+        L.append(f"| {r.velocity:g} | {sci(r.E)} | {sci(r.E_stiffer)} | {ch}{' (one pair: no SE)' if math.isnan(se) else ''} "
+                 f"| {int(r.pairs)} | {ok} |")
+    bands = ", ".join(f"{sci(for_velocity(cfg, v)['material']['young'])} at {v:g}" for v in cfg["drag"]["velocities"])
+    return "\n".join(L + ["", f"`held` takes E = {bands} m/s (its velocity bands). Rows marked \"the rule's E against Table 1's\" "
+                              "in stiffness.csv compare an E with 1e10 directly. reference/stiffness_quick-held/ (stiffness.md: "
+                              "the runs, their commits)."])
+
+
 
 BLOCKS = {"verdicts": verdicts_block, "paperbox": paperbox_block, "scene": scene_block,
           "quickheld": quickheld_block, "quickheld_says": quickheld_says_block, "held": held_block, "held_status": held_status_block,
           "pieces": pieces_block, "edgesweep": edgesweep_block, "inbed": inbed_block, "fields": fields_block,
-          "default_held": default_held_block}
+          "default_held": default_held_block, "stiffness": stiffness_block}
 # the pages with generated blocks, and the blocks each must hold
 PAGES = {README: ("held_status", "verdicts", "paperbox", "scene"),
-         os.path.join(ROOT, "docs", "pressure-held.md"): ("quickheld", "quickheld_says", "held", "default_held"),
+         os.path.join(ROOT, "docs", "pressure-held.md"): ("quickheld", "quickheld_says", "stiffness", "held", "default_held"),
          os.path.join(ROOT, "docs", "validation.md"): ("pieces", "edgesweep"),
          os.path.join(ROOT, "docs", "intruder-contact.md"): ("inbed",),
          os.path.join(ROOT, "docs", "fields.md"): ("fields",)}
