@@ -85,11 +85,13 @@ def test_a_kept_run_added_to_the_held_sweep_makes_its_block_stale(tmp_path, monk
     monkeypatch.setattr(numbers, "REF", str(ref))
     before = numbers.held_block()
     assert " of 60 runs**" in before
-    src = ref / "held_figure3" / "runs" / "sphere" / "v0.3" / "x0_y0"
-    shutil.copytree(src, ref / "held_figure3" / "runs" / "sphere" / "v0.3" / "x10_y0")
+    # a kept first realisation whose second is not kept yet
+    src = next(p for p in sorted((ref / "held_figure3" / "runs").glob("*/v*/x0_y0"))
+               if not (p.parent / "x10_y0").exists())
+    shutil.copytree(src, src.parent / "x10_y0")
     meta = json.loads((src / "meta.json").read_text())
     meta["shift_dp"] = 10.0
-    (ref / "held_figure3" / "runs" / "sphere" / "v0.3" / "x10_y0" / "meta.json").write_text(json.dumps(meta))
+    (src.parent / "x10_y0" / "meta.json").write_text(json.dumps(meta))
     after = numbers.held_block()
     n = int(before.split("**")[1].split()[0])
-    assert f"**{n + 1} of 60 runs**" in after and "(2)" in after and after != before
+    assert f"**{n + 1} of 60 runs**" in after and after.count(" (2)") == before.count(" (2)") + 1
