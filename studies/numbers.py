@@ -21,6 +21,7 @@ from analysis import fits, results
 from analysis.claims import CLAIMS, LONG_HEADER, STEADY_CLAIMS, read_claims
 from analysis.config import shape_names
 from dragcore.bands import for_velocity
+from dragcore.steady import mean_se, steady_mean
 from dragcore.steadystart import SHORTEST_D
 from studies import skeleton
 
@@ -273,25 +274,24 @@ def held_block():
 
 
 def half_changes(folder):
-    """Each kept run's window mean over its second half against its first (step-weighted, as the window mean)."""
+    """Each kept run's window mean (dragcore.steady's) over its second half against its first."""
     out = []
     for meta_p in sorted(glob.glob(os.path.join(folder, "runs", "*", "v*", "*", "meta.json"))):
         m = json.load(open(meta_p))
         h = pd.read_csv(os.path.join(os.path.dirname(meta_p), "force.csv"))
         w0, w1 = m["window"]
         mid = (w0 + w1) / 2
-        a, b = h[(h.x > w0) & (h.x <= mid)], h[(h.x > mid) & (h.x <= w1 * (1 + 1e-9))]
-        fa, fb = ((g.F_d * g.steps).sum() / g.steps.sum() for g in (a, b))
+        (fa, *_), (fb, *_) = (steady_mean(h.x, h.F_d, h.steps, half) for half in ((w0, mid), (mid, w1)))
         out.append(fb / fa - 1)
     return out
 
 
 def drift(runs, folder):
     """The runs' trends over their windows, pooled: a common drift no single run's test resolves."""
-    hm, hse, _ = mean_se(half_changes(folder))
+    hm, hse = mean_se(half_changes(folder))
     tr = runs.trend_rel.astype(float)
-    m, se, _ = mean_se(tr)
-    mt, set_, _ = mean_se(runs.trend_t.astype(float))
+    m, se = mean_se(tr)
+    mt, set_ = mean_se(runs.trend_t.astype(float))
     falling = int((tr < 0).sum())
     return (f"The change of F_d over each run's window (the steadiness test's trend): {falling} of {len(tr)} kept runs fall, "
             f"mean {minus(f'{100 * m:+.0f}')} ± {100 * se:.0f} % (SE over the runs; {abs(m) / se:.1f} SE from none), the trend's "
@@ -307,8 +307,7 @@ def held_status_block():
     cfg, t, runs, missing = sweep_table(folder)
     got = sorted(set(runs.v)) if len(runs) else []
     _, pts = default_vs_held()
-    rs = [ratio_se(b, a)[0] for _, _, a, b, _ in pts]
-    rq = [ratio_se(b, q)[0] for _, _, _, b, q in pts if q is not None]
+    rs, rq = held_ratios(pts)
     vs_default = (f" At the {len(pts)} points computed so far it reads {min(rs):.1f}–{max(rs):.1f}× the pressure-held "
                   f"quick-held's" + (f" and {min(rq):.2f}–{max(rq):.2f}× the default quick's (fixed layers)" if rq else "")
                   + ": neither small scene gives the converged one's numbers (docs/pressure-held.md).") if pts else ""
@@ -341,14 +340,6 @@ def rel(x):
     return pct(x, 2) if abs(x) >= 1e-4 else f"{minus(f'{x:+.1e}')} (relative)"
 
 
-def mean_se(xs):
-    xs = list(xs)
-    n = len(xs)
-    m = sum(xs) / n
-    sd = (sum((x - m) ** 2 for x in xs) / (n - 1)) ** 0.5 if n > 1 else math.nan
-    return m, sd / n ** 0.5, sd
-
-
 def pieces_block():
     """The cross-check at 1 m/s piece by piece (reference/validation_pieces_ci: the mesh, a sphere body)."""
     folder = os.path.join(REF, "validation_pieces_ci")
@@ -361,12 +352,12 @@ def pieces_block():
         c = got[k]
         r = sorted(c["paired_rel_diffs"])
         med = (r[(len(r) - 1) // 2] + r[len(r) // 2]) / 2
-        rm, rse, _ = mean_se(c["ramp_rel_diffs"])
+        rm, rse = mean_se(c["ramp_rel_diffs"])
         L.append(f"| {what[k][0]} | {what[k][1]} | **{pm(c['paired_mean'], c['paired_se'])}** "
                  f"({pct(med)}; {sum(x > 0 for x in r)} of {len(r)}) | {c['verdict']} "
                  f"| {pm(rm, rse)} ({span_pct(c['ramp_rel_diffs'])}) |")
     d = [a - b for a, b in zip(got["mesh"]["paired_rel_diffs"], got["body"]["paired_rel_diffs"])]
-    dm, dse, _ = mean_se(d)
+    dm, dse = mean_se(d)
     L.append(f"| their difference, per realisation | the intruder contact's share | {pm(dm, dse)} "
              f"({sum(x > 0 for x in d)} of {len(d)} positive) | – | – |")
     return "\n".join(L + ["", f"At {got['mesh']['velocity']:g} m/s, {len(d)} realisations (the ci bed shifted along x), "
@@ -430,7 +421,7 @@ def fields_block():
               ("held", pd.read_csv(os.path.join(REF, "fields_quick-held", "fields.csv")))]
     L = ["| scene | shape | v (m/s) | " + " | ".join(h for h, _ in FIELD_COLS) + " |", "|" + "---|" * (3 + len(FIELD_COLS))]
     for name, t in scenes:
-        for r in t.sort_values(["shape", "v"], key=lambda c: c.map(lambda x: (x != "sphere", x) if isinstance(x, str) else x)).itertuples():
+        for r in t.assign(rough=t["shape"] != "sphere").sort_values(["rough", "shape", "v"]).itertuples():   # the sphere first
             L.append(f"| {name} | {label(r.shape)} | {r.v:g} | " + " | ".join(f(r) for _, f in FIELD_COLS) + " |")
     f, h = scenes[0][1], scenes[1][1]
     pc = lambda x: f"{100 * x:.0f}"
@@ -486,6 +477,12 @@ def ratio_se(x, y):
     return r, r * math.hypot(x.F_d_se / x.F_d, y.F_d_se / y.F_d)
 
 
+def held_ratios(pts):
+    """held / quick-held at every shared point, and held / quick where quick has it."""
+    return ([ratio_se(b, a)[0] for _, _, a, b, _ in pts],
+            [ratio_se(b, q)[0] for _, _, _, b, q in pts if q is not None])
+
+
 def point(r):
     return f"{fmt_point(r.F_d, r.F_d_se)} ({int(r.n)}){'' if r.steady else ' †'}"
 
@@ -512,8 +509,7 @@ def default_held_block():
             da, db = ra.F_d - sa.F_d, rb.F_d - sb.F_d
             ea, eb = math.hypot(ra.F_d_se, sa.F_d_se), math.hypot(rb.F_d_se, sb.F_d_se)
             eff.append(f"{v:g} m/s: {minus(f'{da:+.2f}')} ± {ea:.2f} N in quick-held, {minus(f'{db:+.2f}')} ± {eb:.2f} N in held")
-    rs = [ratio_se(b, a)[0] for _, _, a, b, _ in pts]
-    rq = [ratio_se(b, q)[0] for _, _, _, b, q in pts if q is not None]
+    rs, rq = held_ratios(pts)
     quick = f" and {min(rq):.3f}–{max(rq):.3f}× the default quick's (fixed layers, {len(rq)} points)" if rq else ""
     return "\n".join(L + ["", f"At the {len(pts)} points both have, the converged scene reads {min(rs):.2f}–{max(rs):.2f}× "
                               f"quick-held's{quick}. The roughest shape ({label(rough)}) minus the sphere: "
